@@ -1,0 +1,15 @@
+"""gaitref: casual gait references and AdaMimic reinforcement learning for legged robots.
+
+Public API (heavy modules load on first use):
+
+- :func:`gaitref.robot.load_robot` -- a robot from a built-in name or a URDF + spec.
+- :class:`gaitref.gait.GaitParams` -- the command and the shape of a reference.
+- :func:`gaitref.reference.make_reference`, :func:`gaitref.reference.save`,
+  :func:`gaitref.reference.load` -- author, write and read reference files.
+- :mod:`gaitref.errors` -- the exception hierarchy.
+"""
+
+from gaitref._version import __version__
+from gaitref.errors import GaitrefError
+
+__all__ = ["GaitrefError", "__version__"]

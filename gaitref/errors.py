@@ -1,0 +1,49 @@
+"""The gaitref exception hierarchy.
+
+Every error the library raises on bad input derives from :class:`GaitrefError`; the CLI
+turns it into a one-line message and exit code 2. Errors keep their evidence as attributes.
+"""
+
+from __future__ import annotations
+
+
+class GaitrefError(Exception):
+    """Base class of all expected gaitref errors (bad input, unreachable targets, bad files)."""
+
+
+class RobotSpecError(GaitrefError):
+    """A robot name, URDF or spec file is unknown, unreadable or inconsistent."""
+
+
+class GaitParamError(GaitrefError, ValueError):
+    """A gait parameter is out of its valid range."""
+
+
+class ReferenceFileError(GaitrefError):
+    """A reference file is missing, corrupt, of an unknown version or for another robot."""
+
+
+class IKError(GaitrefError):
+    """Inverse kinematics could not realise a keyframed target.
+
+    Attributes:
+        frame: index of the first frame that failed.
+        time: its time [s].
+        residual: the remaining task error at that frame ([m] and [rad], max-norm).
+        reachable: human-readable reachable parameter ranges, when they were computed.
+    """
+
+    def __init__(self, message: str, *, frame: int, time: float, residual: float) -> None:
+        super().__init__(message)
+        self.frame = frame
+        self.time = time
+        self.residual = residual
+        self.reachable: str = ""
+
+    def __str__(self) -> str:
+        base = super().__str__()
+        return f"{base}; {self.reachable}" if self.reachable else base
+
+
+class SimulationError(GaitrefError):
+    """The physics diverged or a simulation set-up is invalid."""

@@ -1,0 +1,115 @@
+"""Gait parameters: the command and the few numbers that shape a casual reference."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+from gaitref.errors import GaitParamError
+
+#: Sample period of references [s]: the paper's 50 Hz policy rate.
+REFERENCE_DT = 0.02
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """A commanded walk and the shape of its casual reference. Validated on construction.
+
+    Attributes:
+        vx: commanded forward velocity in the body frame [m/s].
+        vy: commanded lateral (leftward) velocity in the body frame [m/s].
+        wz: commanded yaw rate [rad/s].
+        step_period: duration of one step [s]; a gait cycle is two steps.
+        double_support: fraction of a step with both feet on the ground, in [0, 0.8].
+        swing_height: apex of the swing foot above the ground [m].
+        body_height: base (trunk) height above the ground, fixed for the whole walk [m].
+        foot_spacing: lateral distance between the two sole centres [m].
+        cycles: number of gait cycles (two steps each); the first step is a half step.
+        dt: sample period of the reference [s].
+    """
+
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+    step_period: float = 0.25
+    double_support: float = 0.2
+    swing_height: float = 0.04
+    body_height: float = 0.37
+    foot_spacing: float = 0.09
+    cycles: int = 10
+    dt: float = REFERENCE_DT
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+                raise GaitParamError(f"{f.name} must be a finite number (got {v!r})")
+        if self.step_period <= 0:
+            raise GaitParamError(f"step_period must be > 0 s (got {self.step_period})")
+        if not 0.0 <= self.double_support <= 0.8:
+            raise GaitParamError(f"double_support must be in [0, 0.8] (got {self.double_support})")
+        if self.swing_height <= 0:
+            raise GaitParamError(f"swing_height must be > 0 m (got {self.swing_height})")
+        if self.body_height <= 0:
+            raise GaitParamError(f"body_height must be > 0 m (got {self.body_height})")
+        if self.foot_spacing <= 0:
+            raise GaitParamError(f"foot_spacing must be > 0 m (got {self.foot_spacing})")
+        if int(self.cycles) != self.cycles or self.cycles < 2:
+            raise GaitParamError(f"cycles must be a whole number >= 2 (got {self.cycles})")
+        if self.dt <= 0 or self.dt > self.step_period / 4:
+            raise GaitParamError(f"dt must be in (0, step_period/4] s (got {self.dt})")
+        per_cycle = 2 * self.step_period / self.dt
+        if abs(per_cycle - round(per_cycle)) > 1e-6:
+            lo = math.floor(per_cycle) * self.dt / 2
+            hi = math.ceil(per_cycle) * self.dt / 2
+            raise GaitParamError(
+                f"step_period {self.step_period} s is not a multiple of dt/2 = {self.dt / 2:g} s, so the gait "
+                f"cycle cannot be sampled exactly; use {lo:g} or {hi:g}"
+            )
+
+    @property
+    def cycle_period(self) -> float:
+        """Duration of one gait cycle (two steps) [s]."""
+        return 2.0 * self.step_period
+
+    @property
+    def single_support_time(self) -> float:
+        """Swing duration of one step [s]."""
+        return self.step_period * (1.0 - self.double_support)
+
+    @property
+    def frames_per_cycle(self) -> int:
+        return round(self.cycle_period / self.dt)
+
+    @property
+    def n_frames(self) -> int:
+        return self.frames_per_cycle * int(self.cycles)
+
+    @property
+    def duration(self) -> float:
+        """Length of the reference [s]."""
+        return self.n_frames * self.dt
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def with_(self, **changes: Any) -> GaitParams:
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> GaitParams:
+        """Build from a dict; unknown keys are errors."""
+        names = {f.name for f in fields(cls)}
+        unknown = set(d) - names
+        if unknown:
+            raise GaitParamError(f"unknown gait parameters {sorted(unknown)} (valid: {sorted(names)})")
+        return cls(**d)
+
+    @classmethod
+    def for_robot(cls, gait_defaults: dict[str, float], **overrides: Any) -> GaitParams:
+        """Parameters from a robot's ``[gait]`` defaults, with ``None`` overrides ignored."""
+        values = dict(gait_defaults)
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        return cls.from_dict(values)

@@ -1,0 +1,276 @@
+"""The MuJoCo scene of a robot: one place for the physics and control settings.
+
+Built from the robot's URDF (the same file Pinocchio loads) plus its spec: a free joint on
+the base link, a floor, position actuators with the spec's PD gains and the URDF's effort
+limits as force limits, joint armature and friction, sole and IMU sites, gyro and
+accelerometer. ``gaitref check`` and training use exactly this scene.
+
+Control set-up (the paper's): reference or policy targets at 50 Hz, PD at 200 Hz, i.e. a
+physics step of 5 ms and 4 substeps per control step. Robot geoms collide with the floor
+only (no self-collision), which keeps contacts cheap and predictable.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from gaitref.errors import RobotSpecError
+from gaitref.robot import Robot
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Simulation and control settings shared by ``check`` and training.
+
+    Attributes:
+        timestep: physics (and PD) step [s]; 0.005 s = 200 Hz.
+        control_dt: period of joint targets [s]; 0.02 s = 50 Hz.
+        solver_iterations: constraint solver iterations (Newton).
+        ls_iterations: line-search iterations of the solver.
+        floor_friction: sliding friction coefficient of the floor [-].
+    """
+
+    timestep: float = 0.005
+    control_dt: float = 0.02
+    solver_iterations: int = 10
+    ls_iterations: int = 10
+    floor_friction: float = 1.0
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        n = round(self.control_dt / self.timestep)
+        if n < 1 or abs(n * self.timestep - self.control_dt) > 1e-9:
+            raise ValueError(f"control_dt {self.control_dt} s is not a multiple of timestep {self.timestep} s")
+        return n
+
+
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1  # robot geoms touch the floor, never each other
+
+
+def _urdf_for_mujoco(robot: Robot) -> str:
+    """URDF text with a ``<mujoco>`` compiler block that resolves meshes and keeps fixed links."""
+    text = robot.spec.urdf_path.read_text()
+    meshes = re.findall(r'filename="([^"]+)"', text)
+    meshdir = ""
+    if meshes:
+        first = meshes[0]
+        if first.startswith("package://"):
+            rel = first[len("package://"):]
+            candidates = [Path(d) / rel for d in robot.spec.package_dirs]
+            found = next((c for c in candidates if c.is_file()), None)
+            if found is None:
+                raise RobotSpecError(f"cannot resolve mesh {first} in {[str(d) for d in robot.spec.package_dirs]}")
+            meshdir = str(found.parent)
+        else:
+            meshdir = str((robot.spec.urdf_path.parent / first).resolve().parent)
+    block = (f'<mujoco><compiler meshdir="{meshdir}" strippath="true" discardvisual="true" '
+             'fusestatic="false" balanceinertia="true" angle="radian"/></mujoco>')
+    return re.sub(r"(<robot\b[^>]*>)", r"\1" + block, text, count=1)
+
+
+def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjSpec:
+    """The editable MuJoCo spec of the robot's scene."""
+    physics = physics or PhysicsConfig()
+    try:
+        spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(robot))
+    except ValueError as e:
+        raise RobotSpecError(f"MuJoCo cannot read {robot.spec.urdf_path}: {e}") from e
+    spec.modelname = robot.name
+    spec.compiler.discardvisual = False  # URDF visuals are already dropped at parse; keep our floor texture
+    opt = spec.option
+    opt.timestep = physics.timestep
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.iterations = physics.solver_iterations
+    opt.ls_iterations = physics.ls_iterations
+    spec.visual.global_.offwidth = 640
+    spec.visual.global_.offheight = 480
+
+    base = spec.body(robot.spec.base_link)
+    if base is None:
+        raise RobotSpecError(f"base link {robot.spec.base_link!r} is not a MuJoCo body")
+    base.add_freejoint(name="root")
+    base.add_site(name="imu", pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
+    spec.add_sensor(name="gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="imu")
+    spec.add_sensor(name="accelerometer", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="imu")
+
+    extra = {f.name: f for f in robot.spec.extra_frames}
+    for side, frame in (("left", robot.spec.left_sole), ("right", robot.spec.right_sole)):
+        body = spec.body(frame)
+        if body is not None:
+            body.add_site(name=f"{side}_sole", pos=[0, 0, 0], size=[0.005, 0.005, 0.005])
+        elif frame in extra:
+            spec.body(extra[frame].parent).add_site(name=f"{side}_sole", pos=list(extra[frame].xyz),
+                                                    size=[0.005, 0.005, 0.005])
+        else:
+            raise RobotSpecError(f"sole frame {frame!r} is neither a link nor an extra frame")
+
+    for g in spec.geoms:
+        g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+        g.rgba = [0.75, 0.75, 0.8, 1.0]
+    by_name = {j.name: j for j in spec.joints}
+    for i, name in enumerate(robot.joint_names):
+        j = by_name.get(name)
+        if j is None:
+            raise RobotSpecError(f"joint {name!r} is missing from the MuJoCo model")
+        j.armature = float(robot.armature[i])
+        j.frictionloss = float(robot.frictionloss[i])
+        a = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        a.set_to_position(kp=float(robot.kp[i]), kv=float(robot.kd[i]))
+        a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        a.forcerange = [-float(robot.tau_max[i]), float(robot.tau_max[i])]
+        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        a.ctrlrange = [float(robot.q_min[i]), float(robot.q_max[i])]
+
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                     rgb1=[0.25, 0.3, 0.35], rgb2=[0.35, 0.4, 0.45], width=256, height=256)
+    mat = spec.add_material(name="grid", texrepeat=[8, 8], reflectance=0.0)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
+                            material="grid", contype=1, conaffinity=1,
+                            friction=[physics.floor_friction, 0.005, 0.0001])
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
+    height = float(robot.standing_configuration()[2])
+    base.add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                    pos=[0.4 * height, -3.0 * height, 0.2 * height], xyaxes=[1, 0.13, 0, 0, 0, 1])
+    return spec
+
+
+def scene_xml(robot: Robot, physics: PhysicsConfig | None = None) -> str:
+    """MJCF text of the scene, for viewers (``python -m mujoco.viewer --mjcf scene.xml``)."""
+    spec = build_spec(robot, physics)
+    spec.compile()
+    return spec.to_xml()
+
+
+def build_model(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjModel:
+    """Compile the robot's scene."""
+    try:
+        return build_spec(robot, physics).compile()
+    except ValueError as e:
+        raise RobotSpecError(f"MuJoCo cannot compile the {robot.name} scene: {e}") from e
+
+
+class SceneIndex:
+    """Addresses in a compiled scene, in the robot's joint order.
+
+    Attributes:
+        qpos: ``(nj,)`` qpos addresses of the robot joints.
+        dof: ``(nj,)`` qvel addresses.
+        actuator: ``(nj,)`` actuator ids.
+        sole_site: ``(2,)`` site ids of the left and right soles.
+        base_body: body id of the base link.
+    """
+
+    def __init__(self, model: mujoco.MjModel, robot: Robot) -> None:
+        def jid(name: str) -> int:
+            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            if i < 0:
+                raise RobotSpecError(f"joint {name!r} is missing from the MuJoCo model")
+            return i
+
+        ids = [jid(n) for n in robot.joint_names]
+        self.qpos = np.array([model.jnt_qposadr[i] for i in ids])
+        self.dof = np.array([model.jnt_dofadr[i] for i in ids])
+        self.actuator = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in robot.joint_names])
+        self.sole_site = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_sole")
+                                   for s in ("left", "right")])
+        self.base_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.spec.base_link)
+        self.floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._model = model
+        self._robot = robot
+
+    @cached_property
+    def foot_bodies(self) -> np.ndarray:
+        """``(2,)`` ids of the moving bodies that carry the sole sites (static sole links resolve to their parent)."""
+        m = self._model
+        out = []
+        for s in self.sole_site:
+            b = int(m.site_bodyid[s])
+            while b > 0 and m.body_jntnum[b] == 0:
+                b = int(m.body_parentid[b])
+            out.append(b)
+        return np.array(out)
+
+    @cached_property
+    def foot_geoms(self) -> tuple[np.ndarray, np.ndarray]:
+        """Geom ids whose contacts count as each foot's (the foot body and its static descendants)."""
+        m = self._model
+        out = []
+        for b in self.foot_bodies:
+            bodies = {int(b)}
+            for i in range(m.nbody):  # bodies are ordered parents first
+                if m.body_parentid[i] in bodies and m.body_jntnum[i] == 0:
+                    bodies.add(i)
+            out.append(np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in bodies], dtype=int))
+        return out[0], out[1]
+
+
+def set_state(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex, base_pos: np.ndarray,
+              base_quat_xyzw: np.ndarray, q: np.ndarray, base_lin_vel: np.ndarray | None = None,
+              base_ang_vel_world: np.ndarray | None = None, qd: np.ndarray | None = None) -> None:
+    """Set the free joint and the robot joints (robot order); velocities default to zero."""
+    mujoco.mj_resetData(model, data)
+    data.qpos[:3] = base_pos
+    x, y, z, w = base_quat_xyzw
+    data.qpos[3:7] = [w, x, y, z]
+    data.qpos[index.qpos] = q
+    if base_lin_vel is not None:
+        data.qvel[:3] = base_lin_vel
+    if base_ang_vel_world is not None:  # free-joint angular velocity is in the body frame
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, data.qpos[3:7])
+        data.qvel[3:6] = R.reshape(3, 3).T @ base_ang_vel_world
+    if qd is not None:
+        data.qvel[index.dof] = qd
+    data.ctrl[index.actuator] = q
+    mujoco.mj_forward(model, data)
+
+
+def place_on_floor(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex) -> float:
+    """Shift the base vertically so the lowest foot geom just touches z = 0; returns the shift [m]."""
+    lowest = np.inf
+    for geoms in index.foot_geoms:
+        for g in geoms:
+            lowest = min(lowest, _geom_bottom(model, data, g))
+    shift = -lowest
+    data.qpos[2] += shift
+    mujoco.mj_forward(model, data)
+    return float(shift)
+
+
+def _geom_bottom(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> float:
+    """Lowest world z of geom ``g`` [m] (exact for boxes, spheres, capsules, cylinders; AABB otherwise)."""
+    R = data.geom_xmat[g].reshape(3, 3)
+    size = model.geom_size[g]
+    t = model.geom_type[g]
+    z = data.geom_xpos[g][2]
+    if t == mujoco.mjtGeom.mjGEOM_BOX:
+        return float(z - np.abs(R[2, :]) @ size)
+    if t == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return float(z - size[0])
+    if t in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+        axis_z = abs(R[2, 2])
+        radial = np.sqrt(max(0.0, 1 - axis_z**2))
+        cap = size[0] if t == mujoco.mjtGeom.mjGEOM_CAPSULE else size[0] * radial
+        return float(z - axis_z * size[1] - cap)
+    aabb = model.geom_aabb[g]  # center (3), half sizes (3) in the geom frame
+    return float(z + (R[2, :] @ aabb[:3]) - np.abs(R[2, :]) @ aabb[3:])
+
+
+def geom_top(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> float:
+    """Highest world z of geom ``g`` [m] (boxes exact; others by their AABB)."""
+    R = data.geom_xmat[g].reshape(3, 3)
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+        return float(data.geom_xpos[g][2] + np.abs(R[2, :]) @ model.geom_size[g])
+    aabb = model.geom_aabb[g]
+    return float(data.geom_xpos[g][2] + (R[2, :] @ aabb[:3]) + np.abs(R[2, :]) @ aabb[3:])

@@ -1,0 +1,1 @@
+"""The ``gaitref`` command line: a thin Typer layer over the :mod:`gaitref` library."""

@@ -1,0 +1,1 @@
+"""Reinforcement learning (AdaMimic PPO) on gaitref references."""

@@ -1,0 +1,149 @@
+<mujoco model="mos">
+  <compiler angle="radian"/>
+
+  <option timestep="0.005" integrator="implicitfast" iterations="10" ls_iterations="10"/>
+
+  <asset>
+    <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.35 0.4 0.45" width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="8 8"/>
+  </asset>
+
+  <worldbody>
+    <geom name="floor" size="0 0 0.05" type="plane" material="grid"/>
+    <light name="sun" castshadow="false" pos="0 0 3" type="directional"/>
+    <body name="trunk">
+      <inertial pos="0 0 0.03" mass="2.1" diaginertia="0.00791 0.00623 0.00518"/>
+      <joint name="root" type="free"/>
+      <geom size="0.05 0.07 0.08" pos="0 0 0.04" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+      <site name="imu" size="0.01"/>
+      <camera name="track" quat="0.70563 0.70563 0.0456738 0.0456738" pos="0.152998 -1.14748 0.0764988" mode="trackcom"/>
+      <body name="neck" pos="0 0 0.105">
+        <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.1" diaginertia="1.5e-05 1.08333e-05 1.08333e-05"/>
+        <joint name="head_yaw" range="-1.57 1.57" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05"/>
+        <body name="head" pos="0 0 0.02">
+          <inertial pos="0 0 0.03" quat="0.5 0.5 -0.5 0.5" mass="0.2" diaginertia="0.000188333 0.000166667 0.000141667"/>
+          <joint name="head_pitch" range="-0.8 0.8" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="0 1 0"/>
+          <geom size="0.035 0.04 0.03" pos="0 0 0.03" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+        </body>
+      </body>
+      <body name="left_shoulder" pos="0 0.085 0.09">
+        <inertial pos="0 0 0" mass="0.08" diaginertia="1.2e-05 1.2e-05 1.2e-05"/>
+        <joint name="left_shoulder_pitch" range="-3 3" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="0 1 0"/>
+        <body name="left_upper_arm" pos="0 0.02 0">
+          <inertial pos="0 0 -0.045" mass="0.12" diaginertia="9e-05 9e-05 1.8e-05"/>
+          <joint name="left_shoulder_roll" range="-0.2 1.6" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="1 0 0"/>
+          <geom size="0.015 0.04" pos="0 0 -0.045" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          <body name="left_forearm" pos="0 0 -0.09">
+            <inertial pos="0 0 -0.045" mass="0.08" diaginertia="5.85067e-05 5.85067e-05 9.01333e-06"/>
+            <joint name="left_elbow" range="-2.2 0.1" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="0 1 0"/>
+            <geom size="0.013 0.04" pos="0 0 -0.045" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          </body>
+        </body>
+      </body>
+      <body name="right_shoulder" pos="0 -0.085 0.09">
+        <inertial pos="0 0 0" mass="0.08" diaginertia="1.2e-05 1.2e-05 1.2e-05"/>
+        <joint name="right_shoulder_pitch" range="-3 3" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="0 1 0"/>
+        <body name="right_upper_arm" pos="0 -0.02 0">
+          <inertial pos="0 0 -0.045" mass="0.12" diaginertia="9e-05 9e-05 1.8e-05"/>
+          <joint name="right_shoulder_roll" range="-1.6 0.2" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="1 0 0"/>
+          <geom size="0.015 0.04" pos="0 0 -0.045" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          <body name="right_forearm" pos="0 0 -0.09">
+            <inertial pos="0 0 -0.045" mass="0.08" diaginertia="5.85067e-05 5.85067e-05 9.01333e-06"/>
+            <joint name="right_elbow" range="-2.2 0.1" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05" axis="0 1 0"/>
+            <geom size="0.013 0.04" pos="0 0 -0.045" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          </body>
+        </body>
+      </body>
+      <body name="left_hip_roll_link" pos="0 0.045 -0.06">
+        <inertial pos="0 0 -0.01" quat="0.5 0.5 0.5 0.5" mass="0.1" diaginertia="2.08333e-05 2.08333e-05 1.5e-05"/>
+        <joint name="left_hip_roll" range="-0.3 0.7" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
+        <body name="left_thigh_upper" pos="0 0 -0.02">
+          <inertial pos="0 0 -0.025" mass="0.25" diaginertia="8.54167e-05 8.54167e-05 6.66667e-05"/>
+          <joint name="left_hip_pitch" range="-1.8 0.6" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+          <geom size="0.02 0.025" pos="0 0 -0.025" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          <body name="left_thigh_lower" pos="0 0 -0.05">
+            <inertial pos="0 0 -0.045" mass="0.2" diaginertia="0.000161667 0.000161667 5.33333e-05"/>
+            <joint name="left_knee_yaw" range="-0.8 0.8" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1"/>
+            <geom size="0.02 0.02 0.045" pos="0 0 -0.045" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+            <body name="left_shank" pos="0 0 -0.09">
+              <inertial pos="0 0 -0.07" mass="0.2" diaginertia="0.000353333 0.000353333 5.33333e-05"/>
+              <joint name="left_knee_pitch" range="-0.05 2.3" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+              <geom size="0.02 0.02 0.06" pos="0 0 -0.07" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+              <body name="left_ankle_link" pos="0 0 -0.14">
+                <inertial pos="0 0 0" mass="0.12" diaginertia="1.8e-05 1.8e-05 1.8e-05"/>
+                <joint name="left_ankle_pitch" range="-1.2 1" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+                <body name="left_foot">
+                  <inertial pos="0.01 0 -0.025" quat="0 0.707107 0 0.707107" mass="0.15" diaginertia="0.000225 0.000185 5e-05"/>
+                  <joint name="left_ankle_roll" range="-0.6 0.6" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
+                  <geom size="0.06 0.03 0.01" pos="0.01 0 -0.025" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+                  <body name="left_sole" pos="0 0 -0.035">
+                    <site name="left_sole"/>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+      <body name="right_hip_roll_link" pos="0 -0.045 -0.06">
+        <inertial pos="0 0 -0.01" quat="0.5 0.5 0.5 0.5" mass="0.1" diaginertia="2.08333e-05 2.08333e-05 1.5e-05"/>
+        <joint name="right_hip_roll" range="-0.7 0.3" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
+        <body name="right_thigh_upper" pos="0 0 -0.02">
+          <inertial pos="0 0 -0.025" mass="0.25" diaginertia="8.54167e-05 8.54167e-05 6.66667e-05"/>
+          <joint name="right_hip_pitch" range="-1.8 0.6" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+          <geom size="0.02 0.025" pos="0 0 -0.025" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
+          <body name="right_thigh_lower" pos="0 0 -0.05">
+            <inertial pos="0 0 -0.045" mass="0.2" diaginertia="0.000161667 0.000161667 5.33333e-05"/>
+            <joint name="right_knee_yaw" range="-0.8 0.8" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1"/>
+            <geom size="0.02 0.02 0.045" pos="0 0 -0.045" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+            <body name="right_shank" pos="0 0 -0.09">
+              <inertial pos="0 0 -0.07" mass="0.2" diaginertia="0.000353333 0.000353333 5.33333e-05"/>
+              <joint name="right_knee_pitch" range="-0.05 2.3" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+              <geom size="0.02 0.02 0.06" pos="0 0 -0.07" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+              <body name="right_ankle_link" pos="0 0 -0.14">
+                <inertial pos="0 0 0" mass="0.12" diaginertia="1.8e-05 1.8e-05 1.8e-05"/>
+                <joint name="right_ankle_pitch" range="-1.2 1" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
+                <body name="right_foot">
+                  <inertial pos="0.01 0 -0.025" quat="0 0.707107 0 0.707107" mass="0.15" diaginertia="0.000225 0.000185 5e-05"/>
+                  <joint name="right_ankle_roll" range="-0.6 0.6" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
+                  <geom size="0.06 0.03 0.01" pos="0.01 0 -0.025" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+                  <body name="right_sole" pos="0 0 -0.035">
+                    <site name="right_sole"/>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <general name="head_yaw" joint="head_yaw" ctrlrange="-1.57 1.57" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="head_pitch" joint="head_pitch" ctrlrange="-0.8 0.8" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="left_hip_roll" joint="left_hip_roll" ctrlrange="-0.3 0.7" ctrllimited="true" forcelimited="true" forcerange="-8.4 8.4" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_hip_pitch" joint="left_hip_pitch" ctrlrange="-1.8 0.6" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_knee_yaw" joint="left_knee_yaw" ctrlrange="-0.8 0.8" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_knee_pitch" joint="left_knee_pitch" ctrlrange="-0.05 2.3" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_ankle_pitch" joint="left_ankle_pitch" ctrlrange="-1.2 1" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_ankle_roll" joint="left_ankle_roll" ctrlrange="-0.6 0.6" ctrllimited="true" forcelimited="true" forcerange="-8.4 8.4" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="left_shoulder_pitch" joint="left_shoulder_pitch" ctrlrange="-3 3" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="left_shoulder_roll" joint="left_shoulder_roll" ctrlrange="-0.2 1.6" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="left_elbow" joint="left_elbow" ctrlrange="-2.2 0.1" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="right_hip_roll" joint="right_hip_roll" ctrlrange="-0.7 0.3" ctrllimited="true" forcelimited="true" forcerange="-8.4 8.4" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_hip_pitch" joint="right_hip_pitch" ctrlrange="-1.8 0.6" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_knee_yaw" joint="right_knee_yaw" ctrlrange="-0.8 0.8" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_knee_pitch" joint="right_knee_pitch" ctrlrange="-0.05 2.3" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_ankle_pitch" joint="right_ankle_pitch" ctrlrange="-1.2 1" ctrllimited="true" forcelimited="true" forcerange="-6 6" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_ankle_roll" joint="right_ankle_roll" ctrlrange="-0.6 0.6" ctrllimited="true" forcelimited="true" forcerange="-8.4 8.4" input="pos" biastype="affine" gainprm="40" biasprm="0 -40 -1"/>
+    <general name="right_shoulder_pitch" joint="right_shoulder_pitch" ctrlrange="-3 3" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="right_shoulder_roll" joint="right_shoulder_roll" ctrlrange="-1.6 0.2" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+    <general name="right_elbow" joint="right_elbow" ctrlrange="-2.2 0.1" ctrllimited="true" forcelimited="true" forcerange="-2.5 2.5" input="pos" biastype="affine" gainprm="10" biasprm="0 -10 -0.3"/>
+  </actuator>
+
+  <sensor>
+    <gyro site="imu" name="gyro"/>
+    <accelerometer site="imu" name="accelerometer"/>
+  </sensor>
+</mujoco>
