@@ -32,7 +32,7 @@ class GaitParams:
     vx: float = 0.0
     vy: float = 0.0
     wz: float = 0.0
-    step_period: float = 0.25
+    step_period: float = 0.3
     double_support: float = 0.2
     swing_height: float = 0.04
     body_height: float = 0.37

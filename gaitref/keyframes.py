@@ -6,11 +6,13 @@ and two for the body (at lift-off and at touch-down); the feet follow symmetric 
 and the first step is a half step. Fifth-order Bezier splines (:mod:`gaitref.bezier`)
 interpolate the frames.
 
-Conventions: world frame x forward (at t = 0), y left, z up; yaw about z [rad]. The body pose
-``b(t)`` integrates the body-frame command (vx, vy, wz) from the origin. Each foot is placed
-so that the body passes over it (offset by +-foot_spacing/2 sideways) at the middle of its
-stance; both feet start side by side at the first stance foot's place, which makes the first
-swing exactly half as long as the steady ones.
+Conventions: world frame x forward (at t = 0), y left, z up; yaw about z [rad]. The steady
+body pose ``b(t)`` integrates the body-frame command (vx, vy, wz) from the origin. Each foot is
+placed so that the body passes over it (offset by +-foot_spacing/2 sideways) at the middle of
+its stance; both feet start side by side at the first stance foot's place, which makes the
+first swing exactly half as long as the steady ones. The body starts at rest, centred between
+the feet, and joins ``b(t)`` at the end of the first step, so the first frame is a standing
+posture.
 """
 
 from __future__ import annotations
@@ -62,6 +64,23 @@ def _foot_place(p: GaitParams, t_mid: float, side: int) -> np.ndarray:
     return np.array([x - np.sin(yaw) * lateral, y + np.cos(yaw) * lateral, 0.0, yaw])
 
 
+def body_knots(p: GaitParams) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Body critical frames: times ``(K,)`` and planar pose, velocity, acceleration ``(K, 3)``.
+
+    At t = 0 the body rests between the feet (the steady pose at T_ss / 2, zero velocity); from
+    the end of the first step on it follows the steady path, with knots at every lift-off and
+    touch-down.
+    """
+    T, Tss = p.step_period, p.single_support_time
+    n_steps = 2 * int(p.cycles)
+    k = np.arange(1, n_steps)
+    t = np.unique(np.concatenate([k * T, k * T + Tss, [n_steps * T]]))
+    pose, vel, acc = body_pose(p, t)
+    start, _, _ = body_pose(p, np.array([Tss / 2]))
+    zero = np.zeros((1, 3))
+    return (np.concatenate([[0.0], t]), np.vstack([start, pose]), np.vstack([zero, vel]), np.vstack([zero, acc]))
+
+
 def first_swing_side(p: GaitParams) -> int:
     """The foot that steps first: toward the lateral command, else toward the turn, else left."""
     if p.vy < 0 or (p.vy == 0 and p.wz < 0):
@@ -104,8 +123,7 @@ def plan_keyframes(p: GaitParams) -> Keyframes:
         rows += [[t0, side, LIFT_OFF, *start], [t0 + Tss / 2, side, APEX, *apex], [t1, side, TOUCH_DOWN, *target]]
         swings.append([side, t0, t1, k])
         place[side] = target
-    body_t = np.unique(np.concatenate([np.arange(n_steps) * T, np.arange(n_steps) * T + Tss, [n_steps * T]]))
-    pose, _, _ = body_pose(p, body_t)
+    body_t, pose, _, _ = body_knots(p)
     for t, (x, y, yaw) in zip(body_t, pose, strict=True):
         rows.append([t, BODY, BODY_KNOT, x, y, p.body_height, yaw])
     table = np.array(rows, dtype=float)
@@ -159,18 +177,15 @@ def _foot_spline(p: GaitParams, kf: Keyframes, side: int) -> QuinticSpline:
     return QuinticSpline(t, pos, vel, acc)
 
 
-def _body_spline(p: GaitParams, kf: Keyframes) -> QuinticSpline:
-    rows = kf.table[kf.table[:, 1] == BODY]
-    t = rows[:, 0]
-    pose, vel, acc = body_pose(p, t)
-    return QuinticSpline(t, pose, vel, acc)
+def _body_spline(p: GaitParams) -> QuinticSpline:
+    return QuinticSpline(*body_knots(p))
 
 
 def interpolate(p: GaitParams, kf: Keyframes) -> TaskPath:
     """Sample the splines through the keyframes at ``p.dt`` for ``p.duration`` seconds."""
     n = p.n_frames
     time = np.arange(n) * p.dt
-    body = _body_spline(p, kf)
+    body = _body_spline(p)
     pose, vel = body(time), body(time, 1)
     feet = [_foot_spline(p, kf, side) for side in (LEFT, RIGHT)]
     foot = np.stack([f(time) for f in feet], axis=1)  # (n, 2, 4)

@@ -86,3 +86,46 @@ def phase_average(x: np.ndarray, phase: np.ndarray, bins: int = 50) -> np.ndarra
     """Mean of ``x`` (n, ...) per phase bin: ``(bins, ...)``."""
     idx = np.minimum((phase * bins).astype(int), bins - 1)
     return np.stack([x[idx == b].mean(axis=0) for b in range(bins)])
+
+
+def plot_check(ref: Reference, runs: dict[str, object], fall_height: float, out: str | Path) -> Path:
+    """Base height, forward progress vs the reference, and tracking error over time, falls marked.
+
+    ``runs`` maps a label ("reference", "control") to a :class:`gaitref.playback.Trace`.
+    """
+    from gaitref.playback import reference_base_pose
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    colors = {"reference": "tab:red", "control": "tab:gray"}
+    for label, tr in runs.items():
+        c = colors.get(label, None)
+        axes[0].plot(tr.time, tr.base_pos[:, 2], color=c, label=f"{label} run")
+        fwd = tr.base_pos[:, :2] - tr.base_pos[0, :2]
+        heading0 = tr.base_rpy[0, 2]
+        axes[1].plot(tr.time, fwd[:, 0] * np.cos(heading0) + fwd[:, 1] * np.sin(heading0), color=c,
+                     label=f"{label} run")
+        err = np.abs(tr.q[:, ref.imitated_index] - tr.q_target[:, ref.imitated_index])
+        axes[2].plot(tr.time, err.mean(axis=1), color=c, label=f"{label} run, mean")
+        axes[2].plot(tr.time, err.max(axis=1), color=c, lw=0.7, ls=":", label=f"{label} run, max")
+        if tr.fall_index is not None:
+            t = tr.time[tr.fall_index]
+            for ax in axes:
+                ax.axvline(t, color=c, ls="--", lw=1)
+            axes[0].annotate("fall", (t, tr.base_pos[tr.fall_index, 2]), color=c, xytext=(5, 10),
+                             textcoords="offset points")
+    t_ref = runs["reference"].time if "reference" in runs else next(iter(runs.values())).time
+    pose = np.array([reference_base_pose(ref, t) for t in t_ref])
+    axes[1].plot(t_ref, pose[:, 0] - ref.base_pos[0, 0], color="k", ls="--", lw=1, label="reference (intended)")
+    axes[0].axhline(fall_height, color="k", lw=0.8, ls=":", label=f"fall height {fall_height} m")
+    axes[0].set_ylabel("base height [m]")
+    axes[1].set_ylabel("forward position [m]")
+    axes[2].set_ylabel("joint tracking error [rad]")
+    axes[2].set_xlabel("time [s]")
+    g = ref.meta["gait"]
+    axes[0].set_title(f"open-loop check, {ref.meta['robot']['name']}, reference vx={g['vx']:+.2f} vy={g['vy']:+.2f} "
+                      f"wz={g['wz']:+.2f}")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    return save_figure(fig, out)

@@ -141,7 +141,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
     height = float(robot.standing_configuration()[2])
     base.add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                    pos=[0.4 * height, -3.0 * height, 0.2 * height], xyaxes=[1, 0.13, 0, 0, 0, 1])
+                    pos=[0.0, -2.6 * height, 0.35 * height], xyaxes=[1, 0, 0, 0, 0.15, 1])
     return spec
 
 

@@ -2,8 +2,101 @@
 
 from __future__ import annotations
 
+import json
+import math
+import os
+from pathlib import Path
+from typing import Annotated
+
 import typer
 
 
+def _fmt_run(r) -> dict[str, str]:
+    sat = ", ".join(f"{k} {v * 100:.0f} %" for k, v in list(r.saturated_joints.items())[:4]) or "none"
+    return {
+        "steps (physics touch-downs)": str(r.steps),
+        "distance / intended": f"{r.distance_m:.3f} m / {r.intended_distance_m:.3f} m",
+        "heading drift": f"{math.degrees(r.heading_drift_rad):+.1f} deg",
+        "tracking error peak / mean": f"{r.tracking_error_peak_rad:.3f} / {r.tracking_error_mean_rad:.3f} rad",
+        "torque saturation": f"{r.saturation_fraction * 100:.1f} % of the time ({sat})",
+        "foot slip": f"{r.foot_slip_m * 1000:.0f} mm",
+        "base roll / pitch at end": (f"{math.degrees(r.roll_at_end_rad):+.1f} / "
+                                     f"{math.degrees(r.pitch_at_end_rad):+.1f} deg"),
+        "simulation wall time": f"{r.sim_wall_s:.3f} s for {r.simulated_s:.2f} s simulated",
+    }
+
+
+def check(
+    path: Annotated[Path, typer.Argument(help="Reference file (.npz) to play open loop.")],
+    robot: Annotated[
+        str | None,
+        typer.Option(help="Robot (mos, g1, or a spec .toml). Default: the robot named in the reference."),
+    ] = None,
+    duration: Annotated[
+        float | None, typer.Option(help="Seconds to simulate. Default: the reference's length.")
+    ] = None,
+    cycles: Annotated[
+        int | None, typer.Option(help="Gait cycles to simulate (alternative to --duration); loops the steady cycle.")
+    ] = None,
+    json_out: Annotated[Path | None, typer.Option("--json", help="Write every figure to this JSON file.")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Figure of base height, forward position and tracking error (.png).")
+    ] = None,
+    video: Annotated[Path | None, typer.Option(help="Offscreen render of the reference run (.mp4).")] = None,
+) -> None:
+    """Play a reference open loop in MuJoCo, and hold its first posture as a control.
+
+    Prints the verdict first (FALLS after N steps / STANDS), then the figures of both runs.
+    Exit code 0 whenever the analysis ran, whatever the verdict.
+    """
+    if video is not None:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first import of mujoco
+    from gaitref import plotting, reference
+    from gaitref.errors import GaitrefError
+    from gaitref.playback import check as run_check
+    from gaitref.robot import BUILTIN_ROBOTS, load_robot
+    from gaitref_cli.reference_cmds import print_summary
+
+    for out in (json_out, plot, video):
+        if out is not None:
+            reference.check_writable(out)
+    if duration is not None and cycles is not None:
+        raise GaitrefError("give --duration or --cycles, not both")
+    if cycles is not None and cycles < 1:
+        raise GaitrefError(f"--cycles must be >= 1 (got {cycles})")
+    ref = reference.load(path)
+    name = robot or ref.meta["robot"]["name"]
+    if robot is None and name not in BUILTIN_ROBOTS:
+        raise GaitrefError(f"reference is for robot {name!r}, which is not built in: pass --robot path/to/spec.toml")
+    r = load_robot(name)
+    ref = reference.load(path, r)
+    if cycles is not None:
+        duration = cycles * ref.gait.cycle_period
+    recorder = None
+    if video is not None:
+        from gaitref.scene import build_model
+        from gaitref.video import VideoRecorder
+
+        recorder = VideoRecorder(build_model(r), video, ref.dt)
+    report, tr, ctrl = run_check(r, ref, duration, frame_callback=recorder)
+    print(report.reference_run.verdict)
+    print(f"control (first posture held): {report.control_run.verdict}")
+    for note in report.notes:
+        print(f"note: {note}")
+    print_summary("reference run", _fmt_run(report.reference_run))
+    print_summary("control run", _fmt_run(report.control_run))
+    if json_out is not None:
+        tmp = json_out.with_name(f".{json_out.name}.tmp")
+        tmp.write_text(json.dumps(report.to_dict(), indent=2))
+        tmp.replace(json_out)
+        print(f"wrote {json_out}")
+    if plot is not None:
+        plotting.plot_check(ref, {"reference": tr, "control": ctrl}, r.spec.fall_height, plot)
+        print(f"wrote {plot}")
+    if recorder is not None:
+        recorder.close()
+        print(f"wrote {video} ({len(recorder.frames)} frames)")
+
+
 def register(app: typer.Typer) -> None:
-    return None
+    app.command()(check)

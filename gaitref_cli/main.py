@@ -13,7 +13,7 @@ import click
 import typer
 
 from gaitref.errors import GaitrefError
-from gaitref_cli import reference_cmds
+from gaitref_cli import check_cmd, reference_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -24,20 +24,7 @@ app = typer.Typer(
     rich_markup_mode=None,
 )
 reference_cmds.register(app)
-
-
-def _register_optional() -> None:
-    from gaitref_cli import check_cmd
-
-    check_cmd.register(app)
-    try:
-        from gaitref_cli import train_cmds
-    except ImportError:  # training commands not available in this build
-        return
-    train_cmds.register(app)
-
-
-_register_optional()
+check_cmd.register(app)
 
 
 def error(message: str) -> None:

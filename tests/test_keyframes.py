@@ -78,19 +78,32 @@ def test_phase_advances_once_per_cycle():
     np.testing.assert_allclose(phase[1 : p.frames_per_cycle], np.arange(1, p.frames_per_cycle) / p.frames_per_cycle)
 
 
-def test_body_height_fixed_and_command_tracked():
-    """The body stays at body_height and moves at the commanded velocity."""
+def test_body_height_fixed_and_command_tracked_after_the_first_step():
+    """The body stays at body_height and moves at the commanded velocity from the end of the first step."""
     p = _params(vx=0.3, vy=0.05)
     path = interpolate(p, plan_keyframes(p))
     np.testing.assert_allclose(path.base_pos[:, 2], p.body_height)
-    np.testing.assert_allclose(path.base_lin_vel[:, :2], np.tile([0.3, 0.05], (len(path.time), 1)), atol=1e-9)
+    steady = path.time >= p.step_period
+    np.testing.assert_allclose(path.base_lin_vel[steady, :2], np.tile([0.3, 0.05], (steady.sum(), 1)), atol=1e-9)
+
+
+@pytest.mark.parametrize("cmd", [dict(vx=0.4), dict(vx=-0.4), dict(vx=0.2, vy=0.05, wz=0.6)])
+def test_reference_starts_at_rest_centred_between_the_feet(cmd):
+    """The first frame is a standing posture: body at rest above the midpoint of the feet, same heading."""
+    p = _params(**cmd)
+    path = interpolate(p, plan_keyframes(p))
+    np.testing.assert_allclose(path.base_lin_vel[0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(path.base_ang_vel[0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(path.base_pos[0, :2], path.foot_pos[0, :, :2].mean(axis=0), atol=1e-12)
+    np.testing.assert_allclose(path.base_yaw[0], path.foot_yaw[0], atol=1e-12)
 
 
 def test_turning_reference_yaws_body_and_feet():
     """With wz, the body yaw grows at wz and each foot lands with the body's heading."""
     p = _params(vx=0.2, wz=0.8)
     path = interpolate(p, plan_keyframes(p))
-    np.testing.assert_allclose(path.base_yaw, 0.8 * path.time, atol=1e-9)
+    steady = path.time >= p.step_period
+    np.testing.assert_allclose(path.base_yaw[steady], 0.8 * path.time[steady], atol=1e-9)
     assert path.foot_yaw[-1].min() > 0.5 * 0.8 * path.time[-1]
 
 

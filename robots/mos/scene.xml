@@ -16,7 +16,7 @@
       <joint name="root" type="free"/>
       <geom size="0.05 0.07 0.08" pos="0 0 0.04" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
       <site name="imu" size="0.01"/>
-      <camera name="track" quat="0.70563 0.70563 0.0456738 0.0456738" pos="0.152998 -1.14748 0.0764988" mode="trackcom"/>
+      <camera name="track" quat="0.75774 0.652556 0 0" pos="0 -0.994485 0.133873" mode="trackcom"/>
       <body name="neck" pos="0 0 0.105">
         <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.1" diaginertia="1.5e-05 1.08333e-05 1.08333e-05"/>
         <joint name="head_yaw" range="-1.57 1.57" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05"/>

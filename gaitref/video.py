@@ -1,0 +1,71 @@
+"""Offscreen video of a simulation (MuJoCo's renderer, written as MP4 with imageio-ffmpeg).
+
+Headless rendering needs ``MUJOCO_GL`` set *before* MuJoCo is first imported: ``egl`` (Mesa's
+EGL, software rendering on machines without a GPU) or ``osmesa``. The ``gaitref`` CLI sets
+``MUJOCO_GL=egl`` unless it is already set.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from gaitref.errors import GaitrefError
+
+
+class VideoRecorder:
+    """Renders every ``stride``-th control step from the scene's tracking camera.
+
+    Args:
+        model: compiled scene.
+        path: output ``.mp4``; written atomically on :meth:`close`.
+        control_dt: period of the callback [s]; the video plays in real time at ``fps``.
+        width, height: frame size [px].
+        fps: frames per second of the video.
+    """
+
+    def __init__(self, model: mujoco.MjModel, path: str | Path, control_dt: float, *,
+                 width: int = 480, height: int = 360, fps: int = 25, camera: str = "track") -> None:
+        try:
+            self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as e:  # noqa: BLE001 - GL back-end failures surface as assorted errors
+            raise GaitrefError(f"cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL', 'unset')}): {e}; "
+                               "set MUJOCO_GL=egl or osmesa and install Mesa's EGL/OSMesa") from e
+        self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        self.path = Path(path)
+        self.fps = fps
+        self.stride = max(1, round(1.0 / (fps * control_dt)))
+        self.camera = camera
+        self.frames: list[np.ndarray] = []
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData, k: int) -> None:
+        if k % self.stride == 0:
+            self._renderer.update_scene(data, camera=self.camera)
+            self.frames.append(self._renderer.render().copy())
+
+    def close(self) -> Path:
+        """Encode the frames to :attr:`path` (temporary file, then rename)."""
+        import imageio.v2 as imageio
+
+        self._renderer.close()
+        if not self.frames:
+            raise GaitrefError("no video frames were rendered")
+        folder = self.path.parent if str(self.path.parent) else Path(".")
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".mp4", dir=folder)
+        os.close(fd)
+        try:
+            with imageio.get_writer(tmp, format="FFMPEG", fps=self.fps, codec="libx264", quality=7,
+                                    macro_block_size=8, ffmpeg_log_level="error") as w:
+                for f in self.frames:
+                    w.append_data(f)
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, self.path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return self.path
