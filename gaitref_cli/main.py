@@ -13,7 +13,7 @@ import click
 import typer
 
 from gaitref.errors import GaitrefError
-from gaitref_cli import check_cmd, reference_cmds
+from gaitref_cli import check_cmd, reference_cmds, train_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -25,6 +25,7 @@ app = typer.Typer(
 )
 reference_cmds.register(app)
 check_cmd.register(app)
+train_cmds.register(app)
 
 
 def error(message: str) -> None:

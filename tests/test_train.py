@@ -1,0 +1,137 @@
+"""End to end: a tiny `gaitref train` writes a checkpoint, resumes, exports TorchScript and ONNX; eval runs it."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from gaitref import reference
+from gaitref.gait import GaitParams
+from gaitref_cli.main import main
+from rl.config import EnvConfig, PPOConfig, TrainConfig
+from rl.train import Interrupted, TrainingError, train
+
+TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
+
+
+@pytest.fixture(scope="module")
+def ref_file(tmp_path_factory, mos):
+    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
+
+
+def cli(argv, capsys) -> tuple[int, str, str]:
+    try:
+        main([str(a) for a in argv])
+        code = 0
+    except SystemExit as e:
+        code = int(e.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_file, capsys):
+    """2 iterations, resume for 1 more, exported policies agree, eval reports velocity and gait."""
+    run = tmp_path / "run"
+    code, out, err = cli(["train", ref_file, "--target", "0.6,0,0", "--iterations", "2", "--out", run, *TINY], capsys)
+    assert code == 0, err
+    assert (run / "checkpoints" / "model_1.pt").exists()
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1]
+    for key in ("performance", "imitation", "omega_mean", "episode_length_s", "vx", "vy", "wz", "samples_per_s"):
+        assert np.isfinite(float(rows[-1][key]))
+    assert 0.0 <= float(rows[-1]["performance"]) <= 1.0
+    cfg = json.loads((run / "config.json").read_text())
+    assert cfg["reference_hash"] == reference.load(ref_file).meta["content_hash"]
+    assert cfg["train"]["env"]["target"] == [0.6, 0.0, 0.0]
+    assert list(run.glob("tb/events.out.tfevents.*"))
+
+    code, _, err = cli(["train", ref_file, "--resume", run, "--iterations", "1"], capsys)
+    assert code == 0, err
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+    assert (run / "checkpoints" / "model_2.pt").exists()
+
+    meta = json.loads((run / "policy.json").read_text())
+    assert meta["robot"] == "mos" and meta["control_rate_hz"] == pytest.approx(50.0)
+    n_obs = sum(n for _, n in meta["observation"]["actor"])
+    model = onnx.load(str(run / "policy.onnx"))
+    onnx.checker.check_model(model)
+    assert [i.name for i in model.graph.input] == ["obs"]
+    jit = torch.jit.load(str(run / "policy.pt"))
+    assert jit(torch.zeros(1, n_obs)).shape == (1, len(meta["joint_names"]))
+
+    code, out, err = cli(["eval", run, "--seconds", "1", "--json", tmp_path / "eval.json"], capsys)
+    assert code == 0, err
+    assert "achieved vx" in out and "target +0.600" in out
+    rep = json.loads((tmp_path / "eval.json").read_text())
+    assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and rep["falls"] >= 0
+
+    png = tmp_path / "curves.png"
+    assert cli(["plot-run", run, run, "--out", png], capsys)[0] == 0
+    assert png.stat().st_size > 10_000
+
+
+def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, capsys):
+    """Training into a non-empty folder without --resume is refused, and nothing there changes."""
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "keep.txt").write_text("x")
+    code, _, err = cli(["train", ref_file, "--iterations", "1", "--out", run, *TINY], capsys)
+    assert code == 2 and "--resume" in err
+    assert [p.name for p in run.iterdir()] == ["keep.txt"]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--target", "0.6,0"], "--target must be vx,vy,wz"),
+    (["--weights", "adamimic"], "unknown weighting"),
+    (["--iterations", "0"], "must be >= 1"),
+])
+def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, capsys, argv, match):
+    """Bad --target, --weights, counts: exit 2 with one line."""
+    code, _, err = cli(["train", ref_file, "--out", tmp_path / "r", *argv], capsys)
+    assert code == 2 and match in err and len(err.strip().splitlines()) == 1
+
+
+def _tiny_cfg(iterations=3) -> TrainConfig:
+    return TrainConfig(env=EnvConfig(num_envs=8, threads=1), iterations=iterations, save_interval=100,
+                       ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
+
+
+def test_ctrl_c_writes_a_checkpoint(tmp_path, mos, ref_file):
+    """A KeyboardInterrupt during training saves a checkpoint that --resume can continue from."""
+    ref = reference.load(ref_file, mos)
+
+    def interrupt(row, done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted) as info:
+        train(mos, ref, _tiny_cfg(), tmp_path / "run", on_iteration=interrupt)
+    assert info.value.checkpoint.exists()
+    train(mos, ref, _tiny_cfg(1), tmp_path / "run", resume=True)
+    rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+
+
+def test_nan_in_observations_names_the_block(tmp_path, mos, ref_file, monkeypatch):
+    """A NaN appearing in the joint velocities stops training with a message naming that block."""
+    from rl.env import MimicEnv
+
+    ref = reference.load(ref_file, mos)
+    original = MimicEnv._observe
+
+    def poisoned(self):
+        obs = original(self)
+        start = sum(n for name, n in self.layout.actor[:4])
+        obs["policy"][3, start + 2] = float("nan")
+        return obs
+
+    monkeypatch.setattr(MimicEnv, "_observe", poisoned)
+    with pytest.raises(TrainingError, match="'joint_vel'.*environment 3"):
+        train(mos, ref, _tiny_cfg(), tmp_path / "run")
