@@ -35,7 +35,7 @@ class GaitParams:
     step_period: float = 0.3
     double_support: float = 0.2
     swing_height: float = 0.04
-    body_height: float = 0.37
+    body_height: float = 0.385
     foot_spacing: float = 0.09
     cycles: int = 10
     dt: float = REFERENCE_DT

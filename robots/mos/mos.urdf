@@ -136,32 +136,32 @@
   </link>
   <link name="left_thigh_lower">
     <inertial>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="0.000161667" ixy="0" ixz="0" iyy="0.000161667" iyz="0" izz="5.33333e-05"/>
+      <inertia ixx="0.000193333" ixy="0" ixz="0" iyy="0.000193333" iyz="0" izz="5.33333e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.09"/></geometry>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.1"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.09"/></geometry>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.1"/></geometry>
     </collision>
   </link>
   <link name="left_shank">
     <inertial>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="0.000353333" ixy="0" ixz="0" iyy="0.000353333" iyz="0" izz="5.33333e-05"/>
+      <inertia ixx="0.000401667" ixy="0" ixz="0" iyy="0.000401667" iyz="0" izz="5.33333e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.12"/></geometry>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.13"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.12"/></geometry>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.13"/></geometry>
     </collision>
   </link>
   <link name="left_ankle_link">
@@ -212,32 +212,32 @@
   </link>
   <link name="right_thigh_lower">
     <inertial>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="0.000161667" ixy="0" ixz="0" iyy="0.000161667" iyz="0" izz="5.33333e-05"/>
+      <inertia ixx="0.000193333" ixy="0" ixz="0" iyy="0.000193333" iyz="0" izz="5.33333e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.09"/></geometry>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.1"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.045" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.09"/></geometry>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.1"/></geometry>
     </collision>
   </link>
   <link name="right_shank">
     <inertial>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="0.000353333" ixy="0" ixz="0" iyy="0.000353333" iyz="0" izz="5.33333e-05"/>
+      <inertia ixx="0.000401667" ixy="0" ixz="0" iyy="0.000401667" iyz="0" izz="5.33333e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.12"/></geometry>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.13"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.07" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.12"/></geometry>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.13"/></geometry>
     </collision>
   </link>
   <link name="right_ankle_link">
@@ -267,7 +267,7 @@
   <joint name="head_yaw" type="revolute">
     <parent link="trunk"/>
     <child link="neck"/>
-    <origin xyz="0 0 0.105" rpy="0 0 0"/>
+    <origin xyz="0 0 0.095" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.57" upper="1.57" effort="2.5" velocity="5.76"/>
     <!-- servo: MX28 -->
@@ -331,7 +331,7 @@
   <joint name="left_hip_roll" type="revolute">
     <parent link="trunk"/>
     <child link="left_hip_roll_link"/>
-    <origin xyz="0 0.045 -0.06" rpy="0 0 0"/>
+    <origin xyz="0 0.045 -0.05" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.3" upper="0.7" effort="8.4" velocity="4.71"/>
     <!-- servo: MX106 -->
@@ -355,7 +355,7 @@
   <joint name="left_knee_pitch" type="revolute">
     <parent link="left_thigh_lower"/>
     <child link="left_shank"/>
-    <origin xyz="0 0 -0.09" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.05" upper="2.3" effort="6" velocity="6.6"/>
     <!-- servo: MX64 -->
@@ -363,7 +363,7 @@
   <joint name="left_ankle_pitch" type="revolute">
     <parent link="left_shank"/>
     <child link="left_ankle_link"/>
-    <origin xyz="0 0 -0.14" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.15" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-1.2" upper="1" effort="6" velocity="6.6"/>
     <!-- servo: MX64 -->
@@ -384,7 +384,7 @@
   <joint name="right_hip_roll" type="revolute">
     <parent link="trunk"/>
     <child link="right_hip_roll_link"/>
-    <origin xyz="0 -0.045 -0.06" rpy="0 0 0"/>
+    <origin xyz="0 -0.045 -0.05" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.7" upper="0.3" effort="8.4" velocity="4.71"/>
     <!-- servo: MX106 -->
@@ -408,7 +408,7 @@
   <joint name="right_knee_pitch" type="revolute">
     <parent link="right_thigh_lower"/>
     <child link="right_shank"/>
-    <origin xyz="0 0 -0.09" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.05" upper="2.3" effort="6" velocity="6.6"/>
     <!-- servo: MX64 -->
@@ -416,7 +416,7 @@
   <joint name="right_ankle_pitch" type="revolute">
     <parent link="right_shank"/>
     <child link="right_ankle_link"/>
-    <origin xyz="0 0 -0.14" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.15" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-1.2" upper="1" effort="6" velocity="6.6"/>
     <!-- servo: MX64 -->

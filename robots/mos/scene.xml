@@ -16,8 +16,8 @@
       <joint name="root" type="free"/>
       <geom size="0.05 0.07 0.08" pos="0 0 0.04" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
       <site name="imu" size="0.01"/>
-      <camera name="track" quat="0.75774 0.652556 0 0" pos="0 -0.994485 0.133873" mode="trackcom"/>
-      <body name="neck" pos="0 0 0.105">
+      <camera name="track" quat="0.75774 0.652556 0 0" pos="0 -1.01816 0.13706" mode="trackcom"/>
+      <body name="neck" pos="0 0 0.095">
         <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.1" diaginertia="1.5e-05 1.08333e-05 1.08333e-05"/>
         <joint name="head_yaw" range="-1.57 1.57" actuatorfrcrange="-2.5 2.5" armature="0.002" frictionloss="0.05"/>
         <body name="head" pos="0 0 0.02">
@@ -54,7 +54,7 @@
           </body>
         </body>
       </body>
-      <body name="left_hip_roll_link" pos="0 0.045 -0.06">
+      <body name="left_hip_roll_link" pos="0 0.045 -0.05">
         <inertial pos="0 0 -0.01" quat="0.5 0.5 0.5 0.5" mass="0.1" diaginertia="2.08333e-05 2.08333e-05 1.5e-05"/>
         <joint name="left_hip_roll" range="-0.3 0.7" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
         <body name="left_thigh_upper" pos="0 0 -0.02">
@@ -62,14 +62,14 @@
           <joint name="left_hip_pitch" range="-1.8 0.6" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
           <geom size="0.02 0.025" pos="0 0 -0.025" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
           <body name="left_thigh_lower" pos="0 0 -0.05">
-            <inertial pos="0 0 -0.045" mass="0.2" diaginertia="0.000161667 0.000161667 5.33333e-05"/>
+            <inertial pos="0 0 -0.05" mass="0.2" diaginertia="0.000193333 0.000193333 5.33333e-05"/>
             <joint name="left_knee_yaw" range="-0.8 0.8" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1"/>
-            <geom size="0.02 0.02 0.045" pos="0 0 -0.045" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
-            <body name="left_shank" pos="0 0 -0.09">
-              <inertial pos="0 0 -0.07" mass="0.2" diaginertia="0.000353333 0.000353333 5.33333e-05"/>
+            <geom size="0.02 0.02 0.05" pos="0 0 -0.05" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+            <body name="left_shank" pos="0 0 -0.1">
+              <inertial pos="0 0 -0.075" mass="0.2" diaginertia="0.000401667 0.000401667 5.33333e-05"/>
               <joint name="left_knee_pitch" range="-0.05 2.3" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
-              <geom size="0.02 0.02 0.06" pos="0 0 -0.07" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
-              <body name="left_ankle_link" pos="0 0 -0.14">
+              <geom size="0.02 0.02 0.065" pos="0 0 -0.075" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+              <body name="left_ankle_link" pos="0 0 -0.15">
                 <inertial pos="0 0 0" mass="0.12" diaginertia="1.8e-05 1.8e-05 1.8e-05"/>
                 <joint name="left_ankle_pitch" range="-1.2 1" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
                 <body name="left_foot">
@@ -85,7 +85,7 @@
           </body>
         </body>
       </body>
-      <body name="right_hip_roll_link" pos="0 -0.045 -0.06">
+      <body name="right_hip_roll_link" pos="0 -0.045 -0.05">
         <inertial pos="0 0 -0.01" quat="0.5 0.5 0.5 0.5" mass="0.1" diaginertia="2.08333e-05 2.08333e-05 1.5e-05"/>
         <joint name="right_hip_roll" range="-0.7 0.3" actuatorfrcrange="-8.4 8.4" armature="0.005" frictionloss="0.1" axis="1 0 0"/>
         <body name="right_thigh_upper" pos="0 0 -0.02">
@@ -93,14 +93,14 @@
           <joint name="right_hip_pitch" range="-1.8 0.6" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
           <geom size="0.02 0.025" pos="0 0 -0.025" type="cylinder" contype="2" rgba="0.75 0.75 0.8 1"/>
           <body name="right_thigh_lower" pos="0 0 -0.05">
-            <inertial pos="0 0 -0.045" mass="0.2" diaginertia="0.000161667 0.000161667 5.33333e-05"/>
+            <inertial pos="0 0 -0.05" mass="0.2" diaginertia="0.000193333 0.000193333 5.33333e-05"/>
             <joint name="right_knee_yaw" range="-0.8 0.8" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1"/>
-            <geom size="0.02 0.02 0.045" pos="0 0 -0.045" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
-            <body name="right_shank" pos="0 0 -0.09">
-              <inertial pos="0 0 -0.07" mass="0.2" diaginertia="0.000353333 0.000353333 5.33333e-05"/>
+            <geom size="0.02 0.02 0.05" pos="0 0 -0.05" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+            <body name="right_shank" pos="0 0 -0.1">
+              <inertial pos="0 0 -0.075" mass="0.2" diaginertia="0.000401667 0.000401667 5.33333e-05"/>
               <joint name="right_knee_pitch" range="-0.05 2.3" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
-              <geom size="0.02 0.02 0.06" pos="0 0 -0.07" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
-              <body name="right_ankle_link" pos="0 0 -0.14">
+              <geom size="0.02 0.02 0.065" pos="0 0 -0.075" type="box" contype="2" rgba="0.75 0.75 0.8 1"/>
+              <body name="right_ankle_link" pos="0 0 -0.15">
                 <inertial pos="0 0 0" mass="0.12" diaginertia="1.8e-05 1.8e-05 1.8e-05"/>
                 <joint name="right_ankle_pitch" range="-1.2 1" actuatorfrcrange="-6 6" armature="0.005" frictionloss="0.1" axis="0 1 0"/>
                 <body name="right_foot">

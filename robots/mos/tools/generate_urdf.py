@@ -70,7 +70,7 @@ def build() -> tuple[list[Link], list[Joint]]:
              Geom("box", (0.07, 0.08, 0.06), (0.0, 0.0, 0.03))),
     ]
     joints: list[Joint] = [
-        Joint("head_yaw", "revolute", "trunk", "neck", (0.0, 0.0, 0.105), (0, 0, 1), -1.57, 1.57, "MX28"),
+        Joint("head_yaw", "revolute", "trunk", "neck", (0.0, 0.0, 0.095), (0, 0, 1), -1.57, 1.57, "MX28"),
         Joint("head_pitch", "revolute", "neck", "head", (0.0, 0.0, 0.02), (0, 1, 0), -0.8, 0.8, "MX28"),
     ]
     for side, s in (("left", 1.0), ("right", -1.0)):
@@ -93,16 +93,16 @@ def build() -> tuple[list[Link], list[Joint]]:
         ]
     for side, s in (("left", 1.0), ("right", -1.0)):
         # Leg, in the paper's order: hip roll (MX-106), hip pitch, knee yaw, knee pitch,
-        # ankle pitch (MX-64), ankle roll (MX-106). Thigh 0.14 m, shank 0.14 m, ankle
-        # height 0.035 m: hip pitch axis at 0.315 m with straight legs.
+        # ankle pitch (MX-64), ankle roll (MX-106). Thigh 0.15 m, shank 0.15 m, ankle
+        # height 0.035 m: hip pitch axis at 0.335 m with straight legs, ~0.32 m knees bent.
         links += [
             Link(f"{side}_hip_roll_link", 0.10, (0.0, 0.0, -0.01), (0.04, 0.03, 0.03), None),
             Link(f"{side}_thigh_upper", 0.25, (0.0, 0.0, -0.025), (0.04, 0.04, 0.05),
                  Geom("cylinder", (0.02, 0.05), (0.0, 0.0, -0.025))),
-            Link(f"{side}_thigh_lower", 0.20, (0.0, 0.0, -0.045), (0.04, 0.04, 0.09),
-                 Geom("box", (0.04, 0.04, 0.09), (0.0, 0.0, -0.045))),
-            Link(f"{side}_shank", 0.20, (0.0, 0.0, -0.07), (0.04, 0.04, 0.14),
-                 Geom("box", (0.04, 0.04, 0.12), (0.0, 0.0, -0.07))),
+            Link(f"{side}_thigh_lower", 0.20, (0.0, 0.0, -0.05), (0.04, 0.04, 0.10),
+                 Geom("box", (0.04, 0.04, 0.10), (0.0, 0.0, -0.05))),
+            Link(f"{side}_shank", 0.20, (0.0, 0.0, -0.075), (0.04, 0.04, 0.15),
+                 Geom("box", (0.04, 0.04, 0.13), (0.0, 0.0, -0.075))),
             Link(f"{side}_ankle_link", 0.12, (0.0, 0.0, 0.0), (0.03, 0.03, 0.03), None),
             Link(f"{side}_foot", 0.15, (0.01, 0.0, -0.025), (0.12, 0.06, 0.02),
                  Geom("box", (0.12, 0.06, 0.02), (0.01, 0.0, -0.025))),
@@ -111,15 +111,15 @@ def build() -> tuple[list[Link], list[Joint]]:
         hip_roll_lo, hip_roll_hi = (-0.3, 0.7) if s > 0 else (-0.7, 0.3)
         joints += [
             Joint(f"{side}_hip_roll", "revolute", "trunk", f"{side}_hip_roll_link",
-                  (0.0, s * 0.045, -0.06), (1, 0, 0), hip_roll_lo, hip_roll_hi, "MX106"),
+                  (0.0, s * 0.045, -0.05), (1, 0, 0), hip_roll_lo, hip_roll_hi, "MX106"),
             Joint(f"{side}_hip_pitch", "revolute", f"{side}_hip_roll_link", f"{side}_thigh_upper",
                   (0.0, 0.0, -0.02), (0, 1, 0), -1.8, 0.6, "MX64"),
             Joint(f"{side}_knee_yaw", "revolute", f"{side}_thigh_upper", f"{side}_thigh_lower",
                   (0.0, 0.0, -0.05), (0, 0, 1), -0.8, 0.8, "MX64"),
             Joint(f"{side}_knee_pitch", "revolute", f"{side}_thigh_lower", f"{side}_shank",
-                  (0.0, 0.0, -0.09), (0, 1, 0), -0.05, 2.3, "MX64"),
+                  (0.0, 0.0, -0.10), (0, 1, 0), -0.05, 2.3, "MX64"),
             Joint(f"{side}_ankle_pitch", "revolute", f"{side}_shank", f"{side}_ankle_link",
-                  (0.0, 0.0, -0.14), (0, 1, 0), -1.2, 1.0, "MX64"),
+                  (0.0, 0.0, -0.15), (0, 1, 0), -1.2, 1.0, "MX64"),
             Joint(f"{side}_ankle_roll", "revolute", f"{side}_ankle_link", f"{side}_foot",
                   (0.0, 0.0, 0.0), (1, 0, 0), -0.6, 0.6, "MX106"),
             Joint(f"{side}_sole_fixed", "fixed", f"{side}_foot", f"{side}_sole", (0.0, 0.0, -0.035)),
