@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
+DEMO_ITERATIONS ?= 60
 
 .PHONY: install demo test lint bench examples clean
 
@@ -22,8 +23,15 @@ demo: install
 	$(BIN)/gaitref make --vx 0.4 --out $(OUT)/ref_vx0.4.npz
 	$(BIN)/gaitref plot $(OUT)/ref_vx0.4.npz --out $(OUT)/ref_vx0.4.png
 	$(BIN)/gaitref check $(OUT)/ref_vx0.4.npz --json $(OUT)/check_vx0.4.json --plot $(OUT)/check_vx0.4.png
-	@echo "demo results in $(OUT)/: ref_vx0.4.npz (reference), ref_vx0.4.png (its plot),"
-	@echo "  check_vx0.4.png and check_vx0.4.json (open-loop playback: it falls; holding still, it stands)"
+	rm -rf $(OUT)/demo_run
+	$(BIN)/gaitref train $(OUT)/ref_vx0.4.npz --target 0.4,0,0 --weights ada --envs 1024 --iterations $(DEMO_ITERATIONS) \
+	  --out $(OUT)/demo_run
+	$(BIN)/gaitref eval $(OUT)/demo_run --seconds 10 --json $(OUT)/demo_eval.json
+	$(BIN)/gaitref plot-run $(OUT)/demo_run --out $(OUT)/demo_curves.png
+	@echo "demo results in $(OUT)/: ref_vx0.4.npz (reference) and ref_vx0.4.png (its plot);"
+	@echo "  check_vx0.4.png/.json (open-loop playback: it falls; holding still, it stands);"
+	@echo "  demo_run/ (a short AdaMimic training: policy.pt, policy.onnx, progress.csv, tb/),"
+	@echo "  demo_eval.json (the policy on its target) and demo_curves.png (learning curves)"
 
 test: install
 	$(BIN)/ruff check .

@@ -266,6 +266,19 @@ def _fail(path: Path, why: str) -> ReferenceFileError:
     return ReferenceFileError(f"{path}: {why}")
 
 
+def load_with_robot(path: str | Path, robot: str | Path | None = None) -> tuple[Reference, Robot]:
+    """Load a reference and its robot: ``robot`` (name or spec path), else the built-in robot it names."""
+    from gaitref.robot import BUILTIN_ROBOTS, load_robot
+
+    meta = load(path).meta
+    name = robot if robot is not None else meta["robot"]["name"]
+    if robot is None and name not in BUILTIN_ROBOTS:
+        raise ReferenceFileError(f"{path}: made for robot {name!r}, which is not built in: "
+                                 "pass --robot path/to/spec.toml")
+    r = load_robot(name)
+    return load(path, r), r
+
+
 def load(path: str | Path, robot: Robot | None = None) -> Reference:
     """Read and validate a reference file; with ``robot``, also check it was made for that model."""
     path = Path(path)

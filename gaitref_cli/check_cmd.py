@@ -54,7 +54,6 @@ def check(
     from gaitref import plotting, reference
     from gaitref.errors import GaitrefError
     from gaitref.playback import check as run_check
-    from gaitref.robot import BUILTIN_ROBOTS, load_robot
     from gaitref_cli.reference_cmds import print_summary
 
     for out in (json_out, plot, video):
@@ -64,12 +63,7 @@ def check(
         raise GaitrefError("give --duration or --cycles, not both")
     if cycles is not None and cycles < 1:
         raise GaitrefError(f"--cycles must be >= 1 (got {cycles})")
-    ref = reference.load(path)
-    name = robot or ref.meta["robot"]["name"]
-    if robot is None and name not in BUILTIN_ROBOTS:
-        raise GaitrefError(f"reference is for robot {name!r}, which is not built in: pass --robot path/to/spec.toml")
-    r = load_robot(name)
-    ref = reference.load(path, r)
+    ref, r = reference.load_with_robot(path, robot)
     if cycles is not None:
         duration = cycles * ref.gait.cycle_period
     recorder = None

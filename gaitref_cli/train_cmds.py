@@ -23,15 +23,6 @@ def _parse_target(text: str) -> tuple[float, float, float]:
     return parts  # type: ignore[return-value]
 
 
-def _robot_for(ref_meta: dict, robot: str | None):
-    from gaitref.robot import BUILTIN_ROBOTS, load_robot
-
-    name = robot or ref_meta["robot"]["name"]
-    if robot is None and name not in BUILTIN_ROBOTS:
-        raise GaitrefError(f"reference is for robot {name!r}, which is not built in: pass --robot path/to/spec.toml")
-    return load_robot(name)
-
-
 def train(
     ref_path: Annotated[Path, typer.Argument(metavar="REF", help="Reference file (.npz) to imitate.")],
     target: Annotated[str, typer.Option(help="Target walk vx,vy,wz [m/s, m/s, rad/s], e.g. 0.6,0,0.")] = "0.4,0,0",
@@ -61,9 +52,7 @@ def train(
     from rl.weights import parse_weighting
 
     parse_weighting(weights)
-    ref = reference.load(ref_path)
-    r = _robot_for(ref.meta, robot)
-    ref = reference.load(ref_path, r)
+    ref, r = reference.load_with_robot(ref_path, robot)
     if resume is not None:
         from rl.train import load_run_config
 
@@ -144,11 +133,9 @@ def evaluate(
     path = ref_path or Path(cfg.get("reference_path", ""))
     if not path.is_file():
         raise GaitrefError(f"pass --ref: the run's reference {str(path)!r} is not found")
-    ref = reference.load(path)
+    ref, r = reference.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
-    r = _robot_for(ref.meta, None)
-    ref = reference.load(path, r)
     for o in (video, json_out):
         if o is not None:
             reference.check_writable(o)

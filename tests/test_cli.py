@@ -9,23 +9,12 @@ import sys
 import pytest
 
 from gaitref import reference
-from gaitref_cli.main import main
 
 
-def run(argv: list[str], capsys) -> tuple[int, str, str]:
-    try:
-        main(argv)
-        code = 0
-    except SystemExit as e:
-        code = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def test_make_writes_a_valid_reference_and_prints_a_summary(tmp_path, capsys, mos):
+def test_make_writes_a_valid_reference_and_prints_a_summary(tmp_path, cli, mos):
     """make prints robot, command, duration, frames, IK residual and joint-limit margin."""
     out = tmp_path / "ref.npz"
-    code, stdout, _ = run(["make", "--vx", "0.15", "--cycles", "2", "--out", str(out)], capsys)
+    code, stdout, _ = cli(["make", "--vx", "0.15", "--cycles", "2", "--out", str(out)])
     assert code == 0
     for word in ("robot", "command", "duration", "frames", "ik residual max", "joint-limit margin"):
         assert word in stdout
@@ -33,21 +22,21 @@ def test_make_writes_a_valid_reference_and_prints_a_summary(tmp_path, capsys, mo
     assert ref.meta["gait"]["vx"] == 0.15
 
 
-def test_info_and_plot(tmp_path, capsys):
+def test_info_and_plot(tmp_path, cli):
     """info summarises an existing file; plot writes a non-empty PNG."""
     ref = tmp_path / "ref.npz"
-    assert run(["make", "--vx", "-0.4", "--cycles", "2", "--out", str(ref)], capsys)[0] == 0
-    code, stdout, _ = run(["info", str(ref)], capsys)
+    assert cli(["make", "--vx", "-0.4", "--cycles", "2", "--out", str(ref)])[0] == 0
+    code, stdout, _ = cli(["info", str(ref)])
     assert code == 0 and "-0.40 m/s" in stdout
     png = tmp_path / "ref.png"
-    assert run(["plot", str(ref), "--out", str(png)], capsys)[0] == 0
+    assert cli(["plot", str(ref), "--out", str(png)])[0] == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
-def test_g1_reference_in_one_command(tmp_path, capsys, g1):
+def test_g1_reference_in_one_command(tmp_path, cli, g1):
     """--robot g1 works with the G1 spec's defaults."""
     out = tmp_path / "g1.npz"
-    assert run(["make", "--robot", "g1", "--vx", "0.3", "--cycles", "2", "--out", str(out)], capsys)[0] == 0
+    assert cli(["make", "--robot", "g1", "--vx", "0.3", "--cycles", "2", "--out", str(out)])[0] == 0
     assert reference.load(out, g1).meta["robot"]["name"] == "g1"
 
 
@@ -66,11 +55,11 @@ def test_g1_reference_in_one_command(tmp_path, capsys, g1):
         (["frobnicate"], "No such command"),
     ],
 )
-def test_bad_input_gives_one_line_error_exit_2_and_no_file(tmp_path, capsys, argv, match):
+def test_bad_input_gives_one_line_error_exit_2_and_no_file(tmp_path, cli, argv, match):
     """Every bad input: exit code 2, a single stderr line naming the problem, no traceback, no output file."""
     (tmp_path / "garbage.npz").write_text("not a zip")
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    code, _, err = run(argv, capsys)
+    code, _, err = cli(argv)
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -80,7 +69,7 @@ def test_bad_input_gives_one_line_error_exit_2_and_no_file(tmp_path, capsys, arg
     assert [p.name for p in tmp_path.iterdir()] == ["garbage.npz"]
 
 
-def test_every_option_has_help(capsys):
+def test_every_option_has_help():
     """--help of each command documents each of its options."""
     import click
     import typer.main

@@ -12,7 +12,6 @@ import torch
 
 from gaitref import reference
 from gaitref.gait import GaitParams
-from gaitref_cli.main import main
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.train import Interrupted, TrainingError, train
 
@@ -25,20 +24,12 @@ def ref_file(tmp_path_factory, mos):
     return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
 
 
-def cli(argv, capsys) -> tuple[int, str, str]:
-    try:
-        main([str(a) for a in argv])
-        code = 0
-    except SystemExit as e:
-        code = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
-def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_file, capsys):
+def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_file, cli):
     """2 iterations, resume for 1 more, exported policies agree, eval reports velocity and gait."""
     run = tmp_path / "run"
-    code, out, err = cli(["train", ref_file, "--target", "0.6,0,0", "--iterations", "2", "--out", run, *TINY], capsys)
+    code, out, err = cli(["train", ref_file, "--target", "0.6,0,0", "--iterations", "2", "--out", run, *TINY])
     assert code == 0, err
     assert (run / "checkpoints" / "model_1.pt").exists()
     rows = list(csv.DictReader((run / "progress.csv").open()))
@@ -51,7 +42,7 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
     assert cfg["train"]["env"]["target"] == [0.6, 0.0, 0.0]
     assert list(run.glob("tb/events.out.tfevents.*"))
 
-    code, _, err = cli(["train", ref_file, "--resume", run, "--iterations", "1"], capsys)
+    code, _, err = cli(["train", ref_file, "--resume", run, "--iterations", "1"])
     assert code == 0, err
     rows = list(csv.DictReader((run / "progress.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
@@ -66,23 +57,23 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
     jit = torch.jit.load(str(run / "policy.pt"))
     assert jit(torch.zeros(1, n_obs)).shape == (1, len(meta["joint_names"]))
 
-    code, out, err = cli(["eval", run, "--seconds", "1", "--json", tmp_path / "eval.json"], capsys)
+    code, out, err = cli(["eval", run, "--seconds", "1", "--json", tmp_path / "eval.json"])
     assert code == 0, err
     assert "achieved vx" in out and "target +0.600" in out
     rep = json.loads((tmp_path / "eval.json").read_text())
     assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and rep["falls"] >= 0
 
     png = tmp_path / "curves.png"
-    assert cli(["plot-run", run, run, "--out", png], capsys)[0] == 0
+    assert cli(["plot-run", run, run, "--out", png])[0] == 0
     assert png.stat().st_size > 10_000
 
 
-def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, capsys):
+def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, cli):
     """Training into a non-empty folder without --resume is refused, and nothing there changes."""
     run = tmp_path / "run"
     run.mkdir()
     (run / "keep.txt").write_text("x")
-    code, _, err = cli(["train", ref_file, "--iterations", "1", "--out", run, *TINY], capsys)
+    code, _, err = cli(["train", ref_file, "--iterations", "1", "--out", run, *TINY])
     assert code == 2 and "--resume" in err
     assert [p.name for p in run.iterdir()] == ["keep.txt"]
 
@@ -92,9 +83,9 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, capsys):
     (["--weights", "adamimic"], "unknown weighting"),
     (["--iterations", "0"], "must be >= 1"),
 ])
-def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, capsys, argv, match):
+def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, cli, argv, match):
     """Bad --target, --weights, counts: exit 2 with one line."""
-    code, _, err = cli(["train", ref_file, "--out", tmp_path / "r", *argv], capsys)
+    code, _, err = cli(["train", ref_file, "--out", tmp_path / "r", *argv])
     assert code == 2 and match in err and len(err.strip().splitlines()) == 1
 
 
