@@ -53,7 +53,7 @@ def main() -> None:
                   f"w^P {row['omega_mean']:.2f}  ep {row['episode_length_s']:.1f} s  vx {row['vx']:+.2f}", flush=True)
         return wall > budget
 
-    run = train(robot, ref, cfg, Path(args.out), on_iteration=on_iteration)
+    run = train(robot, ref, cfg, Path(args.out), reference_path=Path(args.ref), on_iteration=on_iteration)
     import csv
 
     rows = list(csv.DictReader((run / "progress.csv").open()))

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gaitref.atomic import atomic_output
 from gaitref.keyframes import APEX, BODY, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN
 
 if TYPE_CHECKING:
@@ -31,20 +30,12 @@ def _pyplot():
 
 def save_figure(fig: Figure, out: str | Path) -> Path:
     """Save atomically (temporary file, then rename) and close the figure."""
-    out = Path(out)
-    suffix = out.suffix or ".png"
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=suffix, dir=out.parent if str(out.parent) else ".")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_output(out) as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight")
     finally:
         _pyplot().close(fig)
-    return out
+    return Path(out)
 
 
 def plot_reference(ref: Reference, out: str | Path) -> Path:

@@ -12,7 +12,6 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from gaitref._version import __version__
+from gaitref.atomic import atomic_output
 from gaitref.errors import GaitParamError, IKError, ReferenceFileError
 from gaitref.gait import GaitParams
 from gaitref.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
@@ -246,19 +246,10 @@ def check_writable(path: str | Path) -> Path:
 def save(ref: Reference, path: str | Path) -> Path:
     """Write ``ref`` to ``path`` atomically (temporary file in the same folder, then rename)."""
     path = check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent if str(path.parent) else ".")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, meta=np.array(json.dumps(ref.meta, sort_keys=True)), **ref.arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_output(path) as tmp, tmp.open("wb") as f:
+        np.savez_compressed(f, meta=np.array(json.dumps(ref.meta, sort_keys=True)), **ref.arrays)
+        f.flush()
+        os.fsync(f.fileno())
     return path
 
 

@@ -8,12 +8,12 @@ EGL, software rendering on machines without a GPU) or ``osmesa``. The ``gaitref`
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from gaitref.atomic import atomic_output
 from gaitref.errors import GaitrefError
 
 
@@ -55,17 +55,10 @@ class VideoRecorder:
         self._renderer.close()
         if not self.frames:
             raise GaitrefError("no video frames were rendered")
-        folder = self.path.parent if str(self.path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".mp4", dir=folder)
-        os.close(fd)
-        try:
-            with imageio.get_writer(tmp, format="FFMPEG", fps=self.fps, codec="libx264", quality=7,
-                                    macro_block_size=8, ffmpeg_log_level="error") as w:
-                for f in self.frames:
-                    w.append_data(f)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_output(self.path) as tmp, imageio.get_writer(
+            tmp, format="FFMPEG", fps=self.fps, codec="libx264", quality=7, macro_block_size=8,
+            ffmpeg_log_level="error",
+        ) as w:
+            for f in self.frames:
+                w.append_data(f)
         return self.path

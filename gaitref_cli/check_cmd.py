@@ -52,6 +52,7 @@ def check(
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first import of mujoco
     from gaitref import plotting, reference
+    from gaitref.atomic import write_text_atomic
     from gaitref.errors import GaitrefError
     from gaitref.playback import check as run_check
     from gaitref_cli.reference_cmds import print_summary
@@ -80,9 +81,7 @@ def check(
     print_summary("reference run", _fmt_run(report.reference_run))
     print_summary("control run", _fmt_run(report.control_run))
     if json_out is not None:
-        tmp = json_out.with_name(f".{json_out.name}.tmp")
-        tmp.write_text(json.dumps(report.to_dict(), indent=2))
-        tmp.replace(json_out)
+        write_text_atomic(json_out, json.dumps(report.to_dict(), indent=2))
         print(f"wrote {json_out}")
     if plot is not None:
         plotting.plot_check(ref, {"reference": tr, "control": ctrl}, r.spec.fall_height, plot)

@@ -130,9 +130,11 @@ def evaluate(
     from rl.train import load_run_config
 
     cfg = load_run_config(run)
-    path = ref_path or Path(cfg.get("reference_path", ""))
-    if not path.is_file():
-        raise GaitrefError(f"pass --ref: the run's reference {str(path)!r} is not found")
+    saved = cfg.get("reference_path")
+    path = ref_path or (Path(saved) if saved else None)
+    if path is None or not path.is_file():
+        raise GaitrefError(f"pass --ref: the reference this run was trained on ({saved or 'not recorded'}) "
+                           "is not found")
     ref, r = reference.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
@@ -142,6 +144,8 @@ def evaluate(
     recorder = None
     cb = None
     if video is not None:
+        import mujoco
+
         from gaitref.video import VideoRecorder
 
         recorder = None
@@ -150,7 +154,9 @@ def evaluate(
             nonlocal recorder
             if recorder is None:
                 recorder = VideoRecorder(env.model, video, env.dt)
-            recorder(env.model, env.batch.get_data(0), k)
+            data = env.batch.get_data(0)  # the state only: compute kinematics for the renderer
+            mujoco.mj_forward(env.model, data)
+            recorder(env.model, data, k)
 
     rep = run_eval(r, ref, run, seconds, frame_callback=cb)
     t, a = rep.target, rep.achieved
@@ -162,7 +168,9 @@ def evaluate(
         "mean r^P / R*": f"{rep.mean_performance:.3f}",
     })
     if json_out is not None:
-        json_out.write_text(json.dumps(rep.to_dict(), indent=2))
+        from gaitref.atomic import write_text_atomic
+
+        write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
     if recorder is not None:
         recorder.close()
         print(f"wrote {video}")

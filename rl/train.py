@@ -149,7 +149,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         start_it = runner.current_learning_iteration + 1
     meta = policy_metadata(robot, ref, env, cfg)
     if not resume:
-        ref_file = str(Path(reference_path).resolve()) if reference_path is not None else ""
+        ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
         (run / "config.json").write_text(json.dumps({"train": cfg.to_dict(), "reference_path": ref_file, **meta},
                                                     indent=2))
 
