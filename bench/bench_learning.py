@@ -25,6 +25,7 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=30.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--bf16", action="store_true")
+    ap.add_argument("--entropy", type=float, default=None, help="PPO entropy coefficient (default: legged_gym's 0.01)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
 
@@ -37,7 +38,8 @@ def main() -> None:
     robot = load_robot(ref.meta["robot"]["name"])
     target = tuple(float(x) for x in args.target.split(","))
     cfg = TrainConfig(env=EnvConfig(num_envs=args.envs, target=target, weighting=args.weights),
-                      ppo=PPOConfig(num_steps_per_env=args.steps, mixed_precision=args.bf16),
+                      ppo=PPOConfig(num_steps_per_env=args.steps, mixed_precision=args.bf16,
+                                    **({} if args.entropy is None else {"entropy_coef": args.entropy})),
                       iterations=100000, save_interval=50, seed=args.seed)
     budget = args.minutes * 60
     t0 = time.perf_counter()

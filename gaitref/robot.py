@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import fnmatch
 import hashlib
-import importlib.metadata
 import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -95,6 +94,8 @@ class RobotSpec:
 
 def example_robot_data_dir() -> Path:
     """Folder ``.../share/example-robot-data/robots`` of the installed example-robot-data."""
+    import importlib.metadata
+
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError as e:

@@ -13,16 +13,11 @@ RobotOpt = Annotated[
 
 
 def print_summary(title: str, rows: dict[str, str]) -> None:
-    """Print a two-column table of figures."""
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title=title, show_header=False, title_justify="left")
-    table.add_column(style="bold")
-    table.add_column()
+    """Print a two-column table of figures (plain text: `make` must start fast, rich costs 25 ms)."""
+    width = max(len(k) for k in rows)
+    print(title)
     for k, v in rows.items():
-        table.add_row(k, str(v))
-    Console().print(table)
+        print(f"  {k:<{width}}  {v}")
 
 
 def make(
