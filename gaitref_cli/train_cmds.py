@@ -38,6 +38,10 @@ def train(
     ] = "256,128,64",
     save_interval: Annotated[int, typer.Option(help="Write a checkpoint every this many iterations.")] = 50,
     bf16: Annotated[bool, typer.Option(help="bf16 autocast in the PPO update (faster on some CPUs).")] = False,
+    entropy_coef: Annotated[
+        float, typer.Option(help="PPO entropy coefficient (legged_gym: 0.01; 0.001 learns faster here, "
+                                 "see docs/training.md).")
+    ] = 0.01,
     out: Annotated[
         Path | None, typer.Option(help="Run folder to create. Default: runs/<ref>_<weights>_<target>.")
     ] = None,
@@ -68,10 +72,12 @@ def train(
             raise GaitrefError(f"--hidden must be comma-separated integers, got {hidden!r}") from e
         if iterations < 1 or envs < 1 or steps < 1 or save_interval < 1:
             raise GaitrefError("--iterations, --envs, --steps and --save-interval must be >= 1")
+        if entropy_coef < 0:
+            raise GaitrefError(f"--entropy-coef must be >= 0 (got {entropy_coef})")
         cfg = TrainConfig(
             env=EnvConfig(num_envs=envs, target=_parse_target(target), weighting=weights),
             ppo=PPOConfig(num_steps_per_env=steps, actor_hidden=hidden_dims, critic_hidden=hidden_dims,
-                          mixed_precision=bf16),
+                          mixed_precision=bf16, entropy_coef=entropy_coef),
             iterations=iterations, save_interval=save_interval, seed=seed,
         )
         tgt = "_".join(f"{x:g}" for x in cfg.env.target)
