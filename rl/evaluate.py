@@ -14,7 +14,7 @@ from gaitref.errors import GaitrefError
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import EnvConfig, TrainConfig
-from rl.env import MimicEnv
+from rl.env import MimicEnv, quat_rotate_inverse
 
 _CONTACT_Z = 0.005  # [m] a sole below this height counts as on the floor
 
@@ -69,8 +69,6 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *,
             fell = bool(done[0]) and not bool(extras["time_outs"][0])
             falls += int(fell)
             qvel = env._qvel[0]
-            from rl.env import quat_rotate_inverse
-
             v.append(np.r_[quat_rotate_inverse(env._qpos[:1, 3:7], qvel[None, :3])[0, :2], qvel[5]])
             z = sole_z[0, sole, 2]
             height.append(z.copy())

@@ -27,7 +27,6 @@ import os
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -56,13 +55,6 @@ class Interrupted(GaitrefError):
     def __init__(self, message: str, checkpoint: Path) -> None:
         super().__init__(message)
         self.checkpoint = checkpoint
-
-
-@dataclass
-class IterationLog:
-    """One row of ``progress.csv``."""
-
-    values: dict[str, float]
 
 
 def _check_finite(obs: Any, rewards: torch.Tensor, env: MimicEnv, it: int, step: int) -> None:
