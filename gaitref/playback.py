@@ -210,8 +210,7 @@ class CheckReport:
 
 def reference_base_pose(ref: Reference, t: float) -> np.ndarray:
     """The reference's planar base pose (x, y, yaw) at time ``t`` [s]; past its end, the command continues it."""
-    yaw = 2 * np.arctan2(ref.base_quat_xyzw[:, 2], ref.base_quat_xyzw[:, 3])
-    yaw = np.unwrap(yaw)
+    yaw = ref.base_yaw
     last = ref.time[-1]
     if t <= last:
         return np.array([np.interp(t, ref.time, ref.base_pos[:, 0]), np.interp(t, ref.time, ref.base_pos[:, 1]),

@@ -66,6 +66,12 @@ class Reference:
         return tuple(self.meta["joint_names"])
 
     @property
+    def base_yaw(self) -> np.ndarray:
+        """Unwrapped base yaw ``(n,)`` [rad] from ``base_quat_xyzw`` (the base only yaws)."""
+        q = self.arrays["base_quat_xyzw"]
+        return np.unwrap(2 * np.arctan2(q[:, 2], q[:, 3]))
+
+    @property
     def dt(self) -> float:
         return float(self.meta["dt"])
 

@@ -155,9 +155,9 @@ class MimicEnv(VecEnv):
         m, ref = self.model, self.ref
         d = mujoco.MjData(m)
         qpos, qvel = [], []
+        base_yaw = ref.base_yaw
         for k in range(start, stop):
-            yaw = 2 * np.arctan2(ref.base_quat_xyzw[k, 2], ref.base_quat_xyzw[k, 3])
-            c, s = np.cos(-yaw), np.sin(-yaw)
+            c, s = np.cos(-base_yaw[k]), np.sin(-base_yaw[k])
             Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
             set_state(m, d, self.index, np.array([0.0, 0.0, ref.base_pos[k, 2]]), np.array([0, 0, 0, 1.0]),
                       ref.joint_pos[k], Rz @ ref.base_lin_vel[k], Rz @ ref.base_ang_vel[k], ref.joint_vel[k])
