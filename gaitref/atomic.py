@@ -1,30 +1,87 @@
-"""Atomic file output: write to a temporary file in the target's folder, then rename it into place.
+"""File output that never leaves a half-written file: check the target first, write a temporary, rename.
 
-An interrupted or failed write leaves neither a partial file at the target nor a stray temporary.
+:func:`check_writable` validates an output path (and its suffix) before any work starts;
+:func:`atomic_output` yields a temporary file in the target's folder and renames it into
+place only when the body completed. An interrupted or failed write leaves neither a partial
+file at the target nor a stray temporary, and the previous file at the target is unchanged.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+from gaitref.errors import OutputError
+
+#: Figure formats gaitref writes (matplotlib back ends that need nothing extra).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def check_writable(path: str | Path, suffixes: Iterable[str] | None = None, *, what: str = "") -> Path:
+    """Raise :class:`OutputError` unless ``path`` can be written: its folder exists, is a folder and is
+    writable, ``path`` is not a folder, and (with ``suffixes``) its suffix is one of them."""
+    path = Path(path)
+    label = f"{what} {path}".strip()
+    if suffixes is not None:
+        allowed = tuple(suffixes)
+        if path.suffix.lower() not in allowed:
+            raise OutputError(f"cannot write {label}: unsupported file type {path.suffix or '(none)'!r} "
+                              f"(use {', '.join(allowed)})")
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise OutputError(f"cannot write {label}: it is a folder")
+    for parent in (folder, *folder.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputError(f"cannot write {label}: {parent} is a file, not a folder")
+            break
+    if not folder.is_dir():
+        raise OutputError(f"cannot write {label}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write {label}: folder {folder} is not writable")
+    return path
+
+
+def check_creatable_folder(path: str | Path, *, what: str = "folder") -> Path:
+    """Raise :class:`OutputError` unless folder ``path`` exists or can be created (its nearest existing
+    ancestor is a writable folder)."""
+    path = Path(path)
+    for parent in (path, *path.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputError(f"cannot create {what} {path}: {parent} is a file, not a folder")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise OutputError(f"cannot create {what} {path}: {parent} is not writable")
+            return path
+    return path
 
 
 @contextmanager
 def atomic_output(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path (same folder and suffix as ``path``); on success rename it to ``path``."""
+    """Yield a temporary path (same folder and suffix as ``path``); on success rename it to ``path``.
+
+    Errors of the file system (no space, permission, a read-only or virtual file system) are
+    raised as :class:`OutputError` naming ``path``, never the temporary.
+    """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=folder)
-    os.close(fd)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp", dir=folder)
+        os.close(fd)
+    except OSError as e:
+        raise OutputError(f"cannot write {path}: {e.strerror or e}") from e
     try:
         yield Path(tmp)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise OutputError(f"cannot write {path}: {e.strerror or e}") from e
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -34,4 +91,13 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     """Write ``text`` to ``path`` atomically."""
     with atomic_output(path) as tmp:
         tmp.write_text(text)
+    return Path(path)
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically, flushed to disk before the rename."""
+    with atomic_output(path) as tmp, tmp.open("wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
     return Path(path)

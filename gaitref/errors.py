@@ -47,3 +47,11 @@ class IKError(GaitrefError):
 
 class SimulationError(GaitrefError):
     """The physics diverged or a simulation set-up is invalid."""
+
+
+class OutputError(GaitrefError):
+    """An output file cannot be written (folder missing, not writable, unsupported type, disk full)."""
+
+
+class ConfigError(GaitrefError, ValueError):
+    """A training or command-line setting is out of its valid range or of the wrong type."""

@@ -7,9 +7,17 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 from gaitref.errors import GaitParamError
+from gaitref.validate import is_number, number_problem
 
 #: Sample period of references [s]: the paper's 50 Hz policy rate.
 REFERENCE_DT = 0.02
+#: Sane upper bounds of the parameters (a reference is a few seconds of walking, not a day).
+MAX_SPEED = 10.0  # [m/s]
+MAX_YAW_RATE = 10.0  # [rad/s]
+MAX_STEP_PERIOD = 5.0  # [s]
+MAX_LENGTH = 10.0  # [m]
+MAX_CYCLES = 1000
+MAX_FRAMES = 90_000  # 30 minutes at 50 Hz
 
 
 @dataclass(frozen=True)
@@ -43,22 +51,27 @@ class GaitParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+            if not is_number(v) or not math.isfinite(v):
                 raise GaitParamError(f"{f.name} must be a finite number (got {v!r})")
-        if self.step_period <= 0:
-            raise GaitParamError(f"step_period must be > 0 s (got {self.step_period})")
-        if not 0.0 <= self.double_support <= 0.8:
-            raise GaitParamError(f"double_support must be in [0, 0.8] (got {self.double_support})")
-        if self.swing_height <= 0:
-            raise GaitParamError(f"swing_height must be > 0 m (got {self.swing_height})")
-        if self.body_height <= 0:
-            raise GaitParamError(f"body_height must be > 0 m (got {self.body_height})")
-        if self.foot_spacing <= 0:
-            raise GaitParamError(f"foot_spacing must be > 0 m (got {self.foot_spacing})")
-        if int(self.cycles) != self.cycles or self.cycles < 2:
-            raise GaitParamError(f"cycles must be a whole number >= 2 (got {self.cycles})")
+        checks = (
+            number_problem("vx", self.vx, -MAX_SPEED, MAX_SPEED, why="m/s; no casual reference is that fast"),
+            number_problem("vy", self.vy, -MAX_SPEED, MAX_SPEED, why="m/s; no casual reference is that fast"),
+            number_problem("wz", self.wz, -MAX_YAW_RATE, MAX_YAW_RATE, why="rad/s"),
+            number_problem("step_period", self.step_period, 0.0, MAX_STEP_PERIOD, lo_open=True, why="s"),
+            number_problem("double_support", self.double_support, 0.0, 0.8),
+            number_problem("swing_height", self.swing_height, 0.0, MAX_LENGTH, lo_open=True, why="m"),
+            number_problem("body_height", self.body_height, 0.0, MAX_LENGTH, lo_open=True, why="m"),
+            number_problem("foot_spacing", self.foot_spacing, 0.0, MAX_LENGTH, lo_open=True, why="m"),
+            number_problem("cycles", self.cycles, 2, MAX_CYCLES, integer=True),
+        )
+        for problem in checks:
+            if problem:
+                raise GaitParamError(problem)
         if self.dt <= 0 or self.dt > self.step_period / 4:
             raise GaitParamError(f"dt must be in (0, step_period/4] s (got {self.dt})")
+        if self.n_frames > MAX_FRAMES:
+            raise GaitParamError(f"the reference would have {self.n_frames} frames, more than {MAX_FRAMES} "
+                                 f"({MAX_FRAMES * self.dt / 60:.0f} minutes): use fewer --cycles or a shorter --period")
         per_cycle = 2 * self.step_period / self.dt
         if abs(per_cycle - round(per_cycle)) > 1e-6:
             lo = math.floor(per_cycle) * self.dt / 2

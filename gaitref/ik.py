@@ -111,7 +111,7 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
                 J[i] = pin.getFrameJacobian(model, data, feet[i], local)[:, v_idx[i]]
             q[q_idx] = np.minimum(np.maximum(q[q_idx] + _step(J, e, s.damping), lo), hi)
             iterations[k] = it + 1
-        if err >= s.tolerance:
+        if not err < s.tolerance:  # also catches NaN, for which every comparison is false
             err, e, q = best
             which = "left" if np.abs(e[0]).max() >= np.abs(e[1]).max() else "right"
             leg = 0 if which == "left" else 1

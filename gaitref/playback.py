@@ -25,7 +25,10 @@ from gaitref.keyframes import body_pose
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.validate import number_problem
 
+#: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
+MAX_CHECK_S = 600.0
 _AIRBORNE_SAMPLES = 2
 _SATURATION = 0.999  # |force| >= this fraction of the limit counts as saturated
 
@@ -268,12 +271,19 @@ def analyse(robot: Robot, ref: Reference, tr: Trace, *, hold_first: bool) -> Run
     )
 
 
+def check_duration(duration: float) -> float:
+    """``duration`` [s] if it is a finite number in (0, MAX_CHECK_S]; else a SimulationError saying why."""
+    problem = number_problem("duration", duration, 0.0, MAX_CHECK_S, lo_open=True,
+                             why="s; a check simulates at most ten minutes")
+    if problem:
+        raise SimulationError(problem)
+    return float(duration)
+
+
 def check(robot: Robot, ref: Reference, duration: float | None = None, *,
           physics: PhysicsConfig | None = None, frame_callback: Any = None) -> tuple[CheckReport, Trace, Trace]:
     """Play ``ref`` open loop and hold its first posture, both for ``duration`` [s] (default: the reference's)."""
-    duration = float(duration if duration is not None else ref.duration)
-    if not duration > 0:
-        raise ReferenceFileError(f"duration must be > 0 s (got {duration})")
+    duration = check_duration(duration if duration is not None else ref.duration)
     physics = physics or PhysicsConfig()
     model = build_model(robot, physics)
     tr = play(robot, ref, duration, physics=physics, frame_callback=frame_callback, model=model)

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,10 +22,12 @@ import numpy as np
 
 from gaitref._version import __version__
 from gaitref.atomic import atomic_output
+from gaitref.atomic import check_writable as _check_writable
 from gaitref.errors import GaitParamError, IKError, ReferenceFileError
-from gaitref.gait import GaitParams
+from gaitref.gait import MAX_FRAMES, GaitParams
 from gaitref.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
 from gaitref.robot import Robot
+from gaitref.validate import number_problem, string_list_problem, unknown_keys_problem
 
 FORMAT_VERSION = 1
 SUPPORTED_VERSIONS = (1,)
@@ -149,10 +152,12 @@ _COMMAND_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s", "swing_height": "m", 
 
 
 def reachable_range(robot: Robot, params: GaitParams, field: str, *, iterations: int = 14) -> tuple[float, float]:
-    """Range of ``field`` (others fixed) over which IK realises every frame, by bisection.
+    """Range of ``field`` (others fixed) over which IK realises every frame.
 
-    Searches from a known-reachable anchor (0 for the command, the robot default otherwise)
-    on both sides up to the requested magnitude or twice the anchor. Uses two cycles.
+    From a known-reachable anchor (0 for the command, the robot default otherwise), each side
+    is bracketed by doubling a step (from 0.05) up to the requested magnitude, then bisected.
+    Uses two cycles. The requested value only bounds the search, so an absurd request still
+    reports the true range.
     """
     base = params.with_(cycles=2)
     anchor = 0.0 if field in ("vx", "vy", "wz") else float(robot.spec.gait_defaults.get(field, getattr(params, field)))
@@ -169,13 +174,21 @@ def reachable_range(robot: Robot, params: GaitParams, field: str, *, iterations:
     span = max(abs(getattr(params, field) - anchor), abs(anchor), 1.0)
     bounds = []
     for direction in (-1.0, 1.0):
-        good, bad = anchor, anchor + direction * span
-        if ok(bad):
-            bounds.append(bad)
-            continue
-        for _ in range(iterations):
-            mid = 0.5 * (good + bad)
-            good, bad = (mid, bad) if ok(mid) else (good, mid)
+        good, step = anchor, 0.05
+        bad = None
+        while bad is None:
+            trial = anchor + direction * min(step, span)
+            if ok(trial):
+                good = trial
+                if step >= span:
+                    break
+                step *= 2.0
+            else:
+                bad = trial
+        if bad is not None:
+            for _ in range(iterations):
+                mid = 0.5 * (good + bad)
+                good, bad = (mid, bad) if ok(mid) else (good, mid)
         bounds.append(good)
     return bounds[0], bounds[1]
 
@@ -237,21 +250,21 @@ def make_reference(robot: Robot, params: GaitParams) -> Reference:
 
 
 def check_writable(path: str | Path) -> Path:
-    """Raise ReferenceFileError unless ``path`` can be written (its folder exists and is writable)."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise ReferenceFileError(f"cannot write {path}: it is a folder")
-    if not folder.is_dir():
-        raise ReferenceFileError(f"cannot write {path}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise ReferenceFileError(f"cannot write {path}: folder {folder} is not writable")
-    return path
+    """Raise :class:`~gaitref.errors.OutputError` unless a reference can be written at ``path``."""
+    return _check_writable(path)
 
 
 def save(ref: Reference, path: str | Path) -> Path:
-    """Write ``ref`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+    """Validate ``ref`` (as :func:`load` would) and write it to ``path`` atomically.
+
+    Raises:
+        ReferenceFileError: an array or metadata field is invalid (e.g. NaN from IK); nothing is written
+            and a previous file at ``path`` stays as it was.
+    """
     path = check_writable(path)
+    problem = validate(ref.arrays, ref.meta)
+    if problem:
+        raise ReferenceFileError(f"refusing to write {path}: {problem}")
     with atomic_output(path) as tmp, tmp.open("wb") as f:
         np.savez_compressed(f, meta=np.array(json.dumps(ref.meta, sort_keys=True)), **ref.arrays)
         f.flush()
@@ -261,6 +274,135 @@ def save(ref: Reference, path: str | Path) -> Path:
 
 def _fail(path: Path, why: str) -> ReferenceFileError:
     return ReferenceFileError(f"{path}: {why}")
+
+
+_META_KEYS = frozenset({
+    "format_version", "gaitref_version", "robot", "joint_names", "imitated_joints", "dt", "gait",
+    "frames_per_cycle", "steady_cycle", "keyframe_columns", "ik", "content_hash",
+})
+_IK_NUMBERS = ("residual_max", "residual_mean", "iterations_mean", "joint_limit_margin", "speed_ratio_max")
+_IK_JOINTS = ("joint_limit_margin_joint", "speed_ratio_joint")
+
+
+def _meta_problem(meta: dict[str, Any], n: int) -> str | None:
+    """Why the metadata of a reference with ``n`` frames is invalid: types, ranges, cross-references."""
+    missing = sorted(_META_KEYS - set(meta))
+    if missing:
+        return f"metadata lacks {missing}"
+    problem = unknown_keys_problem("metadata", meta, _META_KEYS)
+    if problem:
+        return problem
+    if meta["format_version"] not in SUPPORTED_VERSIONS or isinstance(meta["format_version"], bool):
+        return (f"unknown format_version {meta['format_version']!r} (this gaitref reads {list(SUPPORTED_VERSIONS)}); "
+                "re-create the file with `gaitref make`")
+    robot = meta["robot"]
+    if (not isinstance(robot, dict) or not isinstance(robot.get("name"), str) or not robot["name"]
+            or not isinstance(robot.get("model_hash"), str) or set(robot) != {"name", "model_hash"}):
+        return "metadata 'robot' must be {\"name\": str, \"model_hash\": str}"
+    for key in ("gaitref_version", "content_hash"):
+        if not isinstance(meta[key], str):
+            return f"metadata {key!r} must be a string"
+    joints = meta["joint_names"]
+    problem = string_list_problem("metadata 'joint_names'", joints) or string_list_problem(
+        "metadata 'imitated_joints'", meta["imitated_joints"])
+    if problem:
+        return problem
+    stray = [j for j in meta["imitated_joints"] if j not in joints]
+    if stray:
+        return f"metadata 'imitated_joints' names joints that are not in 'joint_names': {stray}"
+    if meta["keyframe_columns"] != list(KEYFRAME_COLUMNS):
+        return f"metadata 'keyframe_columns' must be {list(KEYFRAME_COLUMNS)}"
+    if not isinstance(meta["gait"], dict):
+        return "metadata 'gait' must be a table of gait parameters"
+    try:
+        gait = GaitParams.from_dict(meta["gait"])
+    except (GaitParamError, TypeError) as e:
+        return f"invalid gait parameters: {e}"
+    problem = number_problem("metadata 'dt'", meta["dt"], 0.0, 1.0, lo_open=True, why="s")
+    if problem:
+        return problem
+    if abs(meta["dt"] - gait.dt) > 1e-12:
+        return f"metadata 'dt' {meta['dt']} disagrees with the gait's dt {gait.dt}"
+    fpc = meta["frames_per_cycle"]
+    if not isinstance(fpc, int) or isinstance(fpc, bool) or fpc != gait.frames_per_cycle:
+        return f"metadata 'frames_per_cycle' must be the gait's {gait.frames_per_cycle} (got {fpc!r})"
+    sc = meta["steady_cycle"]
+    if (not isinstance(sc, list) or len(sc) != 2 or not all(isinstance(x, int) and not isinstance(x, bool) for x in sc)
+            or not 0 <= sc[0] < sc[1] <= n or sc[1] - sc[0] != fpc):
+        return f"metadata 'steady_cycle' must be [start, start + {fpc}] within the {n} frames (got {sc!r})"
+    ik = meta["ik"]
+    if not isinstance(ik, dict):
+        return "metadata 'ik' must be a table"
+    for key in _IK_NUMBERS:
+        problem = number_problem(f"metadata 'ik.{key}'", ik.get(key))
+        if problem:
+            return problem
+    for key in _IK_JOINTS:
+        if ik.get(key) not in joints:
+            return f"metadata 'ik.{key}' must name one of the joints (got {ik.get(key)!r})"
+    return None
+
+
+def validate(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str | None:
+    """Why ``arrays`` and ``meta`` do not form a valid reference of format v1 (``None`` if they do).
+
+    The one validation shared by :func:`save` (before writing) and :func:`load` (after reading).
+    """
+    if "time" not in arrays or "keyframes" not in arrays:
+        return "missing arrays 'time' / 'keyframes'"
+    n = len(arrays["time"])
+    problem = _meta_problem(meta, n)
+    if problem:
+        return problem
+    missing = set(ARRAY_FIELDS) - set(arrays)
+    if missing:
+        return f"missing arrays {sorted(missing)}"
+    extra = set(arrays) - set(ARRAY_FIELDS)
+    if extra:
+        return f"unexpected arrays {sorted(extra)}"
+    sizes = {"n": n, "j": len(meta["joint_names"]), "k": len(arrays["keyframes"])}
+    for name, (kind, shape) in ARRAY_FIELDS.items():
+        a = arrays[name]
+        want = tuple(sizes[s] if isinstance(s, str) else s for s in shape)
+        if a.dtype.kind != kind or a.shape != want:
+            return f"array {name!r} has dtype {a.dtype} shape {a.shape}, expected kind {kind!r} shape {want}"
+        if kind == "f" and not np.all(np.isfinite(a)):
+            return f"array {name!r} contains NaN or infinite values"
+    if list(arrays["joint_names"]) != list(meta["joint_names"]):
+        return "joint_names array disagrees with the metadata"
+    if n < 2 or np.any(np.diff(arrays["time"]) <= 0):
+        return "time must hold at least two strictly increasing samples"
+    if np.any((arrays["phase"] < 0) | (arrays["phase"] >= 1)):
+        return "phase must lie in [0, 1)"
+    if _content_hash(arrays, meta) != meta["content_hash"]:
+        return "content hash mismatch: the file was modified or is corrupt"
+    return None
+
+
+#: Largest array a reference file may declare (elements): MAX_FRAMES frames of up to 256 joints.
+MAX_ARRAY_ELEMENTS = MAX_FRAMES * 256
+
+
+def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """All members of the ``.npz`` at ``path``, after checking each header's dtype and size."""
+    with zipfile.ZipFile(path) as zf:
+        names = zf.namelist()
+        if len(names) > 2 * len(ARRAY_FIELDS):
+            raise ValueError(f"{len(names)} members, far more than a reference has")
+        for member in names:
+            if not member.endswith(".npy"):
+                raise ValueError(f"member {member!r} is not a .npy array")
+            with zf.open(member) as f:
+                version = np.lib.format.read_magic(f)
+                read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                               else np.lib.format.read_array_header_2_0)
+                shape, _, dtype = read_header(f, max_header_size=10_000)
+            if dtype.hasobject:
+                raise ValueError(f"array {member[:-4]!r} holds Python objects (refused: files are never unpickled)")
+            if math.prod(shape) > MAX_ARRAY_ELEMENTS:
+                raise ValueError(f"array {member[:-4]!r} declares shape {shape}, larger than any reference")
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
 
 
 def load_with_robot(path: str | Path, robot: str | Path | None = None) -> tuple[Reference, Robot]:
@@ -277,57 +419,38 @@ def load_with_robot(path: str | Path, robot: str | Path | None = None) -> tuple[
 
 
 def load(path: str | Path, robot: Robot | None = None) -> Reference:
-    """Read and validate a reference file; with ``robot``, also check it was made for that model."""
+    """Read and validate a reference file; with ``robot``, also check it was made for that model.
+
+    Never unpickles; any corruption (truncated, bit-flipped, crafted) is a :class:`ReferenceFileError`.
+    """
     path = Path(path)
+    if path.is_dir():
+        raise _fail(path, "is a folder, not a reference file")
     if not path.is_file():
         raise _fail(path, "no such file")
-    if not zipfile.is_zipfile(path):
-        raise _fail(path, "not an .npz reference file (not a zip archive)")
     try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        if not zipfile.is_zipfile(path):
+            raise _fail(path, "not an .npz reference file (not a zip archive)")
+        data = _read_arrays(path)
+    except ReferenceFileError:
+        raise
+    except (OSError, ValueError, KeyError, EOFError, RuntimeError, MemoryError, zipfile.BadZipFile, zlib.error,
+            NotImplementedError) as e:
         raise _fail(path, f"not a readable .npz reference file ({e.__class__.__name__}: {e})") from e
     if "meta" not in data:
         raise _fail(path, "no 'meta' entry: not a gaitref reference file")
+    meta_arr = data.pop("meta")
+    if meta_arr.dtype.kind != "U" or meta_arr.shape != ():
+        raise _fail(path, "'meta' entry is not a JSON string")
     try:
-        meta = json.loads(str(data.pop("meta")))
-    except (json.JSONDecodeError, TypeError) as e:
+        meta = json.loads(str(meta_arr))
+    except (json.JSONDecodeError, RecursionError) as e:
         raise _fail(path, f"metadata is not valid JSON ({e})") from e
     if not isinstance(meta, dict):
         raise _fail(path, "metadata is not a JSON object")
-    version = meta.get("format_version")
-    if version not in SUPPORTED_VERSIONS:
-        raise _fail(path, f"unknown format_version {version!r} (this gaitref reads {list(SUPPORTED_VERSIONS)}); "
-                          "re-create the file with `gaitref make`")
-    for key in ("robot", "joint_names", "imitated_joints", "dt", "gait", "ik", "content_hash", "steady_cycle"):
-        if key not in meta:
-            raise _fail(path, f"metadata lacks {key!r}")
-    missing = set(ARRAY_FIELDS) - set(data)
-    if missing:
-        raise _fail(path, f"missing arrays {sorted(missing)}")
-    n, j, k = len(data["time"]), len(meta["joint_names"]), len(data["keyframes"])
-    sizes = {"n": n, "j": j, "k": k}
-    for name, (kind, shape) in ARRAY_FIELDS.items():
-        a = data[name]
-        want = tuple(sizes[s] if isinstance(s, str) else s for s in shape)
-        if a.dtype.kind != kind or a.shape != want:
-            raise _fail(path, f"array {name!r} has dtype {a.dtype} shape {a.shape}, "
-                              f"expected kind {kind!r} shape {want}")
-        if kind == "f" and not np.all(np.isfinite(a)):
-            raise _fail(path, f"array {name!r} contains NaN or infinite values")
-    if list(data["joint_names"]) != list(meta["joint_names"]):
-        raise _fail(path, "joint_names array disagrees with the metadata")
-    if n < 2 or np.any(np.diff(data["time"]) <= 0):
-        raise _fail(path, "time must hold at least two strictly increasing samples")
-    if np.any((data["phase"] < 0) | (data["phase"] >= 1)):
-        raise _fail(path, "phase must lie in [0, 1)")
-    if _content_hash(data, meta) != meta["content_hash"]:
-        raise _fail(path, "content hash mismatch: the file was modified or is corrupt")
-    try:
-        GaitParams.from_dict(meta["gait"])
-    except (GaitParamError, TypeError) as e:
-        raise _fail(path, f"invalid gait parameters: {e}") from e
+    problem = validate(data, meta)
+    if problem:
+        raise _fail(path, problem)
     if robot is not None:
         if meta["robot"]["name"] != robot.name:
             raise _fail(path, f"made for robot {meta['robot']['name']!r}, not {robot.name!r}")

@@ -14,7 +14,12 @@ from __future__ import annotations
 
 import fnmatch
 import hashlib
+import os
+import sys
+import tempfile
 import tomllib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -23,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import RobotSpecError
+from gaitref.validate import number_problem, string_list_problem, unknown_keys_problem
 
 
 def _robots_dir() -> Path:
@@ -123,27 +129,161 @@ def _resolve_spec_path(name_or_path: str | Path) -> Path:
     )
 
 
-def _need(d: dict[str, Any], key: str, where: str) -> Any:
-    if key not in d:
-        raise RobotSpecError(f"{where}: missing key {key!r}")
-    return d[key]
+def _table(raw: dict[str, Any], key: str, where: str, problems: list[str], *, required: bool = True) -> dict[str, Any]:
+    value = raw.get(key)
+    if value is None:
+        if required:
+            problems.append(f"missing [{key}] table")
+        return {}
+    if not isinstance(value, dict):
+        problems.append(f"{key} must be a table ([{key}]), got {type(value).__name__}")
+        return {}
+    return value
+
+
+def _string(table: dict[str, Any], key: str, where: str, problems: list[str]) -> str:
+    value = table.get(key)
+    if value is None:
+        problems.append(f"{where}missing key {key!r}")
+        return ""
+    if not isinstance(value, str) or not value:
+        problems.append(f"{where}{key} must be a non-empty string (got {value!r})")
+        return ""
+    return value
+
+
+def _number(table: dict[str, Any], key: str, where: str, problems: list[str], lo: float | None = None, *,
+            lo_open: bool = False, default: float | None = None) -> float:
+    if key not in table:
+        if default is None:
+            problems.append(f"{where}missing key {key!r}")
+            return 1.0
+        return default
+    problem = number_problem(f"{where}{key}", table[key], lo, lo_open=lo_open)
+    if problem:
+        problems.append(problem)
+        return 1.0
+    return float(table[key])
+
+
+def _names(table: dict[str, Any], key: str, where: str, problems: list[str]) -> tuple[str, ...]:
+    if key not in table:
+        problems.append(f"{where}missing key {key!r}")
+        return ()
+    problem = string_list_problem(f"{where}{key}", table[key])
+    if problem:
+        problems.append(problem)
+        return ()
+    return tuple(table[key])
+
+
+def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[str]]:
+    """Every field of a spec file, type- and range-checked; returns the values and *all* problems."""
+    problems: list[str] = []
+    p = unknown_keys_problem("top level", raw, _SPEC_KEYS)
+    if p:
+        problems.append(p)
+    out: dict[str, Any] = {
+        "name": _string(raw, "name", "", problems), "urdf": _string(raw, "urdf", "", problems),
+        "base_link": _string(raw, "base_link", "", problems),
+        "fall_height": _number(raw, "fall_height", "", problems, 0.0, lo_open=True),
+    }
+    feet = _table(raw, "feet", str(path), problems)
+    if feet:
+        p = unknown_keys_problem("[feet]", feet, {"left", "right"})
+        problems += [p] if p else []
+    out["left_sole"] = _string(feet, "left", "[feet] ", problems) if feet else ""
+    out["right_sole"] = _string(feet, "right", "[feet] ", problems) if feet else ""
+    legs = _table(raw, "legs", str(path), problems)
+    if legs:
+        p = unknown_keys_problem("[legs]", legs, {"left", "right"})
+        problems += [p] if p else []
+    out["left_leg"] = _names(legs, "left", "[legs] ", problems) if legs else ()
+    out["right_leg"] = _names(legs, "right", "[legs] ", problems) if legs else ()
+    if legs and out["left_leg"] and out["right_leg"] and len(out["left_leg"]) != len(out["right_leg"]):
+        problems.append("[legs] left and right must list the same number of joints")
+    imitation = _table(raw, "imitation", str(path), problems, required=False)
+    p = unknown_keys_problem("[imitation]", imitation, {"joints"})
+    problems += [p] if p else []
+    joints = imitation.get("joints", "legs")
+    if joints == "legs":
+        out["imitated"] = out["left_leg"] + out["right_leg"]
+    else:
+        p = string_list_problem("[imitation] joints", joints)
+        if p:
+            problems.append(p + ' (or "legs")')
+        out["imitated"] = () if p else tuple(joints)
+    nominal = _table(raw, "nominal", str(path), problems, required=False)
+    out["nominal"] = {}
+    for k, v in nominal.items():
+        p = number_problem(f"[nominal] {k}", v)
+        if p:
+            problems.append(p)
+        else:
+            out["nominal"][k] = float(v)
+    groups = []
+    actuators = raw.get("actuators")
+    if not isinstance(actuators, list) or not actuators or not all(isinstance(g, dict) for g in actuators):
+        problems.append("[[actuators]] must be one or more tables of joints, kp, kd")
+        actuators = []
+    for i, g in enumerate(actuators):
+        where = f"[[actuators]] #{i + 1} "
+        p = unknown_keys_problem(where.strip(), g, _ACTUATOR_KEYS)
+        problems += [p] if p else []
+        groups.append(ActuatorGroup(
+            patterns=_names(g, "joints", where, problems), kp=_number(g, "kp", where, problems, 0.0, lo_open=True),
+            kd=_number(g, "kd", where, problems, 0.0),
+            armature=_number(g, "armature", where, problems, 0.0, default=0.0),
+            frictionloss=_number(g, "frictionloss", where, problems, 0.0, default=0.0),
+        ))
+    out["actuators"] = tuple(groups)
+    gait = _table(raw, "gait", str(path), problems)
+    p = unknown_keys_problem("[gait]", gait, _GAIT_KEYS)
+    problems += [p] if p else []
+    out["gait_defaults"] = {}
+    for k, v in gait.items():
+        if k in _GAIT_KEYS:
+            q = number_problem(f"[gait] {k}", v)
+            if q:
+                problems.append(q)
+            else:
+                out["gait_defaults"][k] = float(v)
+    frames = []
+    for name, f in _table(raw, "frames", str(path), problems, required=False).items():
+        where = f"[frames.{name}] "
+        if not isinstance(f, dict):
+            problems.append(f"{where.strip()} must be a table with parent and xyz")
+            continue
+        p = unknown_keys_problem(where.strip(), f, {"parent", "xyz"})
+        problems += [p] if p else []
+        xyz = f.get("xyz", [0.0, 0.0, 0.0])
+        if not isinstance(xyz, list) or len(xyz) != 3 or any(number_problem("x", v) for v in xyz):
+            problems.append(f"{where}xyz must be a list of three numbers [m] (got {xyz!r})")
+            xyz = [0.0, 0.0, 0.0]
+        frames.append(ExtraFrame(name, _string(f, "parent", where, problems), tuple(float(v) for v in xyz)))
+    out["extra_frames"] = tuple(frames)
+    return out, problems
 
 
 def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
-    """Read and validate a robot spec by built-in name or path (``.toml`` file or its folder)."""
+    """Read and validate a robot spec by built-in name or path (``.toml`` file or its folder).
+
+    Every problem of the file (unknown keys, wrong types, out-of-range values) is listed in one error.
+    """
     path = _resolve_spec_path(name_or_path)
+    if path.is_dir():
+        raise RobotSpecError(f"robot spec {path} is a folder, not a .toml file")
     try:
         raw = tomllib.loads(path.read_text())
     except FileNotFoundError as e:
         raise RobotSpecError(f"robot spec {path} does not exist") from e
     except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise RobotSpecError(f"cannot read robot spec {path}: {e}") from e
-    where = str(path)
-    unknown = set(raw) - _SPEC_KEYS
-    if unknown:
-        raise RobotSpecError(f"{where}: unknown keys {sorted(unknown)} (valid: {sorted(_SPEC_KEYS)})")
-
-    urdf_s = str(_need(raw, "urdf", where))
+    v, problems = _parse_spec(raw, path)
+    if problems:
+        raise RobotSpecError(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}: "
+                             + "; ".join(problems))
+    urdf_s = v["urdf"]
     if urdf_s.startswith(ERD_PREFIX):
         erd = example_robot_data_dir()
         urdf_path = erd / urdf_s[len(ERD_PREFIX):]
@@ -152,55 +292,30 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
         urdf_path = (path.parent / urdf_s).resolve()
         package_dirs = (urdf_path.parent,)
     if not urdf_path.is_file():
-        raise RobotSpecError(f"{where}: URDF {urdf_path} does not exist")
-
-    feet = _need(raw, "feet", where)
-    legs = _need(raw, "legs", where)
-    left_leg = tuple(_need(legs, "left", where + " [legs]"))
-    right_leg = tuple(_need(legs, "right", where + " [legs]"))
-    if len(left_leg) != len(right_leg) or not left_leg:
-        raise RobotSpecError(f"{where}: [legs] left and right must list the same, non-zero number of joints")
-    imitation = raw.get("imitation", {}).get("joints", "legs")
-    imitated = left_leg + right_leg if imitation == "legs" else tuple(imitation)
-
-    groups = []
-    for i, g in enumerate(_need(raw, "actuators", where)):
-        bad = set(g) - _ACTUATOR_KEYS
-        if bad:
-            raise RobotSpecError(f"{where}: [[actuators]] #{i + 1}: unknown keys {sorted(bad)}")
-        try:
-            group = ActuatorGroup(
-                patterns=tuple(g["joints"]), kp=float(g["kp"]), kd=float(g["kd"]),
-                armature=float(g.get("armature", 0.0)), frictionloss=float(g.get("frictionloss", 0.0)),
-            )
-        except KeyError as e:
-            raise RobotSpecError(f"{where}: [[actuators]] #{i + 1}: missing key {e}") from e
-        if group.kp <= 0 or group.kd < 0 or group.armature < 0 or group.frictionloss < 0:
-            raise RobotSpecError(f"{where}: [[actuators]] #{i + 1}: kp must be > 0 and kd, armature, friction >= 0")
-        groups.append(group)
-
-    gait = dict(_need(raw, "gait", where))
-    bad = set(gait) - _GAIT_KEYS
-    if bad:
-        raise RobotSpecError(f"{where}: [gait]: unknown keys {sorted(bad)} (valid: {sorted(_GAIT_KEYS)})")
-
-    frames = tuple(
-        ExtraFrame(name, str(_need(f, "parent", f"{where} [frames.{name}]")),
-                   tuple(float(x) for x in f.get("xyz", (0.0, 0.0, 0.0))))  # type: ignore[arg-type]
-        for name, f in raw.get("frames", {}).items()
-    )
-    fall = float(_need(raw, "fall_height", where))
-    if fall <= 0:
-        raise RobotSpecError(f"{where}: fall_height must be > 0 m (got {fall})")
+        raise RobotSpecError(f"{path}: URDF {urdf_path} does not exist")
     return RobotSpec(
-        name=str(_need(raw, "name", where)), spec_path=path, urdf_path=urdf_path,
-        package_dirs=package_dirs, base_link=str(_need(raw, "base_link", where)), fall_height=fall,
-        left_sole=str(_need(feet, "left", where)), right_sole=str(_need(feet, "right", where)),
-        left_leg=left_leg, right_leg=right_leg, imitated=imitated,
-        nominal={k: float(v) for k, v in raw.get("nominal", {}).items()},
-        actuators=tuple(groups), gait_defaults={k: float(v) for k, v in gait.items()},
-        extra_frames=frames,
+        name=v["name"], spec_path=path, urdf_path=urdf_path, package_dirs=package_dirs, base_link=v["base_link"],
+        fall_height=v["fall_height"], left_sole=v["left_sole"], right_sole=v["right_sole"],
+        left_leg=v["left_leg"], right_leg=v["right_leg"], imitated=v["imitated"], nominal=v["nominal"],
+        actuators=v["actuators"], gait_defaults=v["gait_defaults"], extra_frames=v["extra_frames"],
     )
+
+
+@contextmanager
+def _captured_stderr() -> Iterator[list[str]]:
+    """Capture what C++ libraries (urdfdom) print on file descriptor 2; yields a list filled on exit."""
+    captured: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            captured.extend(tmp.read().decode(errors="replace").split())
 
 
 class Robot:
@@ -216,9 +331,10 @@ class Robot:
 
         self.spec = spec
         try:
-            model = pin.buildModelFromUrdf(str(spec.urdf_path), pin.JointModelFreeFlyer())
+            with _captured_stderr():  # urdfdom prints its parse errors itself
+                model = pin.buildModelFromUrdf(str(spec.urdf_path), pin.JointModelFreeFlyer())
         except (RuntimeError, ValueError) as e:
-            raise RobotSpecError(f"Pinocchio cannot load {spec.urdf_path}: {e}") from e
+            raise RobotSpecError(f"Pinocchio cannot load {spec.urdf_path}: {' '.join(str(e).split())}") from e
         for fr in spec.extra_frames:
             if not model.existFrame(fr.parent):
                 raise RobotSpecError(f"{spec.spec_path}: frame parent {fr.parent!r} is not a link of the URDF")

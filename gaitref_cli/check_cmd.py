@@ -52,21 +52,25 @@ def check(
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first import of mujoco
     from gaitref import plotting, reference
-    from gaitref.atomic import write_text_atomic
+    from gaitref.atomic import FIGURE_SUFFIXES, check_writable, write_text_atomic
     from gaitref.errors import GaitrefError
+    from gaitref.playback import MAX_CHECK_S, check_duration
     from gaitref.playback import check as run_check
     from gaitref_cli.reference_cmds import print_summary
 
-    for out in (json_out, plot, video):
+    for out, suffixes in ((json_out, None), (plot, FIGURE_SUFFIXES), (video, (".mp4",))):
         if out is not None:
-            reference.check_writable(out)
+            check_writable(out, suffixes)
     if duration is not None and cycles is not None:
         raise GaitrefError("give --duration or --cycles, not both")
-    if cycles is not None and cycles < 1:
-        raise GaitrefError(f"--cycles must be >= 1 (got {cycles})")
+    if cycles is not None and not 1 <= cycles <= 10_000:
+        raise GaitrefError(f"--cycles must be in [1, 10000] (got {cycles}); a check simulates at most "
+                           f"{MAX_CHECK_S:.0f} s")
+    if duration is not None:
+        check_duration(duration)
     ref, r = reference.load_with_robot(path, robot)
     if cycles is not None:
-        duration = cycles * ref.gait.cycle_period
+        duration = check_duration(cycles * ref.gait.cycle_period)
     recorder = None
     if video is not None:
         from gaitref.scene import build_model

@@ -1,12 +1,17 @@
 """Entry point of the ``gaitref`` command: the Typer app and the one place errors become messages.
 
-Library errors (:class:`gaitref.errors.GaitrefError`) and bad command-line values print one
-line on stderr and exit with code 2; Ctrl-C exits with 130. Heavy modules (MuJoCo, torch,
-matplotlib) are imported only inside the commands that need them.
+Exit codes (``docs/reliability.md``): 0 success; 2 bad input or an expected failure
+(:class:`gaitref.errors.GaitrefError`, a bad command-line value, a file that cannot be read or
+written), with one line on stderr; 130 interrupted (Ctrl-C or SIGTERM), with one line on
+stderr; 1 an internal error (a bug), with one line on stderr (``GAITREF_DEBUG=1`` shows the
+traceback). Heavy modules (MuJoCo, torch, matplotlib) are imported only inside the commands
+that need them.
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 
 import click
@@ -27,33 +32,68 @@ reference_cmds.register(app)
 check_cmd.register(app)
 train_cmds.register(app)
 
+EXIT_ERROR, EXIT_BUG, EXIT_INTERRUPTED = 2, 1, 130
 
-def error(message: str) -> None:
-    """Print a one-line error on stderr and exit with code 2."""
-    print(f"gaitref: error: {message}", file=sys.stderr)
-    raise SystemExit(2)
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def error(message: str, code: int = EXIT_ERROR) -> None:
+    """Print a one-line error on stderr and exit with ``code`` (2 by default)."""
+    print(f"gaitref: error: {_one_line(message)}", file=sys.stderr)
+    raise SystemExit(code)
+
+
+def _interrupted(message: str = "interrupted") -> None:
+    print(f"gaitref: {_one_line(message)}", file=sys.stderr)
+    raise SystemExit(EXIT_INTERRUPTED)
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # the same clean path as Ctrl-C: checkpoints, no partial files
+
+
+def _invoke(argv: list[str] | None) -> None:
+    """Parse and run a command with click directly, so that exceptions reach :func:`main` unchanged
+    (typer's own runner turns Ctrl-C into a silent return value)."""
+    command = typer.main.get_command(app)
+    args = list(sys.argv[1:] if argv is None else argv)
+    with command.make_context("gaitref", args) as ctx:
+        command.invoke(ctx)
 
 
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI; never shows a traceback for expected errors."""
     try:
-        app(args=argv, standalone_mode=False)
+        signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread (embedded use): leave signals alone
+        pass
+    try:
+        _invoke(argv)
     except click.exceptions.NoArgsIsHelpError as e:  # `gaitref` alone: the help text, exit 0
         print(e.ctx.get_help() if e.ctx else "", file=sys.stdout)
     except click.exceptions.UsageError as e:
-        error(" ".join(e.format_message().split()))
+        error(e.format_message())
     except click.exceptions.Abort:
-        print("gaitref: interrupted", file=sys.stderr)
-        raise SystemExit(130) from None
+        _interrupted()
     except click.exceptions.Exit as e:
         raise SystemExit(e.exit_code) from None
     except GaitrefError as e:
-        error(" ".join(str(e).split()))
+        if getattr(e, "interrupted", False):
+            _interrupted(str(e))
+        error(str(e))
     except KeyboardInterrupt:
-        print("gaitref: interrupted", file=sys.stderr)
-        raise SystemExit(130) from None
+        _interrupted()
+    except MemoryError:
+        error("out of memory (the request is larger than this machine can hold)")
     except OSError as e:
         error(f"{e.strerror or e}: {e.filename}" if getattr(e, "filename", None) else str(e))
+    except Exception as e:  # noqa: BLE001 - the last line of defence: a bug, reported in one line
+        if os.environ.get("GAITREF_DEBUG"):
+            raise
+        error(f"internal error ({e.__class__.__name__}: {e}); please report it (GAITREF_DEBUG=1 shows the "
+              "traceback)", EXIT_BUG)
 
 
 if __name__ == "__main__":

@@ -39,10 +39,11 @@ def make(
 ) -> None:
     """Make a casual gait reference: keyframes, quintic Bezier splines, Pinocchio IK."""
     from gaitref import reference
+    from gaitref.atomic import check_writable
     from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
 
-    reference.check_writable(out)
+    check_writable(out, (".npz",))
     r = load_robot(robot)
     params = GaitParams.for_robot(
         r.spec.gait_defaults, vx=vx, vy=vy, wz=wz, step_period=period, double_support=double_support,
@@ -67,8 +68,9 @@ def plot(
 ) -> None:
     """Plot a reference: body and feet in the sagittal x-z plane with their critical frames, and joint angles."""
     from gaitref import plotting, reference
+    from gaitref.atomic import FIGURE_SUFFIXES, check_writable
 
-    reference.check_writable(out)
+    check_writable(out, FIGURE_SUFFIXES)
     ref = reference.load(path)
     plotting.plot_reference(ref, out)
     print(f"wrote {out}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -18,9 +19,19 @@ def _parse_target(text: str) -> tuple[float, float, float]:
         parts = tuple(float(x) for x in text.split(","))
     except ValueError:
         parts = ()
-    if len(parts) != 3:
-        raise GaitrefError(f"--target must be vx,vy,wz (three numbers, m/s, m/s, rad/s), got {text!r}")
+    if len(parts) != 3 or not all(math.isfinite(x) for x in parts):
+        raise GaitrefError(f"--target must be vx,vy,wz (three finite numbers, m/s, m/s, rad/s), got {text!r}")
     return parts  # type: ignore[return-value]
+
+
+def _parse_hidden(text: str) -> tuple[int, ...]:
+    try:
+        dims = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        dims = ()
+    if not dims or any(d < 1 for d in dims):
+        raise GaitrefError(f"--hidden must be comma-separated layer sizes >= 1, e.g. 256,128,64 (got {text!r})")
+    return dims
 
 
 def train(
@@ -52,43 +63,37 @@ def train(
 ) -> None:
     """Learn a walking policy with PPO (rsl-rl) in MuJoCo, weighting imitation of REF by AdaMimic."""
     from gaitref import reference
+    from gaitref.atomic import check_creatable_folder
     from rl.config import EnvConfig, PPOConfig, TrainConfig
+    from rl.train import load_run_config
     from rl.weights import parse_weighting
 
-    parse_weighting(weights)
-    ref, r = reference.load_with_robot(ref_path, robot)
-    if resume is not None:
-        from rl.train import load_run_config
-
+    if resume is not None:  # every option is validated before any work starts
         saved = load_run_config(resume)
-        if saved.get("reference_hash") != ref.meta["content_hash"]:
-            raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
         cfg = TrainConfig.from_dict({**saved["train"], "iterations": iterations})
         run = resume
     else:
-        try:
-            hidden_dims = tuple(int(x) for x in hidden.split(","))
-        except ValueError as e:
-            raise GaitrefError(f"--hidden must be comma-separated integers, got {hidden!r}") from e
-        if iterations < 1 or envs < 1 or steps < 1 or save_interval < 1:
-            raise GaitrefError("--iterations, --envs, --steps and --save-interval must be >= 1")
-        if entropy_coef < 0:
-            raise GaitrefError(f"--entropy-coef must be >= 0 (got {entropy_coef})")
         cfg = TrainConfig(
             env=EnvConfig(num_envs=envs, target=_parse_target(target), weighting=weights),
-            ppo=PPOConfig(num_steps_per_env=steps, actor_hidden=hidden_dims, critic_hidden=hidden_dims,
-                          mixed_precision=bf16, entropy_coef=entropy_coef),
+            ppo=PPOConfig(num_steps_per_env=steps, actor_hidden=_parse_hidden(hidden),
+                          critic_hidden=_parse_hidden(hidden), mixed_precision=bf16, entropy_coef=entropy_coef),
             iterations=iterations, save_interval=save_interval, seed=seed,
         )
         tgt = "_".join(f"{x:g}" for x in cfg.env.target)
         run = out or Path("runs") / f"{ref_path.stem}_{parse_weighting(weights).name}_{tgt}"
+        if run.exists() and (not run.is_dir() or any(run.iterdir())):
+            raise GaitrefError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
+        check_creatable_folder(run, what="run folder")  # its parent must exist and be writable
+    ref, r = reference.load_with_robot(ref_path, robot)
+    if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
+        raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
     _run_training(r, ref, cfg, run, resume is not None, ref_path)
 
 
 def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path) -> None:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from rl.train import Interrupted, train
+    from rl.train import train
 
     progress = Progress(
         TextColumn("it {task.fields[it]:>5}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
@@ -109,12 +114,9 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path) -> None:
 
     print(f"training {cfg.iterations} iterations of {cfg.env.num_envs} envs x {cfg.ppo.num_steps_per_env} steps "
           f"({cfg.env.weighting}, target {cfg.env.target}) into {run}", flush=True)
-    try:
-        with progress:
-            train(r, ref, cfg, run, resume=resume, reference_path=ref_path, on_iteration=on_iteration)
-    except Interrupted as e:
-        print(f"gaitref: {e}", file=sys.stderr)
-        raise SystemExit(130) from None
+    with progress:  # Ctrl-C: rl.train.Interrupted, which main() reports with exit code 130
+        train(r, ref, cfg, run, resume=resume, reference_path=ref_path, on_iteration=on_iteration,
+              notify=lambda text: print(f"gaitref: {text}", file=sys.stderr, flush=True))
     print(f"wrote {run}/policy.pt, policy.onnx, policy.json, progress.csv, checkpoints/")
 
 
@@ -131,12 +133,17 @@ def evaluate(
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")
     from gaitref import reference
+    from gaitref.atomic import check_writable
     from gaitref_cli.reference_cmds import print_summary
+    from rl.evaluate import MAX_EVAL_S
     from rl.evaluate import evaluate as run_eval
     from rl.train import load_run_config
 
+    if not (math.isfinite(seconds) and 0 < seconds <= MAX_EVAL_S):
+        raise GaitrefError(f"--seconds must be a finite number in (0, {MAX_EVAL_S:g}] (got {seconds})")
     cfg = load_run_config(run)
     saved = cfg.get("reference_path")
+    saved = saved if isinstance(saved, str) else None
     path = ref_path or (Path(saved) if saved else None)
     if path is None or not path.is_file():
         raise GaitrefError(f"pass --ref: the reference this run was trained on ({saved or 'not recorded'}) "
@@ -144,9 +151,9 @@ def evaluate(
     ref, r = reference.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
-    for o in (video, json_out):
+    for o, suffixes in ((video, (".mp4",)), (json_out, None)):
         if o is not None:
-            reference.check_writable(o)
+            check_writable(o, suffixes)
     recorder = None
     cb = None
     if video is not None:
@@ -187,10 +194,10 @@ def plot_run(
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write (.png).")],
 ) -> None:
     """Learning curves (Performance, Imitation, mean w^P, episode length); several runs overlaid."""
-    from gaitref import reference
+    from gaitref.atomic import FIGURE_SUFFIXES, check_writable
     from rl.curves import plot_runs
 
-    reference.check_writable(out)
+    check_writable(out, FIGURE_SUFFIXES)
     plot_runs(runs, out)
     print(f"wrote {out}")
 

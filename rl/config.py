@@ -10,14 +10,47 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
-from gaitref.errors import GaitrefError
+from gaitref.errors import ConfigError
+from gaitref.validate import is_number, number_problem
+
+#: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
+MAX_ENVS = 65_536
+MAX_STEPS_PER_ENV = 10_000
+MAX_ITERATIONS = 1_000_000
+MAX_HIDDEN = 4096
+MAX_COMMAND = 10.0  # |vx|, |vy| [m/s], |wz| [rad/s]
+ACTIVATIONS = ("elu", "relu", "selu", "tanh", "leaky_relu", "sigmoid", "softsign", "gelu", "mish", "silu")
 
 
 def _check_known(cls: type, d: dict[str, Any]) -> None:
+    if not isinstance(d, dict):
+        raise ConfigError(f"{cls.__name__} must be a table of settings (got {type(d).__name__})")
     names = {f.name for f in fields(cls)}
     unknown = set(d) - names
     if unknown:
-        raise GaitrefError(f"unknown {cls.__name__} keys {sorted(unknown)} (valid: {sorted(names)})")
+        raise ConfigError(f"unknown {cls.__name__} keys {sorted(unknown)} (valid: {sorted(names)})")
+
+
+def _raise_first(*problems: str | None) -> None:
+    for p in problems:
+        if p:
+            raise ConfigError(p)
+
+
+def _int_problem(name: str, value: Any, lo: int, hi: int, why: str = "") -> str | None:
+    if not isinstance(value, int) or isinstance(value, bool):
+        return f"{name} must be a whole number (got {value!r})"
+    return number_problem(name, value, lo, hi, why=why)
+
+
+def _dims_problem(name: str, dims: Any) -> str | None:
+    if not isinstance(dims, tuple) or not dims:
+        return f"{name} must be one or more layer sizes (got {dims!r})"
+    for d in dims:
+        p = _int_problem(name, d, 1, MAX_HIDDEN)
+        if p:
+            return f"{name}: every layer size must be a whole number in [1, {MAX_HIDDEN}] (got {d!r})"
+    return None
 
 
 @dataclass(frozen=True)
@@ -43,14 +76,23 @@ class EnvConfig:
     threads: int = 0
 
     def __post_init__(self) -> None:
-        if self.num_envs < 1:
-            raise GaitrefError(f"num_envs must be >= 1 (got {self.num_envs})")
-        if self.episode_s <= 0:
-            raise GaitrefError(f"episode_s must be > 0 (got {self.episode_s})")
-        if len(self.target) != 3:
-            raise GaitrefError(f"target must be (vx, vy, wz) (got {self.target})")
-        if self.action_scale <= 0 or self.solver_iterations < 1:
-            raise GaitrefError("action_scale must be > 0 and solver_iterations >= 1")
+        target = self.target
+        if not isinstance(target, tuple) or len(target) != 3 or not all(is_number(v) for v in target):
+            raise ConfigError(f"target must be three numbers vx, vy, wz (got {target!r})")
+        from rl.weights import parse_weighting
+
+        if not isinstance(self.weighting, str):
+            raise ConfigError(f"weighting must be a name (got {self.weighting!r})")
+        parse_weighting(self.weighting)
+        _raise_first(
+            _int_problem("--envs (num_envs)", self.num_envs, 1, MAX_ENVS, "memory"),
+            number_problem("episode_s", self.episode_s, 0.0, 3600.0, lo_open=True, why="s"),
+            *(number_problem(f"--target {n}", v, -MAX_COMMAND, MAX_COMMAND, why="m/s, m/s, rad/s")
+              for n, v in zip(("vx", "vy", "wz"), target, strict=True)),
+            number_problem("action_scale", self.action_scale, 0.0, 10.0, lo_open=True, why="rad"),
+            _int_problem("solver_iterations", self.solver_iterations, 1, 100),
+            _int_problem("threads", self.threads, 0, 1024),
+        )
 
 
 @dataclass(frozen=True)
@@ -75,6 +117,30 @@ class PPOConfig:
     activation: str = "elu"
     mixed_precision: bool = False  # bf16 autocast in the PPO update
 
+    def __post_init__(self) -> None:
+        _raise_first(
+            _int_problem("--steps (num_steps_per_env)", self.num_steps_per_env, 1, MAX_STEPS_PER_ENV),
+            _int_problem("num_learning_epochs", self.num_learning_epochs, 1, 100),
+            _int_problem("num_mini_batches", self.num_mini_batches, 1, 1024),
+            number_problem("clip_param", self.clip_param, 0.0, 10.0, lo_open=True),
+            number_problem("gamma", self.gamma, 0.0, 1.0, lo_open=True),
+            number_problem("lam", self.lam, 0.0, 1.0),
+            number_problem("value_loss_coef", self.value_loss_coef, 0.0, 1e3),
+            number_problem("--entropy-coef (entropy_coef)", self.entropy_coef, 0.0, 10.0),
+            number_problem("learning_rate", self.learning_rate, 0.0, 1.0, lo_open=True),
+            number_problem("max_grad_norm", self.max_grad_norm, 0.0, 1e6, lo_open=True),
+            number_problem("desired_kl", self.desired_kl, 0.0, 10.0, lo_open=True),
+            number_problem("init_noise_std", self.init_noise_std, 0.0, 100.0, lo_open=True),
+            _dims_problem("--hidden (actor_hidden)", self.actor_hidden),
+            _dims_problem("--hidden (critic_hidden)", self.critic_hidden),
+        )
+        if self.schedule not in ("adaptive", "fixed"):
+            raise ConfigError(f"schedule must be 'adaptive' or 'fixed' (got {self.schedule!r})")
+        if self.activation not in ACTIVATIONS:
+            raise ConfigError(f"activation must be one of {', '.join(ACTIVATIONS)} (got {self.activation!r})")
+        if not isinstance(self.mixed_precision, bool):
+            raise ConfigError(f"mixed_precision must be true or false (got {self.mixed_precision!r})")
+
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -86,6 +152,15 @@ class TrainConfig:
     save_interval: int = 50
     seed: int = 1
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.env, EnvConfig) or not isinstance(self.ppo, PPOConfig):
+            raise ConfigError("env and ppo must be EnvConfig and PPOConfig")
+        _raise_first(
+            _int_problem("--iterations (iterations)", self.iterations, 1, MAX_ITERATIONS),
+            _int_problem("--save-interval (save_interval)", self.save_interval, 1, MAX_ITERATIONS),
+            _int_problem("--seed (seed)", self.seed, 0, 2**32 - 1),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
@@ -93,14 +168,14 @@ class TrainConfig:
     def from_dict(cls, d: dict[str, Any]) -> TrainConfig:
         """Inverse of :meth:`to_dict`; unknown keys anywhere are errors."""
         _check_known(cls, d)
+        _check_known(EnvConfig, d.get("env", {}))
+        _check_known(PPOConfig, d.get("ppo", {}))
         env = dict(d.get("env", {}))
         ppo = dict(d.get("ppo", {}))
-        _check_known(EnvConfig, env)
-        _check_known(PPOConfig, ppo)
-        if "target" in env:
+        if isinstance(env.get("target"), list):
             env["target"] = tuple(env["target"])
         for k in ("actor_hidden", "critic_hidden"):
-            if k in ppo:
+            if isinstance(ppo.get(k), list):
                 ppo[k] = tuple(ppo[k])
         rest = {k: v for k, v in d.items() if k not in ("env", "ppo")}
         return cls(env=EnvConfig(**env), ppo=PPOConfig(**ppo), **rest)

@@ -8,16 +8,35 @@ from pathlib import Path
 from gaitref.errors import GaitrefError
 from gaitref.plotting import _pyplot, save_figure
 
+NEEDED = ("iteration", "performance", "imitation", "omega_mean", "episode_length_s")
+
 
 def read_progress(run: Path) -> dict[str, list[float]]:
+    """Columns of ``RUN/progress.csv`` as floats (empty cells NaN); a damaged file is a GaitrefError."""
     path = Path(run) / "progress.csv"
+    if not Path(run).is_dir():
+        raise GaitrefError(f"{run} is not a training run folder")
     try:
-        rows = list(csv.DictReader(path.open()))
+        with path.open(newline="") as f:
+            rows = list(csv.DictReader(f))
     except FileNotFoundError as e:
         raise GaitrefError(f"{run} is not a training run (no progress.csv)") from e
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise GaitrefError(f"cannot read {path}: {' '.join(str(e).split())}") from e
     if not rows:
         raise GaitrefError(f"{path} has no iterations yet")
-    return {k: [float(r[k]) if r[k] != "" else float("nan") for r in rows] for k in rows[0]}
+    missing = [k for k in NEEDED if k not in rows[0]]
+    if missing:
+        raise GaitrefError(f"{path} is not a gaitref progress file (no columns {missing})")
+    out: dict[str, list[float]] = {k: [] for k in rows[0] if k is not None}
+    for i, r in enumerate(rows):
+        try:
+            for k in out:
+                v = r[k]
+                out[k].append(float(v) if v not in ("", None) else float("nan"))
+        except (TypeError, ValueError) as e:
+            raise GaitrefError(f"{path}: row {i + 2} is not numeric ({e})") from e
+    return out
 
 
 def plot_runs(runs: list[Path], out: Path) -> Path:

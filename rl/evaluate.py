@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -13,6 +13,7 @@ import torch
 from gaitref.errors import GaitrefError
 from gaitref.reference import Reference
 from gaitref.robot import Robot
+from gaitref.validate import number_problem
 from rl.config import EnvConfig, TrainConfig
 from rl.env import MimicEnv, quat_rotate_inverse
 
@@ -36,24 +37,38 @@ class EvalReport:
         return asdict(self)
 
 
-def load_policy(run: Path) -> torch.jit.ScriptModule:
-    path = Path(run) / "policy.pt"
-    if not path.is_file():
-        raise GaitrefError(f"{run}: no exported policy (policy.pt); train it to the end or resume it")
-    return torch.jit.load(str(path), map_location="cpu")
+#: Longest evaluation [s].
+MAX_EVAL_S = 600.0
+
+
+def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig) -> Callable[[Any], torch.Tensor]:
+    """The deterministic actor of ``run``'s newest usable checkpoint, loaded with ``weights_only=True``.
+
+    The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
+    runs code from a file and also works on an interrupted run.
+    """
+    from rl.train import make_runner, restore_latest
+
+    runner = make_runner(env, cfg)
+    restore_latest(Path(run), runner.alg)
+    actor = runner.alg.get_policy()
+    actor.eval()
+    return actor
 
 
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *,
              frame_callback: Any = None) -> EvalReport:
     """Run the exported policy deterministically for ``seconds``; a fall resets and is counted."""
-    if seconds <= 0:
-        raise GaitrefError(f"--seconds must be > 0 (got {seconds})")
-    cfg_d = json.loads((Path(run) / "config.json").read_text())
-    cfg = TrainConfig.from_dict(cfg_d["train"])
+    problem = number_problem("--seconds", seconds, 0.0, MAX_EVAL_S, lo_open=True, why="s")
+    if problem:
+        raise GaitrefError(problem)
+    from rl.train import load_run_config
+
+    cfg = TrainConfig.from_dict(load_run_config(Path(run))["train"])
     env_cfg = EnvConfig(**{**cfg.env.__dict__, "num_envs": 1, "episode_s": max(seconds, cfg.env.episode_s) + 1.0,
                            "threads": 1})
     env = MimicEnv(robot, ref, env_cfg, seed=cfg.seed)
-    policy = load_policy(run)
+    policy = load_policy(run, env, cfg)
     sole_z = env.batch.bind("site_xpos")
     sole = env.index.sole_site
     n = int(round(seconds / env.dt))
@@ -62,7 +77,7 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *,
     falls = 0
     with torch.inference_mode():
         for k in range(n):
-            action = policy(obs["policy"])
+            action = policy(obs)
             obs, _, done, extras = env.step(action)
             if frame_callback is not None:
                 frame_callback(env, k)

@@ -18,12 +18,14 @@ Run folder layout::
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
 import io
 import json
 import logging
 import math
 import os
+import re
 import shutil
 import time
 from collections.abc import Callable
@@ -32,6 +34,7 @@ from typing import Any
 
 import torch
 
+from gaitref.atomic import atomic_output, check_creatable_folder, write_text_atomic
 from gaitref.errors import GaitrefError
 from gaitref.reference import Reference
 from gaitref.robot import Robot
@@ -50,9 +53,11 @@ class TrainingError(GaitrefError):
 
 
 class Interrupted(GaitrefError):
-    """Training stopped by Ctrl-C after writing a checkpoint (``.checkpoint``)."""
+    """Training stopped by Ctrl-C or SIGTERM; ``checkpoint`` is the newest checkpoint (None if nothing was saved)."""
 
-    def __init__(self, message: str, checkpoint: Path) -> None:
+    interrupted = True
+
+    def __init__(self, message: str, checkpoint: Path | None) -> None:
         super().__init__(message)
         self.checkpoint = checkpoint
 
@@ -78,21 +83,119 @@ def _check_finite(obs: Any, rewards: torch.Tensor, env: MimicEnv, it: int, step:
                             f"step {step}: a reward term is computed wrongly")
 
 
+# -- checkpoints -------------------------------------------------------------------------------
+# model_<N>.pt holds the state after iteration N completed ("iter": N); a resumed run starts at
+# N + 1. Files are written to a temporary and renamed, and read with torch.load(weights_only=True):
+# tensors, numbers, strings and containers only, never arbitrary pickled objects.
+_CHECKPOINT_NAME = re.compile(r"model_(\d+)\.pt")
+_CHECKPOINT_KEYS = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
+
+
+def checkpoints(run: Path) -> list[tuple[int, Path]]:
+    """``(iteration, path)`` of every ``checkpoints/model_<N>.pt`` in ``run``, newest first (other names ignored)."""
+    folder = Path(run) / "checkpoints"
+    found = []
+    for p in folder.glob("model_*.pt") if folder.is_dir() else ():
+        m = _CHECKPOINT_NAME.fullmatch(p.name)
+        if m and p.is_file():
+            found.append((int(m.group(1)), p))
+    return sorted(found, reverse=True)
+
+
+def save_checkpoint(state: dict[str, Any], iteration: int, run: Path) -> Path:
+    """Write ``state`` (PPO's state dicts) as ``checkpoints/model_<iteration>.pt``, atomically."""
+    path = Path(run) / "checkpoints" / f"model_{iteration}.pt"
+    with atomic_output(path) as tmp, tmp.open("wb") as f:
+        torch.save({**state, "iter": int(iteration)}, f)
+        f.flush()
+        os.fsync(f.fileno())
+    return path
+
+
+def read_checkpoint(path: Path) -> dict[str, Any]:
+    """Load a checkpoint safely (``weights_only=True``) and check its layout; raises TrainingError."""
+    try:
+        d = torch.load(path, weights_only=True, map_location="cpu")
+    except Exception as e:  # noqa: BLE001 - truncated, corrupt or crafted files fail in many ways
+        raise TrainingError(f"{path.name} is unreadable ({e.__class__.__name__}: {' '.join(str(e).split())[:120]})"
+                            ) from e
+    if not isinstance(d, dict) or any(k not in d for k in _CHECKPOINT_KEYS):
+        raise TrainingError(f"{path.name} is not a gaitref checkpoint (keys {sorted(d) if isinstance(d, dict) else d})")
+    if not isinstance(d["iter"], int) or isinstance(d["iter"], bool) or d["iter"] < 0:
+        raise TrainingError(f"{path.name}: iteration {d['iter']!r} is not a whole number")
+    return d
+
+
+def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
+    """Load the newest checkpoint of ``run`` that reads and fits ``alg``; returns (iteration, path, skipped).
+
+    ``skipped`` says which newer files were passed over and why. Raises TrainingError if none loads.
+    """
+    skipped: list[str] = []
+    for it, path in checkpoints(run):
+        try:
+            d = read_checkpoint(path)
+            if d["iter"] != it:
+                raise TrainingError(f"{path.name} says it holds iteration {d['iter']}")
+            alg.load(d, None, strict=True)
+        except (TrainingError, RuntimeError, KeyError, TypeError, ValueError) as e:
+            skipped.append(" ".join(str(e).split())[:160])
+            continue
+        return it, path, skipped
+    why = f" ({'; '.join(skipped)})" if skipped else ""
+    raise TrainingError(f"{run}: no usable checkpoint in {Path(run) / 'checkpoints'}{why}")
+
+
 def latest_checkpoint(run: Path) -> Path:
-    cks = sorted((run / "checkpoints").glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-    if not cks:
-        raise TrainingError(f"{run}: no checkpoints in {run / 'checkpoints'}")
-    return cks[-1]
+    """Path of the newest checkpoint by name (not checked); raises TrainingError if there is none."""
+    found = checkpoints(run)
+    if not found:
+        raise TrainingError(f"{run}: no checkpoints in {Path(run) / 'checkpoints'}")
+    return found[0][1]
 
 
 def load_run_config(run: Path) -> dict[str, Any]:
+    """The run's ``config.json``, with its ``train`` section validated (a :class:`TrainConfig` builds from it)."""
+    run = Path(run)
+    if not run.is_dir():
+        raise TrainingError(f"{run} is not a training run folder" + (" (it is a file)" if run.exists() else ""))
     path = run / "config.json"
     try:
-        return json.loads(path.read_text())
+        d = json.loads(path.read_text())
     except FileNotFoundError as e:
         raise TrainingError(f"{run} is not a training run (no config.json)") from e
-    except (OSError, json.JSONDecodeError) as e:
-        raise TrainingError(f"cannot read {path}: {e}") from e
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise TrainingError(f"cannot read {path}: {' '.join(str(e).split())}") from e
+    if not isinstance(d, dict) or not isinstance(d.get("train"), dict):
+        raise TrainingError(f"{path} has no 'train' section: not a gaitref run, or damaged")
+    try:
+        TrainConfig.from_dict(d["train"])
+    except (GaitrefError, TypeError) as e:
+        raise TrainingError(f"{path}: invalid training settings: {e}") from e
+    return d
+
+
+def _truncate_progress(path: Path, last_iteration: int) -> None:
+    """Keep only the well-formed rows of ``progress.csv`` up to ``last_iteration`` (rows past the checkpoint
+    were lost with the state that produced them)."""
+    if not path.exists():
+        return
+    try:
+        rows = list(csv.DictReader(path.open(newline="")))
+    except (OSError, csv.Error, UnicodeDecodeError):
+        rows = []
+    keep = []
+    for r in rows:
+        try:
+            if None not in r and None not in r.values() and int(r["iteration"]) <= last_iteration:
+                keep.append(r)
+        except (KeyError, TypeError, ValueError):
+            continue
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(keep)
+    write_text_atomic(path, buf.getvalue())
 
 
 def make_runner(env: MimicEnv, cfg: TrainConfig):
@@ -114,42 +217,74 @@ def policy_metadata(robot: Robot, ref: Reference, env: MimicEnv, cfg: TrainConfi
     }
 
 
+def _remove_new_run(run: Path) -> None:
+    """Remove a run folder this call created, if it holds no checkpoint (nothing of value is lost)."""
+    if run.is_dir() and not checkpoints(run):
+        shutil.rmtree(run, ignore_errors=True)
+
+
 def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: bool = False,
           reference_path: Path | None = None,
-          on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None) -> Path:
+          on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None,
+          notify: Callable[[str], None] | None = None) -> Path:
     """Train for ``cfg.iterations`` iterations into ``run``; with ``resume``, continue the run there.
 
     ``on_iteration(row, done, total)`` is called after every iteration (progress bars); if it
-    returns True, training stops early (and still saves and exports).
-    Returns the run folder. Raises :class:`Interrupted` after Ctrl-C (a checkpoint is written).
+    returns True, training stops early (and still saves and exports). ``notify(text)`` receives
+    messages for the user (which checkpoint a resume starts from, which files it skipped).
+
+    Interrupt and failure semantics (``docs/reliability.md``): a Ctrl-C (KeyboardInterrupt) saves
+    the state after the last *completed* iteration and raises :class:`Interrupted`; a fresh run
+    interrupted or failing before any checkpoint exists leaves no run folder behind.
+    Returns the run folder.
     """
     run = Path(run)
+    say = notify or (lambda _text: None)
     if resume:
-        start_ckpt = latest_checkpoint(run)
-    else:
-        if run.exists() and any(run.iterdir()):
-            raise TrainingError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
-        (run / "checkpoints").mkdir(parents=True, exist_ok=True)
+        if not run.is_dir():
+            raise TrainingError(f"cannot resume {run}: no such run folder")
+    elif run.exists() and (not run.is_dir() or any(run.iterdir())):
+        what = "is a file" if not run.is_dir() else "exists and is not empty"
+        raise TrainingError(f"run folder {run} {what}: choose another --out or --resume it")
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, os.cpu_count() or 1))
     env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed)
     runner = make_runner(env, cfg)
     alg = runner.alg
-    start_it = 0
-    if resume:
-        runner.load(str(start_ckpt))
-        start_it = runner.current_learning_iteration + 1
     meta = policy_metadata(robot, ref, env, cfg)
-    if not resume:
+    csv_path = run / "progress.csv"
+    if resume:
+        last, ckpt, skipped = restore_latest(run, alg)
+        for why in skipped:
+            say(f"skipped {why}")
+        say(f"resuming from {ckpt.name} (iteration {last})")
+        _truncate_progress(csv_path, last)
+        start_it = last + 1
+    else:
+        check_creatable_folder(run, what="run folder")  # the parent exists and is writable
+        (run / "checkpoints").mkdir(parents=True, exist_ok=True)
         ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
-        (run / "config.json").write_text(json.dumps({"train": cfg.to_dict(), "reference_path": ref_file, **meta},
-                                                    indent=2))
+        write_text_atomic(run / "config.json", json.dumps({"train": cfg.to_dict(), "reference_path": ref_file,
+                                                           **meta}, indent=2))
+        start_it = 0
+    try:
+        return _learn(env, runner, cfg, run, start_it, meta, on_iteration)
+    except BaseException:
+        if not resume:
+            _remove_new_run(run)
+        raise
 
+
+def _learn(env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: int, meta: dict[str, Any],
+           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None) -> Path:
+    """The PPO loop of rsl-rl-lib 5.5's ``OnPolicyRunner.learn`` (act, step, process, returns, update)
+    with gaitref's book-keeping: CSV and TensorBoard rows, checkpoints, Ctrl-C, NaN checks."""
     from torch.utils.tensorboard import SummaryWriter
 
-    writer = SummaryWriter(str(run / "tb"), purge_step=start_it if resume else None)
+    alg = runner.alg
+    writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
     csv_path = run / "progress.csv"
-    new_csv = not csv_path.exists()
+    new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
     fcsv = csv_path.open("a", newline="")
     w = csv.DictWriter(fcsv, fieldnames=COLUMNS)
     if new_csv:
@@ -160,7 +295,8 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
     t_start = time.perf_counter()
     last = {"performance": 0.0, "imitation": 0.0, "episode_length_s": 0.0, "fall_fraction": 0.0,
             "vx": 0.0, "vy": 0.0, "wz": 0.0}
-    it = start_it - 1
+    completed: tuple[int, dict[str, Any] | None] = (start_it - 1, None)  # last finished iteration, its state
+    saved_it = start_it - 1  # newest iteration on disk
     obs = env.get_observations()
     alg.train_mode()
     try:
@@ -199,27 +335,39 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
                 "action_std": float(alg.get_policy().output_std.detach().mean()),
                 "collect_s": collect, "learn_s": learn,
             }
+            state = copy.deepcopy(alg.save())
             w.writerow(row)
             fcsv.flush()
+            completed = (it, state)  # one assignment: an interrupt sees the old or the new pair, never a mix
             for k in ("performance", "imitation", "omega_mean", "performance_step", "imitation_step",
                       "episode_length_s", "fall_fraction", "vx", "vy", "wz", "samples_per_s", "value_loss",
                       "surrogate_loss", "entropy", "learning_rate", "action_std"):
                 writer.add_scalar(f"gaitref/{k}", row[k], it)
             if it % cfg.save_interval == 0:
-                runner.save(str(run / "checkpoints" / f"model_{it}.pt"))
+                save_checkpoint(state, it, run)
+                saved_it = it
             if on_iteration is not None and on_iteration(row, it - start_it + 1, cfg.iterations):
                 break
     except KeyboardInterrupt:
-        ck = run / "checkpoints" / f"model_{max(it, 0)}.pt"
-        runner.current_learning_iteration = max(it, 0)
-        runner.save(str(ck))
         fcsv.close()
         writer.close()
-        raise Interrupted(f"interrupted at iteration {it}: checkpoint {ck}; continue with --resume {run}", ck) from None
-    runner.current_learning_iteration = max(it, 0)
-    runner.save(str(run / "checkpoints" / f"model_{max(it, 0)}.pt"))
+        done_it, state = completed
+        if state is not None and done_it > saved_it:
+            save_checkpoint(state, done_it, run)
+            saved_it = done_it
+        found = checkpoints(run)
+        if not found:
+            raise Interrupted("interrupted before the first iteration completed: nothing to keep, run folder "
+                              "removed", None) from None
+        _truncate_progress(csv_path, saved_it)
+        ck = found[0][1]
+        raise Interrupted(f"interrupted; iterations up to {found[0][0]} are saved in {ck}; continue with "
+                          f"--resume {run}", ck) from None
     fcsv.close()
     writer.close()
+    done_it, state = completed
+    if state is not None and done_it > saved_it:
+        save_checkpoint(state, done_it, run)
     export_policy(runner, run, meta)
     return run
 

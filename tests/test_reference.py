@@ -134,12 +134,14 @@ def test_wrong_robot_is_rejected(tmp_path, mos_ref_04, g1):
 
 
 def test_failed_write_leaves_no_file(tmp_path, mos_ref_04, monkeypatch):
-    """If writing fails midway, neither the target nor a temporary file remains."""
+    """If writing fails midway, neither the target nor a temporary file remains; the error names the target."""
+    from gaitref.errors import OutputError
+
     def boom(*a, **k):
         raise OSError("disk full")
 
     monkeypatch.setattr(np, "savez_compressed", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(OutputError, match=r"ref\.npz: disk full"):
         reference.save(mos_ref_04, tmp_path / "ref.npz")
     assert list(tmp_path.iterdir()) == []
 

@@ -82,7 +82,7 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, cli):
     (["--target", "0.6,0"], "--target must be vx,vy,wz"),
     (["--weights", "adamimic"], "unknown weighting"),
     (["--iterations", "0"], "must be >= 1"),
-    (["--entropy-coef", "-1"], "--entropy-coef must be >= 0"),
+    (["--entropy-coef", "-1"], "--entropy-coef (entropy_coef) must be >= 0"),
 ])
 def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, cli, argv, match):
     """Bad --target, --weights, counts: exit 2 with one line."""
