@@ -27,7 +27,7 @@ from gaitref.errors import GaitParamError, IKError, ReferenceFileError
 from gaitref.gait import MAX_FRAMES, GaitParams
 from gaitref.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
 from gaitref.robot import Robot
-from gaitref.validate import number_problem, string_list_problem, unknown_keys_problem
+from gaitref.validate import number_problem, string_list_problem
 
 FORMAT_VERSION = 1
 SUPPORTED_VERSIONS = (1,)
@@ -289,15 +289,12 @@ def _meta_problem(meta: dict[str, Any], n: int) -> str | None:
     missing = sorted(_META_KEYS - set(meta))
     if missing:
         return f"metadata lacks {missing}"
-    problem = unknown_keys_problem("metadata", meta, _META_KEYS)
-    if problem:
-        return problem
     if meta["format_version"] not in SUPPORTED_VERSIONS or isinstance(meta["format_version"], bool):
         return (f"unknown format_version {meta['format_version']!r} (this gaitref reads {list(SUPPORTED_VERSIONS)}); "
                 "re-create the file with `gaitref make`")
     robot = meta["robot"]
     if (not isinstance(robot, dict) or not isinstance(robot.get("name"), str) or not robot["name"]
-            or not isinstance(robot.get("model_hash"), str) or set(robot) != {"name", "model_hash"}):
+            or not isinstance(robot.get("model_hash"), str)):
         return "metadata 'robot' must be {\"name\": str, \"model_hash\": str}"
     for key in ("gaitref_version", "content_hash"):
         if not isinstance(meta[key], str):
@@ -357,9 +354,6 @@ def validate(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str | None:
     missing = set(ARRAY_FIELDS) - set(arrays)
     if missing:
         return f"missing arrays {sorted(missing)}"
-    extra = set(arrays) - set(ARRAY_FIELDS)
-    if extra:
-        return f"unexpected arrays {sorted(extra)}"
     sizes = {"n": n, "j": len(meta["joint_names"]), "k": len(arrays["keyframes"])}
     for name, (kind, shape) in ARRAY_FIELDS.items():
         a = arrays[name]
@@ -387,7 +381,7 @@ def _read_arrays(path: Path) -> dict[str, np.ndarray]:
     """All members of the ``.npz`` at ``path``, after checking each header's dtype and size."""
     with zipfile.ZipFile(path) as zf:
         names = zf.namelist()
-        if len(names) > 2 * len(ARRAY_FIELDS):
+        if len(names) > 4 * len(ARRAY_FIELDS):
             raise ValueError(f"{len(names)} members, far more than a reference has")
         for member in names:
             if not member.endswith(".npy"):

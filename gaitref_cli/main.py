@@ -1,11 +1,12 @@
-"""Entry point of the ``gaitref`` command: the Typer app and the one place errors become messages.
+"""Entry point of the ``gaitref`` command: the one place errors become messages and exit codes.
 
 Exit codes (``docs/reliability.md``): 0 success; 2 bad input or an expected failure
 (:class:`gaitref.errors.GaitrefError`, a bad command-line value, a file that cannot be read or
 written), with one line on stderr; 130 interrupted (Ctrl-C or SIGTERM), with one line on
 stderr; 1 an internal error (a bug), with one line on stderr (``GAITREF_DEBUG=1`` shows the
-traceback). Heavy modules (MuJoCo, torch, matplotlib) are imported only inside the commands
-that need them.
+traceback). This module imports only the standard library at the top, so that an interrupt
+during the start-up imports is handled like any other; heavy modules (MuJoCo, torch,
+matplotlib) are imported only inside the commands that need them.
 """
 
 from __future__ import annotations
@@ -13,24 +14,6 @@ from __future__ import annotations
 import os
 import signal
 import sys
-
-import click
-import typer
-
-from gaitref.errors import GaitrefError
-from gaitref_cli import check_cmd, reference_cmds, train_cmds
-
-app = typer.Typer(
-    name="gaitref",
-    help="Casual gait references and AdaMimic training for legged robots.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,
-)
-reference_cmds.register(app)
-check_cmd.register(app)
-train_cmds.register(app)
 
 EXIT_ERROR, EXIT_BUG, EXIT_INTERRUPTED = 2, 1, 130
 
@@ -57,6 +40,10 @@ def _on_sigterm(signum: int, frame: object) -> None:
 def _invoke(argv: list[str] | None) -> None:
     """Parse and run a command with click directly, so that exceptions reach :func:`main` unchanged
     (typer's own runner turns Ctrl-C into a silent return value)."""
+    import typer
+
+    from gaitref_cli.app import app
+
     command = typer.main.get_command(app)
     args = list(sys.argv[1:] if argv is None else argv)
     with command.make_context("gaitref", args) as ctx:
@@ -69,6 +56,17 @@ def main(argv: list[str] | None = None) -> None:
         signal.signal(signal.SIGTERM, _on_sigterm)
     except ValueError:  # not the main thread (embedded use): leave signals alone
         pass
+    try:
+        _run(argv)
+    except KeyboardInterrupt:  # also during the imports, before _run's handlers exist
+        _interrupted()
+
+
+def _run(argv: list[str] | None) -> None:
+    import click
+
+    from gaitref.errors import GaitrefError
+
     try:
         _invoke(argv)
     except click.exceptions.NoArgsIsHelpError as e:  # `gaitref` alone: the help text, exit 0

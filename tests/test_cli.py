@@ -74,7 +74,7 @@ def test_every_option_has_help():
     import click
     import typer.main
 
-    from gaitref_cli.main import app
+    from gaitref_cli.app import app
 
     group = typer.main.get_command(app)
     for name, cmd in group.commands.items():

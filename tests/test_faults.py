@@ -1,0 +1,485 @@
+"""Hostile inputs and faults: the promise of docs/reliability.md.
+
+Exit code 2 with one line on stderr for bad input (130 for an interrupt), never a traceback,
+the previous file at --out unchanged, nothing unpickled, a run always resumable. The files
+are made here: truncated, bit-flipped and crafted references, crafted pickles, and signals
+sent to real ``gaitref`` processes at random moments.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitref import reference
+from gaitref.errors import ReferenceFileError
+from gaitref.gait import GaitParams
+
+GAITREF = [sys.executable, "-m", "gaitref_cli.main"]
+TINY = ["--envs", "8", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
+
+
+def assert_one_line_error(code: int, err: str, expected_code: int = 2, match: str | None = None) -> None:
+    """The promise for bad input: the exit code, a single stderr line, no traceback."""
+    assert code == expected_code, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    if match is not None:
+        assert match in lines[0], lines[0]
+
+
+def run_gaitref(args: list, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    return subprocess.run([*GAITREF, *map(str, args)], capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def start_gaitref(args: list) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    return subprocess.Popen([*GAITREF, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+
+
+@pytest.fixture(scope="module")
+def ref_file(tmp_path_factory, mos) -> Path:
+    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory, ref_file) -> Path:
+    """A finished 3-iteration run (checkpoints 0, 1, 2), made once; tests copy it."""
+    run = tmp_path_factory.mktemp("runs") / "run"
+    res = run_gaitref(["train", ref_file, "--iterations", "3", "--out", run, *TINY])
+    assert res.returncode == 0, res.stderr
+    return run
+
+
+def copy_run(run: Path, dest: Path) -> Path:
+    return Path(shutil.copytree(run, dest / "run"))
+
+
+# -- reference files -------------------------------------------------------------------------------------
+
+def rewrite(src: Path, dest: Path, *, meta_edit=None, arrays_edit=None, rehash: bool = True) -> Path:
+    """Copy a reference with edited metadata / arrays, its content hash recomputed (a *crafted* file)."""
+    with np.load(src, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    meta = json.loads(str(data.pop("meta")))
+    if arrays_edit:
+        arrays_edit(data)
+    if meta_edit:
+        meta_edit(meta)
+    if rehash:
+        meta["content_hash"] = reference._content_hash(data, meta)
+    np.savez(dest, meta=np.array(json.dumps(meta)), **data)
+    return dest
+
+
+CRAFTED_META = {
+    "robot as a string": lambda m: m.__setitem__("robot", "mos"),
+    "no ik": lambda m: m.pop("ik"),
+    "dt zero": lambda m: m.__setitem__("dt", 0),
+    "dt a string": lambda m: m.__setitem__("dt", "0.02"),
+    "imitated joint unknown": lambda m: m["imitated_joints"].append("tail"),
+    "steady cycle past the end": lambda m: m.__setitem__("steady_cycle", [60, 10_000]),
+    "steady cycle reversed": lambda m: m.__setitem__("steady_cycle", [60, 30]),
+    "steady cycle floats": lambda m: m.__setitem__("steady_cycle", [30.0, 60.0]),
+    "ik residual a string": lambda m: m["ik"].__setitem__("residual_max", "small"),
+    "ik joint unknown": lambda m: m["ik"].__setitem__("speed_ratio_joint", "tail"),
+    "gait cycles a string": lambda m: m["gait"].__setitem__("cycles", "3"),
+    "gait unknown key": lambda m: m["gait"].__setitem__("colour", 1),
+    "format version true": lambda m: m.__setitem__("format_version", True),
+    "joint names repeated": lambda m: m["joint_names"].__setitem__(1, m["joint_names"][0]),
+    "meta a list": lambda m: (m.clear(), m.__setitem__("format_version", 1)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CRAFTED_META))
+def test_crafted_metadata_is_rejected_before_use(tmp_path, ref_file, case):
+    """Metadata of the wrong type, range or cross-reference is a ReferenceFileError, even with a valid hash."""
+    bad = rewrite(ref_file, tmp_path / "bad.npz", meta_edit=CRAFTED_META[case])
+    with pytest.raises(ReferenceFileError):
+        reference.load(bad)
+
+
+def test_fields_added_by_a_later_version_are_ignored(tmp_path, ref_file):
+    """The versioning policy: an extra metadata key or array does not make a v1 file unreadable."""
+    def add_array(d):
+        d["future_array"] = np.zeros(3)
+
+    extra = rewrite(ref_file, tmp_path / "extra.npz", meta_edit=lambda m: m.__setitem__("future", {"x": 1}),
+                    arrays_edit=add_array)
+    assert reference.load(extra).meta["future"] == {"x": 1}
+
+
+def test_crafted_metadata_gives_one_line_error_in_info_and_check(tmp_path, ref_file):
+    """`info` and `check` on crafted metadata: exit 2, one line, no traceback (was: info fine, check crashed)."""
+    bad = rewrite(ref_file, tmp_path / "bad.npz", meta_edit=CRAFTED_META["steady cycle past the end"])
+    for cmd in (["info", bad], ["check", bad, "--duration", "1"]):
+        res = run_gaitref(cmd)
+        assert_one_line_error(res.returncode, res.stderr, match="steady_cycle")
+
+
+def test_absurd_shape_header_is_refused_without_allocating(tmp_path, ref_file):
+    """An array header declaring 10^12 elements is refused from the header (no MemoryError)."""
+    bad = tmp_path / "huge.npz"
+    shutil.copy(ref_file, bad)
+    header = {"descr": "<f8", "fortran_order": False, "shape": (10**12,)}
+    import io
+
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, header)
+    with zipfile.ZipFile(ref_file) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for item in zin.namelist():
+            data = buf.getvalue() + b"\0" * 64 if item == "time.npy" else zin.read(item)
+            zout.writestr(item, data)
+    with pytest.raises(ReferenceFileError, match="declares shape"):
+        reference.load(bad)
+
+
+def test_object_arrays_are_never_unpickled(tmp_path, ref_file):
+    """A member holding pickled objects is refused before numpy would unpickle it."""
+    bad = tmp_path / "pickled.npz"
+    with np.load(ref_file, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    data["phase"] = np.array([object()] * 3, dtype=object)
+    np.savez(bad, **data)
+    with pytest.raises(ReferenceFileError, match="never unpickled"):
+        reference.load(bad)
+
+
+def test_bit_flips_and_truncation_never_escape_as_other_errors(tmp_path, ref_file):
+    """200 random single-bit flips and 20 truncations: load raises ReferenceFileError or returns the same data."""
+    raw = bytearray(ref_file.read_bytes())
+    good = reference.load(ref_file)
+    rng = np.random.default_rng(0)
+    bad = tmp_path / "flip.npz"
+    outcomes = {"rejected": 0, "unchanged": 0}
+    for _ in range(200):
+        b = bytearray(raw)
+        i = int(rng.integers(len(b)))
+        b[i] ^= 1 << int(rng.integers(8))
+        bad.write_bytes(bytes(b))
+        try:
+            ref = reference.load(bad)
+        except ReferenceFileError:
+            outcomes["rejected"] += 1
+            continue
+        assert ref.meta == good.meta
+        assert all(np.array_equal(ref.arrays[k], good.arrays[k]) for k in good.arrays)
+        outcomes["unchanged"] += 1
+    for cut in np.linspace(1, len(raw) - 1, 20).astype(int):
+        bad.write_bytes(bytes(raw[:cut]))
+        with pytest.raises(ReferenceFileError):
+            reference.load(bad)
+    assert outcomes["rejected"] > 150
+
+
+def test_bit_flipped_compressed_data_is_one_line_in_the_cli(tmp_path, ref_file):
+    """A flip inside compressed data (a zlib or CRC error) gives exit 2 and one line, not a traceback."""
+    raw = bytearray(ref_file.read_bytes())
+    with zipfile.ZipFile(ref_file) as z:
+        info = z.getinfo("joint_pos.npy")
+    offset = info.header_offset + 30 + len(info.filename) + len(info.extra) + 40
+    raw[offset] ^= 0x10
+    bad = tmp_path / "flip.npz"
+    bad.write_bytes(bytes(raw))
+    res = run_gaitref(["info", bad])
+    assert_one_line_error(res.returncode, res.stderr, match="flip.npz")
+
+
+@pytest.mark.parametrize("option", ["--vx=1e308", "--swing-height=1e300", "--body-height=1e300",
+                                    "--foot-spacing=1e300", "--period=1e9", "--cycles=100000000"])
+def test_make_never_replaces_a_good_file_with_a_bad_one(tmp_path, ref_file, option):
+    """Absurd parameters: exit 2 and one line; the good file at --out is unchanged, no temporary remains."""
+    out = tmp_path / "ref.npz"
+    shutil.copy(ref_file, out)
+    before = out.read_bytes()
+    res = run_gaitref(["make", option, "--out", out])
+    assert_one_line_error(res.returncode, res.stderr)
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["ref.npz"]
+
+
+def test_save_refuses_nan_arrays(tmp_path, mos_ref_04):
+    """The writer runs the reader's validation: a NaN joint angle is never written."""
+    arrays = {**mos_ref_04.arrays, "joint_pos": mos_ref_04.joint_pos.copy()}
+    arrays["joint_pos"][5, 3] = np.nan
+    bad = reference.Reference(arrays=arrays, meta=mos_ref_04.meta)
+    with pytest.raises(ReferenceFileError, match="NaN"):
+        reference.save(bad, tmp_path / "x.npz")
+    assert not list(tmp_path.iterdir())
+
+
+def test_absurd_command_reports_the_true_reachable_range(mos):
+    """vx = 9 m/s (inside the sane bound) reports about +-0.55 m/s, not [0, 0]."""
+    from gaitref.reference import reachable_range
+
+    lo, hi = reachable_range(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=9.0), "vx")
+    assert -0.7 < lo < -0.4 and 0.4 < hi < 0.7
+
+
+@pytest.mark.parametrize("args, match", [
+    (["make", "--vx", "1e20", "--out", "{tmp}/x.npz"], "vx must be <= 10"),
+    (["make", "--out", "/proc/x.npz"], "/proc/x.npz"),
+    (["make", "--out", "{tmp}/afile/x.npz"], "is a file, not a folder"),
+    (["make", "--out", "{tmp}/x.txt"], "unsupported file type"),
+    (["info", "{tmp}"], "is a folder"),
+    (["plot", "{ref}", "--out", "{tmp}/x.txt"], "unsupported file type"),
+    (["check", "{ref}", "--duration", "inf"], "duration"),
+    (["check", "{ref}", "--duration", "1e9"], "duration must be <= 600"),
+    (["check", "{ref}", "--cycles", "100000000"], "--cycles must be in"),
+    (["check", "{ref}", "--duration", "nan"], "duration"),
+    (["train", "{ref}", "--target", "nan,0,0", "--out", "{tmp}/run"], "--target"),
+    (["train", "{ref}", "--hidden=-5", "--out", "{tmp}/run"], "--hidden"),
+    (["train", "{ref}", "--hidden", "0", "--out", "{tmp}/run"], "--hidden"),
+    (["train", "{ref}", "--seed=-1", "--out", "{tmp}/run"], "--seed"),
+    (["train", "{ref}", "--entropy-coef", "nan", "--out", "{tmp}/run"], "--entropy-coef"),
+    (["train", "{ref}", "--envs", "10000000", "--out", "{tmp}/run"], "--envs"),
+    (["train", "{ref}", "--out", "{tmp}/afile"], "is not empty"),
+])
+def test_bad_options_fail_before_any_work(tmp_path, ref_file, args, match):
+    """Bad options and paths: exit 2, one line naming the problem, and nothing created."""
+    (tmp_path / "afile").write_text("x")
+    args = [a.replace("{tmp}", str(tmp_path)).replace("{ref}", str(ref_file)) for a in args]
+    res = run_gaitref(args)
+    assert_one_line_error(res.returncode, res.stderr, match=match)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def test_check_refuses_a_bad_figure_type_before_writing_its_json(tmp_path, ref_file):
+    """--plot x.txt is refused up front: the JSON is not written either."""
+    res = run_gaitref(["check", ref_file, "--json", tmp_path / "c.json", "--plot", tmp_path / "x.txt"])
+    assert_one_line_error(res.returncode, res.stderr, match="unsupported file type")
+    assert not list(tmp_path.iterdir())
+
+
+# -- robot specs and URDFs ------------------------------------------------------------------------------
+
+def test_spec_with_wrong_types_lists_every_problem_at_once(tmp_path):
+    """fall_height = "high", kp = "stiff" and an int where a list goes: one error naming all three."""
+    from gaitref.robot import ROBOTS_DIR
+
+    text = (ROBOTS_DIR / "mos" / "mos.toml").read_text()
+    text = text.replace("fall_height = 0.33", 'fall_height = "high"').replace("kp = 40.0", 'kp = "stiff"', 1)
+    text = text.replace('left = ["left_hip_roll"', 'left = 3\nxleft = ["left_hip_roll"', 1)
+    spec = tmp_path / "bad.toml"
+    spec.write_text(text.replace('urdf = "mos.urdf"', f'urdf = "{ROBOTS_DIR / "mos" / "mos.urdf"}"'))
+    res = run_gaitref(["make", "--robot", spec, "--out", tmp_path / "x.npz"])
+    assert_one_line_error(res.returncode, res.stderr)
+    for word in ("fall_height", "kp must be a finite number", "[legs] left must be a list", "xleft"):
+        assert word in res.stderr
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_garbage_urdf_is_one_line_without_urdfdom_output(tmp_path):
+    """A URDF that does not parse: exit 2 and exactly one line (urdfdom's own printing is captured)."""
+    from gaitref.robot import ROBOTS_DIR
+
+    (tmp_path / "bad.urdf").write_text("<robot name='x'><link name='a'/><joint name='j' type='revolute'>")
+    text = (ROBOTS_DIR / "mos" / "mos.toml").read_text().replace('urdf = "mos.urdf"', 'urdf = "bad.urdf"')
+    (tmp_path / "bad.toml").write_text(text)
+    res = run_gaitref(["make", "--robot", tmp_path / "bad.toml", "--out", tmp_path / "x.npz"])
+    assert_one_line_error(res.returncode, res.stderr, match="cannot load")
+
+
+# -- checkpoints and runs -------------------------------------------------------------------------------
+
+class _Evil:
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.marker}",))
+
+
+def test_resume_never_unpickles_a_crafted_checkpoint(tmp_path, tiny_run, ref_file):
+    """A crafted model_99.pt that would run code is skipped (named in a message); resume uses model_2."""
+    import pickle
+
+    run = copy_run(tiny_run, tmp_path)
+    marker = tmp_path / "pwned"
+    (run / "checkpoints" / "model_99.pt").write_bytes(pickle.dumps({"iter": _Evil(marker)}))
+    res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
+    assert res.returncode == 0, res.stderr
+    assert not marker.exists()
+    assert "skipped model_99.pt" in res.stderr and "resuming from model_2.pt" in res.stderr
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3]
+
+
+def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(tmp_path, tiny_run):
+    """eval loads the checkpoint with weights_only: a garbage policy.pt and a crafted pickle change nothing."""
+    import pickle
+
+    run = copy_run(tiny_run, tmp_path)
+    marker = tmp_path / "pwned"
+    (run / "policy.pt").write_bytes(b"garbage")
+    (run / "checkpoints" / "model_7.pt").write_bytes(pickle.dumps(_Evil(marker)))
+    (run / "checkpoints" / "model_best.pt").write_bytes(b"not a checkpoint name")
+    res = run_gaitref(["eval", run, "--seconds", "0.5"])
+    assert res.returncode == 0, res.stderr
+    assert "achieved vx" in res.stdout and not marker.exists()
+
+
+def test_truncated_newest_checkpoint_falls_back_to_the_previous(tmp_path, tiny_run, ref_file):
+    """A checkpoint cut short (a kill during a non-atomic write) is skipped; the previous one resumes."""
+    run = copy_run(tiny_run, tmp_path)
+    ck = run / "checkpoints" / "model_2.pt"
+    ck.write_bytes(ck.read_bytes()[: ck.stat().st_size // 2])
+    res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
+    assert res.returncode == 0, res.stderr
+    assert "skipped model_2.pt" in res.stderr and "resuming from model_1.pt" in res.stderr
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+
+
+def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
+    """A failure inside torch.save leaves no model_N.pt and no temporary."""
+    import torch
+
+    from rl.train import save_checkpoint
+
+    (tmp_path / "checkpoints").mkdir()
+
+    def boom(obj, f, *a, **k):
+        f.write(b"partial")
+        raise OSError("killed")
+
+    monkeypatch.setattr(torch, "save", boom)
+    with pytest.raises(Exception, match="killed"):
+        save_checkpoint({"actor_state_dict": {}}, 4, tmp_path)
+    assert list((tmp_path / "checkpoints").iterdir()) == []
+
+
+@pytest.mark.parametrize("damage, match", [
+    (lambda run: (run / "config.json").write_text('{"reference_path": null}'), "no 'train' section"),
+    (lambda run: (run / "config.json").write_text("{not json"), "cannot read"),
+    (lambda run: (run / "config.json").write_text('{"train": {"seed": "x"}}'), "--seed"),
+])
+def test_damaged_run_config_is_one_line(tmp_path, tiny_run, ref_file, damage, match):
+    """A config.json without its train section, not JSON, or with bad types: exit 2 for eval and resume."""
+    run = copy_run(tiny_run, tmp_path)
+    damage(run)
+    for cmd in (["eval", run, "--seconds", "1", "--ref", ref_file], ["train", ref_file, "--resume", run]):
+        res = run_gaitref(cmd)
+        assert_one_line_error(res.returncode, res.stderr, match=match)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["eval", "{run}", "--seconds", "nan"], "--seconds"),
+    (["eval", "{run}", "--seconds", "inf"], "--seconds"),
+    (["train", "{ref}", "--resume", "{run}", "--iterations", "-1"], "--iterations"),
+    (["train", "{ref}", "--resume", "{run}", "--iterations", "0"], "--iterations"),
+])
+def test_bad_run_options_are_one_line(tiny_run, ref_file, args, match):
+    """eval --seconds nan|inf and resume --iterations -1|0: exit 2 with one line."""
+    args = [a.replace("{run}", str(tiny_run)).replace("{ref}", str(ref_file)) for a in args]
+    res = run_gaitref(args)
+    assert_one_line_error(res.returncode, res.stderr, match=match)
+
+
+def test_garbage_progress_csv_in_plot_run(tmp_path, tiny_run):
+    """plot-run on a garbage or non-numeric progress.csv: exit 2 with one line."""
+    run = copy_run(tiny_run, tmp_path)
+    for text in ("\x00\x01garbage", "iteration,performance\n1,2\n", (run / "progress.csv").read_text() + "x,y\n"):
+        (run / "progress.csv").write_text(text)
+        res = run_gaitref(["plot-run", run, "--out", tmp_path / "c.png"])
+        assert_one_line_error(res.returncode, res.stderr, match="progress.csv")
+    assert not (tmp_path / "c.png").exists()
+
+
+# -- signals at random moments ---------------------------------------------------------------------------
+
+def _interrupt(proc: subprocess.Popen, delay: float) -> tuple[int, str]:
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err
+
+
+def test_ctrl_c_during_make_exits_130_and_keeps_the_old_file(tmp_path, ref_file):
+    """SIGINT at random moments of make: exit 130 with one line (or 0 if it finished); --out is never partial."""
+    out = tmp_path / "ref.npz"
+    shutil.copy(ref_file, out)
+    before = out.read_bytes()
+    rng = np.random.default_rng(1)
+    codes = []
+    for delay in rng.uniform(0.05, 1.5, size=5):
+        code, err = _interrupt(start_gaitref(["make", "--vx", "0.3", "--cycles", "300", "--out", out]), delay)
+        codes.append(code)
+        assert code in (0, 130), err
+        if code == 130:
+            assert_one_line_error(code, err, 130, match="interrupted")
+            assert out.read_bytes() == before
+        else:
+            reference.load(out)
+            before = out.read_bytes()
+        assert [p.name for p in tmp_path.iterdir()] == ["ref.npz"]
+    assert 130 in codes
+
+
+def test_ctrl_c_and_sigterm_during_check_leave_no_partial_output(tmp_path, ref_file):
+    """SIGINT or SIGTERM during a long check: exit 130, one line, no JSON or figure written."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        proc = start_gaitref(["check", ref_file, "--duration", "600", "--json", tmp_path / "c.json",
+                              "--plot", tmp_path / "c.png"])
+        time.sleep(2.5)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        assert_one_line_error(proc.returncode, err, 130, match="interrupted")
+        assert not list(tmp_path.iterdir())
+
+
+def test_ctrl_c_during_train_set_up_leaves_no_run_folder(tmp_path, ref_file):
+    """SIGINT before the first iteration completes: exit 130, no run folder, and the same command then works."""
+    run = tmp_path / "run"
+    proc = start_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
+    deadline = time.time() + 60
+    while not (run / "config.json").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    code, err = _interrupt(proc, 0.0)
+    if code == 130:
+        assert_one_line_error(code, err, 130)
+        assert not run.exists()
+        res = run_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
+        assert res.returncode == 0, res.stderr
+    else:  # finished before the signal arrived: still a complete run
+        assert code == 0 and (run / "policy.onnx").exists()
+
+
+def test_ctrl_c_mid_training_loses_no_iteration(tmp_path, ref_file):
+    """SIGINT after a few iterations: exit 130; the checkpoint holds the last completed iteration and the
+    resumed progress.csv counts 0, 1, 2, ... without a gap or a repeat."""
+    run = tmp_path / "run"
+    proc = start_gaitref(["train", ref_file, "--iterations", "10000", "--out", run, "--save-interval", "1000",
+                          *TINY[:-2]])
+    deadline = time.time() + 90
+    while time.time() < deadline and proc.poll() is None:
+        p = run / "progress.csv"
+        if p.exists() and len(p.read_text().splitlines()) >= 4:
+            break
+        time.sleep(0.02)
+    code, err = _interrupt(proc, 0.0)
+    assert_one_line_error(code, err, 130, match="--resume")
+    from rl.train import checkpoints
+
+    (last, _), *_ = checkpoints(run)
+    rows = [int(r["iteration"]) for r in csv.DictReader((run / "progress.csv").open())]
+    assert rows == list(range(last + 1))
+    res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "2"])
+    assert res.returncode == 0, res.stderr
+    rows = [int(r["iteration"]) for r in csv.DictReader((run / "progress.csv").open())]
+    assert rows == list(range(last + 3))
