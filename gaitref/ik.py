@@ -18,6 +18,7 @@ import pinocchio as pin
 from gaitref.errors import IKError
 from gaitref.keyframes import TaskPath
 from gaitref.robot import Robot
+from gaitref.rotations import rot_z, yaw_quat_xyzw
 
 
 @dataclass(frozen=True)
@@ -42,21 +43,6 @@ class IKSolution:
     q: np.ndarray
     residual: np.ndarray
     iterations: np.ndarray
-
-
-def yaw_quat_xyzw(yaw: np.ndarray) -> np.ndarray:
-    """Quaternions ``(n, 4)`` [qx, qy, qz, qw] of rotations by ``yaw`` (n,) [rad] about z."""
-    yaw = np.asarray(yaw, dtype=float)
-    return np.stack([np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2), np.cos(yaw / 2)], axis=-1)
-
-
-def rot_z(yaw: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` about z by ``yaw`` [rad]."""
-    yaw = np.asarray(yaw, dtype=float)
-    c, s = np.cos(yaw), np.sin(yaw)
-    R = np.zeros((*yaw.shape, 3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
-    return R
 
 
 def _step(J: np.ndarray, e: np.ndarray, damping: float) -> np.ndarray:

@@ -24,7 +24,9 @@ from gaitref.errors import ReferenceFileError, SimulationError
 from gaitref.keyframes import body_pose
 from gaitref.reference import Reference
 from gaitref.robot import Robot
+from gaitref.rotations import quat_wxyz_to_rpy
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.timing import compared_frame, target_frame
 from gaitref.validate import number_problem
 
 #: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
@@ -38,30 +40,27 @@ class Trace:
     """Samples of one playback at the control rate; ``(m, ...)`` arrays.
 
     Attributes:
-        time: [s]. base_pos: world [m]. base_rpy: roll, pitch, yaw [rad]. q, q_target: [rad].
-        torque: actuator forces [N m]. saturated: |torque| at the servo limit. contact: feet on
-        the floor. foot_pos: sole sites, world [m]. fall_index: first fallen sample or None.
+        time: [s], at the end of each control step. base_pos: world [m]. base_rpy: roll, pitch,
+        yaw [rad]. q: joint positions [rad]; qd: joint velocities [rad/s]. q_target: the target
+        held during the step; q_ref: the reference frame the state is compared with
+        (:func:`gaitref.timing.compared_frame`) [rad]. torque: actuator (PD) forces [N m].
+        saturated: the PD at its clip, i.e. the joint on its torque-speed envelope. contact: feet
+        on the floor. foot_pos: sole sites, world [m]. fall_index: first fallen sample or None.
     """
 
     time: np.ndarray
     base_pos: np.ndarray
     base_rpy: np.ndarray
     q: np.ndarray
+    qd: np.ndarray
     q_target: np.ndarray
+    q_ref: np.ndarray
     torque: np.ndarray
     saturated: np.ndarray
     contact: np.ndarray
     foot_pos: np.ndarray
     fall_index: int | None
     sim_wall_s: float = 0.0
-
-
-def _quat_wxyz_to_rpy(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = q
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.array([roll, pitch, yaw])
 
 
 def joint_targets(ref: Reference, n: int) -> np.ndarray:
@@ -98,7 +97,9 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
     d = mujoco.MjData(m)
     idx = SceneIndex(m, robot)
     n = int(round(duration / physics.control_dt))
-    targets = np.tile(ref.joint_pos[0], (n, 1)) if hold_first else joint_targets(ref, n)
+    frames = np.tile(ref.joint_pos[0], (n + 1, 1)) if hold_first else joint_targets(ref, n + 1)
+    steps = np.arange(n)
+    targets, q_ref = frames[target_frame(steps)], frames[compared_frame(steps)]
     qd0 = np.zeros(robot.nj) if hold_first else ref.joint_vel[0]
     v0 = np.zeros(3) if hold_first else ref.base_lin_vel[0]
     w0 = np.zeros(3) if hold_first else ref.base_ang_vel[0]
@@ -113,13 +114,14 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
     base_pos = np.empty((n, 3))
     quat = np.empty((n, 4))
     q = np.empty((n, robot.nj))
+    qd = np.empty((n, robot.nj))
     torque = np.empty((n, robot.nj))
     contact = np.zeros((n, 2), dtype=bool)
     foot_pos = np.empty((n, 2, 3))
     fall_index = None
     stop_at = n
     fall_h = robot.spec.fall_height
-    act, qadr, sole = idx.actuator, idx.qpos, idx.sole_site
+    act, qadr, dadr, sole = idx.actuator, idx.qpos, idx.dof, idx.sole_site
     callback_s = 0.0
     t0 = _time.perf_counter()
     k = -1
@@ -133,6 +135,7 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
         base_pos[k] = d.qpos[:3]
         quat[k] = d.qpos[3:7]
         q[k] = d.qpos[qadr]
+        qd[k] = d.qvel[dadr]
         torque[k] = d.actuator_force[act]
         foot_pos[k] = d.site_xpos[sole]
         if frame_callback is not None:
@@ -150,8 +153,8 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
     m_ = k + 1
     time = (np.arange(m_) + 1) * physics.control_dt
     return Trace(
-        time=time, base_pos=base_pos[:m_], base_rpy=np.array([_quat_wxyz_to_rpy(x) for x in quat[:m_]]),
-        q=q[:m_], q_target=targets[:m_], torque=torque[:m_],
+        time=time, base_pos=base_pos[:m_], base_rpy=np.array([quat_wxyz_to_rpy(x) for x in quat[:m_]]),
+        q=q[:m_], qd=qd[:m_], q_target=targets[:m_], q_ref=q_ref[:m_], torque=torque[:m_],
         saturated=np.abs(torque[:m_]) >= _SATURATION * limit, contact=contact[:m_],
         foot_pos=foot_pos[:m_], fall_index=fall_index, sim_wall_s=wall,
     )
@@ -189,6 +192,9 @@ class RunReport:
     tracking_error_mean_rad: float
     saturation_fraction: float
     saturated_joints: dict[str, float]
+    peak_joint_speed_rad_s: float
+    peak_joint_speed_ratio: float
+    peak_joint_speed_joint: str
     foot_slip_m: float
     roll_at_end_rad: float
     pitch_at_end_rad: float
@@ -234,7 +240,9 @@ def analyse(robot: Robot, ref: Reference, tr: Trace, *, hold_first: bool) -> Run
     end = tr.fall_index if tr.fall_index is not None else len(tr.time) - 1
     sl = slice(0, end + 1)
     imitated = ref.imitated_index
-    err = np.abs(tr.q[sl][:, imitated] - tr.q_target[sl][:, imitated])
+    err = np.abs(tr.q[sl][:, imitated] - tr.q_ref[sl][:, imitated])
+    speed = np.abs(tr.qd[sl]).max(axis=0)
+    j_fast = int(np.argmax(speed / robot.v_max))
     sat = tr.saturated[sl]
     per_joint = sat.mean(axis=0)
     sat_joints = {robot.joint_names[j]: round(float(per_joint[j]), 4)
@@ -266,6 +274,8 @@ def analyse(robot: Robot, ref: Reference, tr: Trace, *, hold_first: bool) -> Run
         heading_drift_rad=_wrap(float(tr.base_rpy[end, 2]) - yaw_ref),
         tracking_error_peak_rad=float(err.max()), tracking_error_mean_rad=float(err.mean()),
         saturation_fraction=float(sat.any(axis=1).mean()), saturated_joints=sat_joints,
+        peak_joint_speed_rad_s=float(speed[j_fast]), peak_joint_speed_ratio=float(speed[j_fast] / robot.v_max[j_fast]),
+        peak_joint_speed_joint=robot.joint_names[j_fast],
         foot_slip_m=slip, roll_at_end_rad=float(tr.base_rpy[end, 0]), pitch_at_end_rad=float(tr.base_rpy[end, 1]),
         base_height_at_end_m=h, sim_wall_s=tr.sim_wall_s,
     )

@@ -96,7 +96,7 @@ def plot_check(ref: Reference, runs: dict[str, object], fall_height: float, out:
         heading0 = tr.base_rpy[0, 2]
         axes[1].plot(tr.time, fwd[:, 0] * np.cos(heading0) + fwd[:, 1] * np.sin(heading0), color=c,
                      label=f"{label} run")
-        err = np.abs(tr.q[:, ref.imitated_index] - tr.q_target[:, ref.imitated_index])
+        err = np.abs(tr.q[:, ref.imitated_index] - tr.q_ref[:, ref.imitated_index])
         axes[2].plot(tr.time, err.mean(axis=1), color=c, label=f"{label} run, mean")
         axes[2].plot(tr.time, err.max(axis=1), color=c, lw=0.7, ls=":", label=f"{label} run, max")
         if tr.fall_index is not None:

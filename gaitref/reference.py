@@ -13,7 +13,6 @@ import json
 import math
 import os
 import zipfile
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -213,7 +212,7 @@ def make_reference(robot: Robot, params: GaitParams) -> Reference:
         raise
     q = sol.q
     qd = np.gradient(q, params.dt, axis=0)
-    from gaitref.ik import yaw_quat_xyzw
+    from gaitref.rotations import yaw_quat_xyzw
 
     arrays = {
         "time": path.time,
@@ -428,8 +427,8 @@ def load(path: str | Path, robot: Robot | None = None) -> Reference:
         data = _read_arrays(path)
     except ReferenceFileError:
         raise
-    except (OSError, ValueError, KeyError, EOFError, RuntimeError, MemoryError, zipfile.BadZipFile, zlib.error,
-            NotImplementedError) as e:
+    except Exception as e:  # noqa: BLE001 - untrusted bytes fail inside zipfile/zlib/numpy's header parser
+        # in many ways (zlib.error, BadZipFile, SyntaxError, TokenError, MemoryError, ...): all mean "corrupt"
         raise _fail(path, f"not a readable .npz reference file ({e.__class__.__name__}: {e})") from e
     if "meta" not in data:
         raise _fail(path, "no 'meta' entry: not a gaitref reference file")

@@ -46,7 +46,8 @@ _SPEC_KEYS = {
     "actuators", "gait", "frames",
 }
 _GAIT_KEYS = {"step_period", "double_support", "swing_height", "body_height", "foot_spacing"}
-_ACTUATOR_KEYS = {"joints", "kp", "kd", "armature", "frictionloss"}
+_ACTUATOR_KEYS = {"joints", "kp", "kd", "armature", "frictionloss", "envelope"}
+ENVELOPES = ("linear", "none")
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,8 @@ class ActuatorGroup:
         kd: velocity gain [N m s/rad].
         armature: reflected rotor inertia [kg m^2].
         frictionloss: dry joint friction [N m].
+        envelope: ``"linear"``: the servo torque-speed envelope (torque falls linearly from the URDF
+            effort limit at rest to zero at the URDF velocity limit); ``"none"``: full torque at any speed.
     """
 
     patterns: tuple[str, ...]
@@ -66,6 +69,7 @@ class ActuatorGroup:
     kd: float
     armature: float
     frictionloss: float
+    envelope: str = "linear"
 
 
 @dataclass(frozen=True)
@@ -235,7 +239,10 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
             kd=_number(g, "kd", where, problems, 0.0),
             armature=_number(g, "armature", where, problems, 0.0, default=0.0),
             frictionloss=_number(g, "frictionloss", where, problems, 0.0, default=0.0),
+            envelope=g.get("envelope", "linear") if g.get("envelope", "linear") in ENVELOPES else "linear",
         ))
+        if g.get("envelope", "linear") not in ENVELOPES:
+            problems.append(f"{where}envelope must be one of {', '.join(ENVELOPES)} (got {g['envelope']!r})")
     out["actuators"] = tuple(groups)
     gait = _table(raw, "gait", str(path), problems)
     p = unknown_keys_problem("[gait]", gait, _GAIT_KEYS)
@@ -374,15 +381,20 @@ class Robot:
             raise RobotSpecError(f"{spec.spec_path}: nominal posture outside joint limits for "
                                  f"{[names[i] for i in np.flatnonzero(outside)]}")
         self.kp, self.kd, self.armature, self.frictionloss = (np.zeros(self.nj) for _ in range(4))
+        envelope = np.zeros(self.nj, dtype=bool)
         for i, n in enumerate(names):
             group = next((g for g in spec.actuators if any(fnmatch.fnmatchcase(n, p) for p in g.patterns)), None)
             if group is None:
                 raise RobotSpecError(f"{spec.spec_path}: joint {n!r} matches no [[actuators]] group")
             self.kp[i], self.kd[i] = group.kp, group.kd
             self.armature[i], self.frictionloss[i] = group.armature, group.frictionloss
+            envelope[i] = group.envelope == "linear"
         if np.any(self.tau_max <= 0) or np.any(self.v_max <= 0):
             bad = [names[i] for i in np.flatnonzero((self.tau_max <= 0) | (self.v_max <= 0))]
             raise RobotSpecError(f"{spec.urdf_path}: joints without effort/velocity limits: {bad}")
+        #: Back-EMF damping tau_s / w_0 [N m s/rad] per joint (0 where the group's envelope is "none"):
+        #: with the PD clipped to +-tau_s, the available torque is tau_s (1 - qdot / w_0) when motoring.
+        self.back_emf_damping = np.where(envelope, self.tau_max / self.v_max, 0.0)
 
     @property
     def name(self) -> str:

@@ -6,8 +6,19 @@ limits as force limits, joint armature and friction, sole and IMU sites, gyro an
 accelerometer. ``gaitref check`` and training use exactly this scene.
 
 Control set-up (the paper's): reference or policy targets at 50 Hz, PD at 200 Hz, i.e. a
-physics step of 5 ms and 4 substeps per control step. Robot geoms collide with the floor
-only (no self-collision), which keeps contacts cheap and predictable.
+physics step of 5 ms and 4 substeps per control step.
+
+Two things keep the model honest enough for a gait to transfer:
+- **The legs collide with each other** (every geom of the left leg with every geom of the right
+  leg: thighs, shanks, feet), so a policy cannot walk with its feet through the other leg. Links
+  of the same leg, and the trunk and arms, collide with the floor only (adjacent links overlap at
+  their joints by construction).
+- **Servo torque-speed envelope.** A DC servo's available torque falls linearly from its stall
+  torque at rest to zero at its no-load speed. With the stall torque tau_s (the URDF effort limit)
+  and the no-load speed w_0 (the URDF velocity limit), that envelope is exactly a PD clipped to
+  +-tau_s plus a back-EMF torque -(tau_s / w_0) * qdot outside the clip; the latter is a passive
+  joint damping, integrated implicitly (``Robot.back_emf_damping``; an actuator group with
+  ``envelope = "none"`` opts out).
 """
 
 from __future__ import annotations
@@ -51,7 +62,21 @@ class PhysicsConfig:
         return n
 
 
-_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1  # robot geoms touch the floor, never each other
+# Collision bits: the floor is 1; the trunk and arms (2) touch the floor only; the left leg (4) and
+# the right leg (8) touch the floor and each other, never themselves.
+_FLOOR_BIT, _BODY_BIT, _LEFT_LEG_BIT, _RIGHT_LEG_BIT = 1, 2, 4, 8
+COLLISION_BITS = {
+    "body": (_BODY_BIT, _FLOOR_BIT),
+    "left_leg": (_LEFT_LEG_BIT, _FLOOR_BIT | _RIGHT_LEG_BIT),
+    "right_leg": (_RIGHT_LEG_BIT, _FLOOR_BIT | _LEFT_LEG_BIT),
+}
+
+
+def _leg_root_body(spec: mujoco.MjSpec, joint_name: str) -> mujoco.MjsBody:
+    for body in spec.bodies:
+        if any(j.name == joint_name for j in body.joints):
+            return body
+    raise RobotSpecError(f"leg joint {joint_name!r} is missing from the MuJoCo model")
 
 
 def _urdf_for_mujoco(robot: Robot) -> str:
@@ -114,8 +139,11 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
             raise RobotSpecError(f"sole frame {frame!r} is neither a link nor an extra frame")
 
     for g in spec.geoms:
-        g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+        g.contype, g.conaffinity = COLLISION_BITS["body"]
         g.rgba = [0.75, 0.75, 0.8, 1.0]
+    for side, leg in (("left_leg", robot.spec.left_leg), ("right_leg", robot.spec.right_leg)):
+        for g in _leg_root_body(spec, leg[0]).find_all(mujoco.mjtObj.mjOBJ_GEOM):
+            g.contype, g.conaffinity = COLLISION_BITS[side]
     by_name = {j.name: j for j in spec.joints}
     for i, name in enumerate(robot.joint_names):
         j = by_name.get(name)
@@ -123,6 +151,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
             raise RobotSpecError(f"joint {name!r} is missing from the MuJoCo model")
         j.armature = float(robot.armature[i])
         j.frictionloss = float(robot.frictionloss[i])
+        j.damping = [float(robot.back_emf_damping[i]), 0.0, 0.0]  # MuJoCo 4: linear, then higher-order terms
         a = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         a.set_to_position(kp=float(robot.kp[i]), kv=float(robot.kd[i]))
         a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -139,10 +168,35 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
                             friction=[physics.floor_friction, 0.005, 0.0001])
     spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1],
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
+    _add_foot_touch_sensors(spec, robot)
     height = float(robot.standing_configuration()[2])
     base.add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                     pos=[0.0, -2.6 * height, 0.35 * height], xyaxes=[1, 0, 0, 0, 0.15, 1])
     return spec
+
+
+#: Margin of the touch-sensor boxes around each foot geom [m]: contact points lie on the geom surface.
+_TOUCH_MARGIN = 0.005
+
+
+def _add_foot_touch_sensors(spec: mujoco.MjSpec, robot: Robot) -> None:
+    """A touch sensor per foot geom (``left_touch_<i>``, ``right_touch_<i>``): the normal force of the
+    contacts inside a box site around the geom (its bounding box plus a margin), in its body."""
+    model = spec.compile()
+    index = SceneIndex(model, robot)
+    for side, geoms in zip(("left", "right"), index.foot_geoms, strict=True):
+        for i, g in enumerate(geoms):
+            body = spec.body(model.body(int(model.geom_bodyid[g])).name)
+            center, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            quat = model.geom_quat[g]
+            R = np.zeros(9)
+            mujoco.mju_quat2Mat(R, quat)
+            pos = model.geom_pos[g] + R.reshape(3, 3) @ center
+            name = f"{side}_touch_{i}"
+            body.add_site(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos.tolist(), quat=quat.tolist(),
+                          size=(half + _TOUCH_MARGIN).tolist(), rgba=[0, 0, 0, 0], group=4)
+            spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                            objname=name)
 
 
 def scene_xml(robot: Robot, physics: PhysicsConfig | None = None) -> str:
@@ -188,6 +242,27 @@ class SceneIndex:
         self.floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._model = model
         self._robot = robot
+
+    @cached_property
+    def touch_sensors(self) -> tuple[np.ndarray, np.ndarray]:
+        """``sensordata`` addresses of each foot's touch sensors (left, right); empty before they are added."""
+        m = self._model
+        out = []
+        for side in ("left", "right"):
+            ids = [i for i in range(m.nsensor) if m.sensor(i).name.startswith(f"{side}_touch_")]
+            out.append(np.array([m.sensor_adr[i] for i in ids], dtype=int))
+        return out[0], out[1]
+
+    def foot_forces(self, sensordata: np.ndarray) -> np.ndarray:
+        """Normal contact force on each foot ``(..., 2)`` [N] from ``sensordata`` ``(..., nsensordata)``."""
+        left, right = self.touch_sensors
+        return np.stack([sensordata[..., left].sum(axis=-1), sensordata[..., right].sum(axis=-1)], axis=-1)
+
+    @cached_property
+    def contact_force_threshold(self) -> float:
+        """Force above which a foot counts as on the floor [N]: 5 % of the robot's weight."""
+        m = self._model
+        return 0.05 * float(m.body_subtreemass[self.base_body]) * float(-m.opt.gravity[2])
 
     @cached_property
     def foot_bodies(self) -> np.ndarray:

@@ -18,7 +18,9 @@ def _fmt_run(r) -> dict[str, str]:
         "distance / intended": f"{r.distance_m:.3f} m / {r.intended_distance_m:.3f} m",
         "heading drift": f"{math.degrees(r.heading_drift_rad):+.1f} deg",
         "tracking error peak / mean": f"{r.tracking_error_peak_rad:.3f} / {r.tracking_error_mean_rad:.3f} rad",
-        "torque saturation": f"{r.saturation_fraction * 100:.1f} % of the time ({sat})",
+        "at the torque-speed envelope": f"{r.saturation_fraction * 100:.1f} % of the time ({sat})",
+        "peak joint speed": (f"{r.peak_joint_speed_rad_s:.2f} rad/s = {r.peak_joint_speed_ratio * 100:.0f} % of "
+                             f"the no-load speed ({r.peak_joint_speed_joint})"),
         "foot slip": f"{r.foot_slip_m * 1000:.0f} mm",
         "base roll / pitch at end": (f"{math.degrees(r.roll_at_end_rad):+.1f} / "
                                      f"{math.degrees(r.pitch_at_end_rad):+.1f} deg"),

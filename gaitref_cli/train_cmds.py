@@ -1,4 +1,8 @@
-"""``gaitref train``, ``gaitref eval`` and ``gaitref plot-run``. torch and rl load only inside them."""
+"""``gaitref train``, ``gaitref eval`` and ``gaitref plot-run``. torch and rl load only inside them.
+
+Training options left out take the preset's value (``--preset default``, or ``paper``): the
+presets in :mod:`rl.presets` are the one source of the defaults.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,9 @@ import json
 import math
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -34,25 +39,43 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
     return dims
 
 
+def _given(**values: Any) -> dict[str, Any]:
+    return {k: v for k, v in values.items() if v is not None}
+
+
 def train(
     ref_path: Annotated[Path, typer.Argument(metavar="REF", help="Reference file (.npz) to imitate.")],
     target: Annotated[str, typer.Option(help="Target walk vx,vy,wz [m/s, m/s, rad/s], e.g. 0.6,0,0.")] = "0.4,0,0",
     weights: Annotated[
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")
     ] = "ada",
-    envs: Annotated[int, typer.Option(help="Parallel simulations.")] = 2048,
-    steps: Annotated[int, typer.Option(help="Environment steps per PPO iteration.")] = 24,
-    iterations: Annotated[int, typer.Option(help="PPO iterations.")] = 300,
-    seed: Annotated[int, typer.Option(help="Random seed.")] = 1,
+    preset: Annotated[
+        str, typer.Option(help="Settings: 'default' (learns fastest here, docs/training.md) or 'paper' (Table 3 "
+                               "and legged_gym's PPO exactly). The options below override it.")
+    ] = "default",
+    envs: Annotated[int | None, typer.Option(help="Parallel simulations. Default: the preset's.")] = None,
+    steps: Annotated[int | None, typer.Option(help="Environment steps per PPO iteration. Default: the preset's.")
+                     ] = None,
+    iterations: Annotated[int, typer.Option(help="PPO iterations (at most; see --minutes, --until-walks).")] = 300,
+    minutes: Annotated[
+        float | None, typer.Option(help="Stop after this many minutes of wall time (all sessions of the run).")
+    ] = None,
+    until_walks: Annotated[
+        bool, typer.Option(help="Stop at the first evaluation that walks (confirmed by a second one).")
+    ] = False,
+    seed: Annotated[int | None, typer.Option(help="Random seed. Default: 1.")] = None,
     hidden: Annotated[
-        str, typer.Option(help="Hidden layer sizes of actor and critic, comma separated.")
-    ] = "256,128,64",
-    save_interval: Annotated[int, typer.Option(help="Write a checkpoint every this many iterations.")] = 50,
-    bf16: Annotated[bool, typer.Option(help="bf16 autocast in the PPO update (faster on some CPUs).")] = False,
+        str | None, typer.Option(help="Hidden layer sizes of actor and critic, comma separated. Default: the preset's.")
+    ] = None,
+    save_interval: Annotated[int | None, typer.Option(help="Write a checkpoint every this many iterations.")] = None,
+    eval_interval: Annotated[
+        int | None, typer.Option(help="Evaluate the walking criterion every this many iterations.")
+    ] = None,
+    bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's.")
+                    ] = None,
     entropy_coef: Annotated[
-        float, typer.Option(help="PPO entropy coefficient (legged_gym: 0.01; 0.001 learns faster here, "
-                                 "see docs/training.md).")
-    ] = 0.01,
+        float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
+    ] = None,
     out: Annotated[
         Path | None, typer.Option(help="Run folder to create. Default: runs/<ref>_<weights>_<target>.")
     ] = None,
@@ -64,7 +87,8 @@ def train(
     """Learn a walking policy with PPO (rsl-rl) in MuJoCo, weighting imitation of REF by AdaMimic."""
     from gaitref import reference
     from gaitref.atomic import check_creatable_folder
-    from rl.config import EnvConfig, PPOConfig, TrainConfig
+    from rl.config import TrainConfig
+    from rl.presets import preset_config
     from rl.train import load_run_config
     from rl.weights import parse_weighting
 
@@ -73,24 +97,30 @@ def train(
         cfg = TrainConfig.from_dict({**saved["train"], "iterations": iterations})
         run = resume
     else:
-        cfg = TrainConfig(
-            env=EnvConfig(num_envs=envs, target=_parse_target(target), weighting=weights),
-            ppo=PPOConfig(num_steps_per_env=steps, actor_hidden=_parse_hidden(hidden),
-                          critic_hidden=_parse_hidden(hidden), mixed_precision=bf16, entropy_coef=entropy_coef),
-            iterations=iterations, save_interval=save_interval, seed=seed,
+        base = preset_config(preset)
+        dims = _parse_hidden(hidden) if hidden is not None else None
+        cfg = replace(
+            base,
+            env=replace(base.env, target=_parse_target(target), weighting=weights, **_given(num_envs=envs)),
+            ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
+                                           mixed_precision=bf16, entropy_coef=entropy_coef)),
+            iterations=iterations, **_given(save_interval=save_interval, seed=seed, eval_interval=eval_interval),
         )
         tgt = "_".join(f"{x:g}" for x in cfg.env.target)
         run = out or Path("runs") / f"{ref_path.stem}_{parse_weighting(weights).name}_{tgt}"
         if run.exists() and (not run.is_dir() or any(run.iterdir())):
             raise GaitrefError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
-        check_creatable_folder(run, what="run folder")  # its parent must exist and be writable
+        check_creatable_folder(run, what="run folder")
+    if minutes is not None and not (math.isfinite(minutes) and 0 < minutes <= 10080):
+        raise GaitrefError(f"--minutes must be a number in (0, 10080] (got {minutes})")
     ref, r = reference.load_with_robot(ref_path, robot)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
         raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
-    _run_training(r, ref, cfg, run, resume is not None, ref_path)
+    _run_training(r, ref, cfg, run, resume is not None, ref_path, minutes, until_walks)
 
 
-def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path) -> None:
+def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes: float | None,
+                  until_walks: bool) -> None:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from rl.train import train
@@ -98,49 +128,89 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path) -> None:
     progress = Progress(
         TextColumn("it {task.fields[it]:>5}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
         TextColumn("{task.fields[sps]:>6.0f} samples/s  Performance {task.fields[perf]:.3f}  "
-                   "Imitation {task.fields[imit]:.3f}  mean w^P {task.fields[omega]:.2f}"),
+                   "Imitation {task.fields[imit]:.3f}  mean w^P {task.fields[omega]:.2f}  {task.fields[walk]}"),
         TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), disable=not sys.stderr.isatty(),
     )
-    task = progress.add_task("train", total=cfg.iterations, it=0, sps=0.0, perf=0.0, imit=0.0, omega=0.0)
+    task = progress.add_task("train", total=cfg.iterations, it=0, sps=0.0, perf=0.0, imit=0.0, omega=0.0, walk="")
     quiet = progress.disable
 
     def on_iteration(row: dict, done: int, total: int) -> None:
+        walk = progress.tasks[task].fields["walk"]
+        if row.get("walks", "") != "":
+            walk = (f"eval vx {row['eval_vx']:+.2f} m/s, {row['eval_step_hz']:.1f} steps/s, "
+                    f"{row['eval_clearance_m'] * 1000:.0f} mm, falls {row['eval_falls']}: "
+                    f"{'WALKS' if row['walks'] else 'not yet'}")
         progress.update(task, completed=done, it=int(row["iteration"]), sps=row["samples_per_s"],
-                        perf=row["performance"], imit=row["imitation"], omega=row["omega_mean"])
-        if quiet and (done == 1 or done % 10 == 0 or done == total):
-            print(f"it {int(row['iteration'])} ({done}/{total}): {row['samples_per_s']:.0f} samples/s, "
-                  f"Performance {row['performance']:.3f}, Imitation {row['imitation']:.3f}, "
-                  f"mean w^P {row['omega_mean']:.2f}", flush=True)
+                        perf=row["performance"], imit=row["imitation"], omega=row["omega_mean"], walk=walk)
+        if quiet and (done == 1 or done % 10 == 0 or done == total or row.get("walks", "") != ""):
+            print(f"it {int(row['iteration'])} ({done}/{total}, {row['wall_s']:.0f} s): "
+                  f"{row['samples_per_s']:.0f} samples/s, Performance {row['performance']:.3f}, "
+                  f"Imitation {row['imitation']:.3f}, mean w^P {row['omega_mean']:.2f}"
+                  + (f"; {walk}" if row.get("walks", "") != "" else ""), flush=True)
 
-    print(f"training {cfg.iterations} iterations of {cfg.env.num_envs} envs x {cfg.ppo.num_steps_per_env} steps "
-          f"({cfg.env.weighting}, target {cfg.env.target}) into {run}", flush=True)
+    stops = [f"{cfg.iterations} iterations"] + ([f"{minutes:g} minutes"] if minutes else []) + (
+        ["the first confirmed walk"] if until_walks else [])
+    print(f"training ({cfg.preset} preset, {cfg.env.weighting}, target {cfg.env.target}) with "
+          f"{cfg.env.num_envs} envs x {cfg.ppo.num_steps_per_env} steps per iteration into {run}; stops after "
+          f"{' or '.join(stops)}", flush=True)
     with progress:  # Ctrl-C: rl.train.Interrupted, which main() reports with exit code 130
         train(r, ref, cfg, run, resume=resume, reference_path=ref_path, on_iteration=on_iteration,
-              notify=lambda text: print(f"gaitref: {text}", file=sys.stderr, flush=True))
+              notify=lambda text: print(f"gaitref: {text}", file=sys.stderr, flush=True), minutes=minutes,
+              until_walks=until_walks)
+    walked = run / "walking.json"
+    if walked.exists():
+        t = json.loads(walked.read_text())["time_to_walk"]
+        print(f"walks since iteration {t['iteration']}: {t['wall_s']:.0f} s, {t['samples']} samples")
+    else:
+        print("did not walk yet by the criterion of docs/training.md (see the eval_* columns of progress.csv)")
     print(f"wrote {run}/policy.pt, policy.onnx, policy.json, progress.csv, checkpoints/")
+
+
+def print_walk_report(title: str, rep: Any) -> None:
+    """The figures of a :class:`rl.walking.WalkReport`, verdict first."""
+    from gaitref_cli.reference_cmds import print_summary
+
+    t, a = rep.target, rep.achieved
+    print(("WALKS" if rep.walks else "DOES NOT WALK") + (f": {'; '.join(rep.failed_checks)}" if rep.failed_checks
+                                                          else " (docs/training.md, 'walks')"))
+    print_summary(title, {
+        "velocity": f"vx {a[0]:+.3f} m/s (target {t[0]:+.3f}), vy {a[1]:+.3f} (target {t[1]:+.3f}), "
+                    f"wz {a[2]:+.3f} rad/s (target {t[2]:+.3f})",
+        "falls": f"{rep.falls} of {rep.envs} robots in {rep.seconds:.1f} s",
+        "step frequency": f"{rep.step_frequency_hz:.2f} Hz (reference {rep.reference_step_frequency_hz:.2f} Hz)",
+        "swing clearance": f"{rep.swing_clearance_m * 1000:.0f} mm (reference swing height "
+                           f"{rep.reference_swing_height_m * 1000:.0f} mm)",
+        "double support": f"{rep.double_support_fraction * 100:.0f} % of the time",
+        "imitation RMS": f"{rep.imitation_rms_rad:.3f} rad over the imitated joints",
+        "torque-speed envelope": f"{rep.envelope_fraction * 100:.1f} % of the time at it; peak joint speed "
+                                 f"{rep.peak_joint_speed_ratio * 100:.0f} % of the no-load speed",
+        "mean |torque|": f"{rep.mean_abs_torque_nm:.2f} N m",
+    })
 
 
 def evaluate(
     run: Annotated[Path, typer.Argument(metavar="RUN", help="Training run folder.")],
     seconds: Annotated[float, typer.Option(help="Seconds to run the policy.")] = 20.0,
+    envs: Annotated[int, typer.Option(help="Robots evaluated at once, from random phases of the reference.")] = 16,
     ref_path: Annotated[
         Path | None, typer.Option("--ref", help="Reference file the run was trained on. Default: from the run.")
     ] = None,
-    video: Annotated[Path | None, typer.Option(help="Offscreen render (.mp4).")] = None,
+    video: Annotated[Path | None, typer.Option(help="Offscreen render of the first robot (.mp4).")] = None,
     json_out: Annotated[Path | None, typer.Option("--json", help="Write the figures to this JSON file.")] = None,
 ) -> None:
-    """Run a trained policy deterministically on its target: velocity, falls, gait statistics."""
+    """Run a trained policy deterministically on its target: does it walk? Velocity, falls, gait statistics."""
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")
     from gaitref import reference
     from gaitref.atomic import check_writable
-    from gaitref_cli.reference_cmds import print_summary
     from rl.evaluate import MAX_EVAL_S
     from rl.evaluate import evaluate as run_eval
     from rl.train import load_run_config
 
     if not (math.isfinite(seconds) and 0 < seconds <= MAX_EVAL_S):
         raise GaitrefError(f"--seconds must be a finite number in (0, {MAX_EVAL_S:g}] (got {seconds})")
+    if not 1 <= envs <= 1024:
+        raise GaitrefError(f"--envs must be in [1, 1024] (got {envs})")
     cfg = load_run_config(run)
     saved = cfg.get("reference_path")
     saved = saved if isinstance(saved, str) else None
@@ -148,20 +218,18 @@ def evaluate(
     if path is None or not path.is_file():
         raise GaitrefError(f"pass --ref: the reference this run was trained on ({saved or 'not recorded'}) "
                            "is not found")
-    ref, r = reference.load_with_robot(path)
-    if ref.meta["content_hash"] != cfg.get("reference_hash"):
-        raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
     for o, suffixes in ((video, (".mp4",)), (json_out, None)):
         if o is not None:
             check_writable(o, suffixes)
+    ref, r = reference.load_with_robot(path)
+    if ref.meta["content_hash"] != cfg.get("reference_hash"):
+        raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
     recorder = None
     cb = None
     if video is not None:
         import mujoco
 
         from gaitref.video import VideoRecorder
-
-        recorder = None
 
         def cb(env, k):  # noqa: ANN001
             nonlocal recorder
@@ -171,15 +239,8 @@ def evaluate(
             mujoco.mj_forward(env.model, data)
             recorder(env.model, data, k)
 
-    rep = run_eval(r, ref, run, seconds, frame_callback=cb)
-    t, a = rep.target, rep.achieved
-    print(f"achieved vx {a[0]:+.3f} m/s (target {t[0]:+.3f}), vy {a[1]:+.3f} (target {t[1]:+.3f}), "
-          f"wz {a[2]:+.3f} rad/s (target {t[2]:+.3f}); falls: {rep.falls} in {rep.seconds:.1f} s")
-    print_summary(f"eval {run}", {
-        "step frequency": f"{rep.step_frequency_hz:.2f} Hz", "foot clearance": f"{rep.foot_clearance_m * 1000:.0f} mm",
-        "double support": f"{rep.double_support_fraction * 100:.0f} %",
-        "mean r^P / R*": f"{rep.mean_performance:.3f}",
-    })
+    rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=cb)
+    print_walk_report(f"eval {run}", rep)
     if json_out is not None:
         from gaitref.atomic import write_text_atomic
 
@@ -193,7 +254,7 @@ def plot_run(
     runs: Annotated[list[Path], typer.Argument(metavar="RUN...", help="One or more training run folders.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write (.png).")],
 ) -> None:
-    """Learning curves (Performance, Imitation, mean w^P, episode length); several runs overlaid."""
+    """Learning curves (Performance, Imitation, mean w^P, episode length, gait); several runs overlaid."""
     from gaitref.atomic import FIGURE_SUFFIXES, check_writable
     from rl.curves import plot_runs
 

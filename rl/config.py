@@ -12,6 +12,7 @@ from typing import Any
 
 from gaitref.errors import ConfigError
 from gaitref.validate import is_number, number_problem
+from rl.rewards import RewardConfig, paper_rewards
 
 #: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
 MAX_ENVS = 65_536
@@ -65,15 +66,20 @@ class EnvConfig:
         action_scale: joint target offset from the nominal posture per unit action [rad].
         solver_iterations: MuJoCo constraint-solver iterations (the check uses 10).
         threads: MuJoCo batch threads (0: one per CPU).
+        rewards: reward terms and scales per group (default: the paper's Table 3).
+        random_initial_episode_length: start the first episodes at random lengths so that time-outs
+            spread over iterations (legged_gym's ``init_at_random_ep_len``).
     """
 
-    num_envs: int = 1024
+    num_envs: int = 2048
     episode_s: float = 20.0
     target: tuple[float, float, float] = (0.4, 0.0, 0.0)
     weighting: str = "ada"
     action_scale: float = 0.25
     solver_iterations: int = 4
     threads: int = 0
+    rewards: RewardConfig = field(default_factory=paper_rewards)
+    random_initial_episode_length: bool = False
 
     def __post_init__(self) -> None:
         target = self.target
@@ -93,6 +99,10 @@ class EnvConfig:
             _int_problem("solver_iterations", self.solver_iterations, 1, 100),
             _int_problem("threads", self.threads, 0, 1024),
         )
+        if not isinstance(self.rewards, RewardConfig):
+            raise ConfigError("rewards must be a RewardConfig")
+        if not isinstance(self.random_initial_episode_length, bool):
+            raise ConfigError("random_initial_episode_length must be true or false")
 
 
 @dataclass(frozen=True)
@@ -151,18 +161,29 @@ class TrainConfig:
     iterations: int = 300
     save_interval: int = 50
     seed: int = 1
+    preset: str = "paper"
+    eval_interval: int = 10
+    eval_envs: int = 16
+    eval_seconds: float = 10.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.env, EnvConfig) or not isinstance(self.ppo, PPOConfig):
             raise ConfigError("env and ppo must be EnvConfig and PPOConfig")
+        if not isinstance(self.preset, str):
+            raise ConfigError(f"preset must be a name (got {self.preset!r})")
         _raise_first(
+            _int_problem("--eval-interval (eval_interval)", self.eval_interval, 1, MAX_ITERATIONS),
+            _int_problem("eval_envs", self.eval_envs, 1, 1024),
+            number_problem("eval_seconds", self.eval_seconds, 0.0, 600.0, lo_open=True, why="s"),
             _int_problem("--iterations (iterations)", self.iterations, 1, MAX_ITERATIONS),
             _int_problem("--save-interval (save_interval)", self.save_interval, 1, MAX_ITERATIONS),
             _int_problem("--seed (seed)", self.seed, 0, 2**32 - 1),
         )
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        d = asdict(self)
+        d["env"]["rewards"] = self.env.rewards.to_dict()
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TrainConfig:
@@ -174,6 +195,8 @@ class TrainConfig:
         ppo = dict(d.get("ppo", {}))
         if isinstance(env.get("target"), list):
             env["target"] = tuple(env["target"])
+        if "rewards" in env:
+            env["rewards"] = RewardConfig.from_dict(env["rewards"])
         for k in ("actor_hidden", "critic_hidden"):
             if isinstance(ppo.get(k), list):
                 ppo[k] = tuple(ppo[k])

@@ -2,21 +2,20 @@
 
 Implements rsl-rl-lib 5.x's ``VecEnv``. Same scene and control as ``gaitref check``: the policy
 outputs joint targets at 50 Hz (``q_nominal + action_scale * action``), PD at 200 Hz (4
-substeps) within the servo torque limits. The reference plays cyclically by phase: its steady
-cycle is looped, and each episode starts at a random phase in the reference's state (reference
-state initialisation). An episode ends when the base drops below the fall height (alive reward
--50, reported as a failure) or after ``episode_s`` (reported as a time-out).
+substeps) within the servo torque-speed envelope, legs colliding with each other. The reference
+plays cyclically by phase: its steady cycle is looped, and each episode starts at a random phase
+in the reference's state (reference state initialisation). An episode ends when the base drops
+below the fall height (the ``fell`` term, -50 in the paper, reported as a failure) or after
+``episode_s`` (reported as a time-out). A simulation MuJoCo reports as diverged counts as a fall;
+a non-finite reward from a finite state is an error that names the term.
 
-Observation layout (actor, group ``policy``), in order:
-``base_ang_vel`` (3, base frame, rad/s), ``projected_gravity`` (3), ``command`` (3),
-``joint_pos`` (nj, relative to the nominal posture, rad), ``joint_vel`` (nj, rad/s),
-``last_action`` (nj), ``phase`` (2: sin, cos). The critic (group ``critic``) sees the same plus
-``base_lin_vel`` (3, base frame, m/s), ``base_height`` (1, m) and ``reference_joint_pos``
-(imitated joints, rad).
+Observations are built from one ordered list of named terms (:data:`ACTOR_TERMS`,
+:data:`CRITIC_TERMS`); the layout in ``policy.json`` comes from the same list.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -29,7 +28,9 @@ from tensordict import TensorDict
 from gaitref.errors import GaitrefError
 from gaitref.reference import Reference
 from gaitref.robot import Robot
+from gaitref.rotations import quat_rotate_inverse
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.timing import compared_frame
 from rl import rewards as R
 from rl.config import EnvConfig
 from rl.weights import parse_weighting
@@ -37,17 +38,47 @@ from rl.weights import parse_weighting
 ACTION_CLIP = 100.0  # legged_gym's clip_actions
 
 
-def quat_rotate_inverse(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate world vectors ``v`` (N, 3) into the frames of unit quaternions ``q_wxyz`` (N, 4)."""
-    w = q_wxyz[:, :1]
-    u = q_wxyz[:, 1:]
-    t = 2.0 * np.cross(u, v)
-    return v - w * t + np.cross(u, t)
+class RewardError(GaitrefError):
+    """A reward term produced NaN or infinity from a finite simulation state (a bug in the term)."""
+
+
+@dataclass(frozen=True)
+class ObsTerm:
+    """One named block of an observation: ``size(env)`` columns computed by ``fn(env)`` -> (N, size)."""
+
+    name: str
+    size: Callable[[MimicEnv], int]
+    fn: Callable[[MimicEnv], np.ndarray]
+
+
+def _nj(env: MimicEnv) -> int:
+    return env.robot.nj
+
+
+#: The actor's observation (group ``policy``), in order. Base frame, SI units; joints relative to nominal.
+ACTOR_TERMS: tuple[ObsTerm, ...] = (
+    ObsTerm("base_ang_vel", lambda e: 3, lambda e: e._qvel[:, 3:6]),
+    ObsTerm("projected_gravity", lambda e: 3, lambda e: quat_rotate_inverse(
+        e._qpos[:, 3:7], np.broadcast_to([0.0, 0.0, -1.0], (e.num_envs, 3)))),
+    ObsTerm("command", lambda e: 3, lambda e: np.broadcast_to(e.command, (e.num_envs, 3))),
+    ObsTerm("joint_pos", _nj, lambda e: e._qpos[:, e.index.qpos] - e.q_nominal),
+    ObsTerm("joint_vel", _nj, lambda e: e._qvel[:, e.index.dof]),
+    ObsTerm("last_action", _nj, lambda e: e.last_action),
+    ObsTerm("phase", lambda e: 2, lambda e: np.stack(
+        [np.sin(2 * np.pi * e.phase_index() / e.fpc), np.cos(2 * np.pi * e.phase_index() / e.fpc)], axis=1)),
+)
+#: The critic's observation (group ``critic``): the actor's, then privileged terms.
+CRITIC_TERMS: tuple[ObsTerm, ...] = (
+    *ACTOR_TERMS,
+    ObsTerm("base_lin_vel", lambda e: 3, lambda e: quat_rotate_inverse(e._qpos[:, 3:7], e._qvel[:, :3])),
+    ObsTerm("base_height", lambda e: 1, lambda e: e._qpos[:, 2:3]),
+    ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.cycle_q[e.phase_index()][:, e.imitated]),
+)
 
 
 @dataclass(frozen=True)
 class ObsLayout:
-    """Names and sizes of the observation blocks, in order."""
+    """Names and sizes of the observation blocks, in order (from :data:`ACTOR_TERMS`, :data:`CRITIC_TERMS`)."""
 
     actor: tuple[tuple[str, int], ...]
     critic: tuple[tuple[str, int], ...]
@@ -69,12 +100,12 @@ class MimicEnv(VecEnv):
         if abs(physics.control_dt - ref.dt) > 1e-9:
             raise GaitrefError(f"reference dt {ref.dt} s differs from the control period {physics.control_dt} s")
         self.robot, self.ref, self.cfg, self.physics = robot, ref, cfg, physics
+        self.rewards = cfg.rewards
         self.device = device
         self.num_envs = cfg.num_envs
         self.num_actions = robot.nj
         self.dt = physics.control_dt
         self.max_episode_length = int(round(cfg.episode_s / self.dt))
-        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
         self.weighting = parse_weighting(cfg.weighting)
         self.command = np.asarray(cfg.target, dtype=float)
         self.rng = np.random.default_rng(seed)
@@ -84,9 +115,12 @@ class MimicEnv(VecEnv):
         self.batch = mjbatch.Batch(self.model, nsim=self.num_envs, nthread=cfg.threads)
         self._qpos, self._qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
         self._ctrl, self._force = self.batch.bind("ctrl"), self.batch.bind("actuator_force")
+        self._sensordata, self._site_xpos = self.batch.bind("sensordata"), self.batch.bind("site_xpos")
 
         start, stop = ref.meta["steady_cycle"]
         self.cycle_q = ref.joint_pos[start:stop]  # (fpc, nj)
+        self.cycle_foot_z = ref.foot_pos[start:stop, :, 2]  # (fpc, 2)
+        self.cycle_contact = ref.contact[start:stop]  # (fpc, 2)
         self.fpc = stop - start
         self.imitated = ref.imitated_index
         self._init_qpos, self._init_qvel = self._reference_states(start, stop)
@@ -96,21 +130,26 @@ class MimicEnv(VecEnv):
 
         n, nj = self.num_envs, robot.nj
         self.phase0 = np.zeros(n, dtype=np.int64)
-        self.ep_len = np.zeros(n, dtype=np.int64)
+        self.ep_len = np.zeros(n, dtype=np.int64)  # control steps since the episode started
+        self.ep_offset = np.zeros(n, dtype=np.int64)  # initial random episode length (counts toward time-outs)
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
         self.last_action = np.zeros((n, nj))
         self.action = np.zeros((n, nj))
         self.qd_prev = np.zeros((n, nj))
-        self._sums = {k: np.zeros(n) for k in ("performance", "imitation", "omega", "vx", "vy", "wz", "reward")}
+        self.term_names = [f"{g}/{t}" for g in R.GROUPS for t in getattr(self.rewards, g)]
+        self._sums = {k: np.zeros(n) for k in ("performance", "imitation", "omega", "vx", "vy", "wz", "reward",
+                                                *self.term_names)}
         self.step_means = {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "steps": 0}
         self.finished: list[dict[str, np.ndarray]] = []
-        self.layout = ObsLayout(
-            actor=(("base_ang_vel", 3), ("projected_gravity", 3), ("command", 3), ("joint_pos", nj),
-                   ("joint_vel", nj), ("last_action", nj), ("phase", 2)),
-            critic=(("base_ang_vel", 3), ("projected_gravity", 3), ("command", 3), ("joint_pos", nj),
-                    ("joint_vel", nj), ("last_action", nj), ("phase", 2), ("base_lin_vel", 3), ("base_height", 1),
-                    ("reference_joint_pos", len(self.imitated))),
-        )
+        self.last_terms: dict[str, np.ndarray] = {}
+        self.last_quantities: R.StepQuantities | None = None
+        self.last_weight = np.zeros(n)
+        self.layout = ObsLayout(actor=tuple((t.name, t.size(self)) for t in ACTOR_TERMS),
+                                critic=tuple((t.name, t.size(self)) for t in CRITIC_TERMS))
         self.reset_envs(np.arange(n))
+        if cfg.random_initial_episode_length:  # legged_gym's init_at_random_ep_len: spread the time-outs
+            self.ep_offset[:] = self.rng.integers(0, self.max_episode_length, size=n)
+        self.episode_length_buf = torch.from_numpy(self.ep_len + self.ep_offset)
         self._obs = self._observe()
 
     # -- VecEnv contract -------------------------------------------------------------------
@@ -118,25 +157,35 @@ class MimicEnv(VecEnv):
         return self._obs
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
-        a = np.clip(actions.detach().cpu().numpy().astype(np.float64), -ACTION_CLIP, ACTION_CLIP)
+        a = actions.detach().cpu().numpy().astype(np.float64)
+        if not np.all(np.isfinite(a)):
+            e = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
+            raise GaitrefError(f"the policy output NaN/inf actions (environment {e}): its observations or weights "
+                               "are not finite")
+        a = np.clip(a, -ACTION_CLIP, ACTION_CLIP)
         self.action = a
         targets = np.clip(self.q_nominal + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
         self._ctrl[:, self.index.actuator] = targets
-        failed = np.zeros(self.num_envs, dtype=bool)
+        diverged = np.zeros(self.num_envs, dtype=bool)
         try:
             self.batch.step(nstep=self.physics.substeps)
-        except mjbatch.SimulationError as e:  # diverged simulations count as falls
-            failed[np.asarray(e.ids, dtype=int)] = True
-        s = self._quantities()
-        r_i = R.group_sum(R.IMITATION, s)
-        r_p = R.group_sum(R.PERFORMANCE, s)
+        except mjbatch.SimulationError as e:  # MuJoCo reports these simulations as diverged: they count as falls
+            diverged[np.asarray(e.ids, dtype=int)] = True
+        s = self.quantities()
+        terms = {f"{g}/{name}": v for g in R.GROUPS for name, v in R.group_terms(getattr(self.rewards, g), s).items()}
+        groups = {g: sum((v for k, v in terms.items() if k.startswith(g + "/")), start=np.zeros(self.num_envs))
+                  for g in R.GROUPS}
+        r_i, r_p = groups["imitation"], groups["performance"]
         w_p = self.weighting.performance_weight(r_i, r_p, R.r_star(self.dt))
-        reward = (1.0 - w_p) * r_i + w_p * r_p + R.group_sum(R.REGULARIZATION, s) + R.group_sum(R.OTHER, s)
-        fell = (s.height < self.robot.spec.fall_height) | failed | ~np.isfinite(reward)
-        reward = np.where(failed | ~np.isfinite(reward), -50.0, reward)
+        reward = (1.0 - w_p) * r_i + w_p * r_p + groups["regularization"] + groups["other"]
+        if diverged.any():
+            reward[diverged] = self.rewards.other.get("fell", 0.0)
+        self._check_finite(reward, terms, diverged)
+        self.last_terms, self.last_weight, self.last_quantities = terms, w_p, s
+        fell = (s.height < self.robot.spec.fall_height) | diverged
         self.ep_len += 1
-        timeout = (self.ep_len >= self.max_episode_length) & ~fell
-        self._accumulate(r_p, r_i, w_p, s, reward)
+        timeout = (self.ep_len + self.ep_offset >= self.max_episode_length) & ~fell
+        self._accumulate(r_p, r_i, w_p, s, reward, terms)
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         done = fell | timeout
@@ -144,12 +193,22 @@ class MimicEnv(VecEnv):
             ids = np.flatnonzero(done)
             self._finish(ids, fell[ids])
             self.reset_envs(ids)
-        self.episode_length_buf = torch.from_numpy(self.ep_len.copy())
+        self.episode_length_buf = torch.from_numpy(self.ep_len + self.ep_offset)
         self._obs = self._observe()
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
 
     # -- internals -------------------------------------------------------------------------
+    def _check_finite(self, reward: np.ndarray, terms: dict[str, np.ndarray], diverged: np.ndarray) -> None:
+        bad = ~np.isfinite(reward) & ~diverged
+        if not bad.any():
+            return
+        e = int(np.flatnonzero(bad)[0])
+        state_ok = bool(np.all(np.isfinite(self._qpos[e])) and np.all(np.isfinite(self._qvel[e])))
+        names = [k for k, v in terms.items() if not np.isfinite(v[e])] or ["the AdaMimic weight w^P"]
+        raise RewardError(f"reward term {', '.join(names)} is not finite in environment {e} "
+                          f"({'from a finite state' if state_ok else 'from a non-finite state MuJoCo did not flag'})")
+
     def _reference_states(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
         """Full qpos/qvel for every frame of the steady cycle, heading 0, feet on the floor."""
         m, ref = self.model, self.ref
@@ -166,15 +225,16 @@ class MimicEnv(VecEnv):
             qvel.append(d.qvel.copy())
         return np.array(qpos), np.array(qvel)
 
-    def reset_envs(self, ids: np.ndarray) -> None:
-        """Reference state initialisation at a random phase of the steady cycle."""
-        j = self.rng.integers(0, self.fpc, size=len(ids))
+    def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None) -> None:
+        """Reference state initialisation at random phases of the steady cycle (or at ``phases``)."""
+        j = self.rng.integers(0, self.fpc, size=len(ids)) if phases is None else np.asarray(phases) % self.fpc
         self._qpos[ids] = self._init_qpos[j]
         self._qvel[ids] = self._init_qvel[j]
         q_ref = self.cycle_q[j]
         self._ctrl[np.ix_(ids, self.index.actuator)] = q_ref
         self.phase0[ids] = j
         self.ep_len[ids] = 0
+        self.ep_offset[ids] = 0
         a = (q_ref - self.q_nominal) / self.cfg.action_scale
         self.last_action[ids] = a
         self.action[ids] = a
@@ -182,24 +242,36 @@ class MimicEnv(VecEnv):
         for v in self._sums.values():
             v[ids] = 0.0
 
-    def _phase_index(self) -> np.ndarray:
+    def phase_index(self) -> np.ndarray:
+        """Reference frame (within the steady cycle) of each environment's current state."""
         return (self.phase0 + self.ep_len) % self.fpc
 
-    def _quantities(self) -> R.StepQuantities:
+    def foot_contacts(self) -> np.ndarray:
+        """``(N, 2)`` feet on the floor (left, right): touch force above 5 % of the robot's weight."""
+        return self.index.foot_forces(self._sensordata) > self.index.contact_force_threshold
+
+    def foot_heights(self) -> np.ndarray:
+        """``(N, 2)`` sole heights above the floor [m]."""
+        return self._site_xpos[:, self.index.sole_site, 2]
+
+    def quantities(self) -> R.StepQuantities:
+        """What the reward terms read after a step (the state at the step's end, before resets)."""
         qpos, qvel, idx = self._qpos, self._qvel, self.index
         quat = qpos[:, 3:7]
         q = qpos[:, idx.qpos]
         qd = qvel[:, idx.dof]
-        ref_idx = (self.phase0 + self.ep_len + 1) % self.fpc  # the frame this step ends on
+        ref_idx = compared_frame(self.phase0 + self.ep_len) % self.fpc  # the frame this step ends on
         return R.StepQuantities(
             dt=self.dt, q=q[:, self.imitated], q_ref=self.cycle_q[ref_idx][:, self.imitated],
             v_base=quat_rotate_inverse(quat, qvel[:, :3]), w_base=qvel[:, 3:6], command=self.command,
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
+            qd=qd, foot_z=self.foot_heights(), foot_z_ref=self.cycle_foot_z[ref_idx],
+            contact=self.foot_contacts(), contact_ref=self.cycle_contact[ref_idx],
         )
 
     def _accumulate(self, r_p: np.ndarray, r_i: np.ndarray, w_p: np.ndarray, s: R.StepQuantities,
-                    reward: np.ndarray) -> None:
+                    reward: np.ndarray, terms: dict[str, np.ndarray]) -> None:
         m = self.step_means  # per-step means over environments, normalised by R* as in the paper's Fig. 8
         m["performance"] += float(r_p.mean()) / R.r_star(self.dt)
         m["imitation"] += float(r_i.mean()) / R.r_star(self.dt)
@@ -213,6 +285,8 @@ class MimicEnv(VecEnv):
         sums["vy"] += s.v_base[:, 1]
         sums["wz"] += s.w_base[:, 2]
         sums["reward"] += reward
+        for k, v in terms.items():
+            sums[k] += v
 
     def _finish(self, ids: np.ndarray, fell: np.ndarray) -> None:
         n = self.ep_len[ids].astype(float)
@@ -225,6 +299,7 @@ class MimicEnv(VecEnv):
             "vx": self._sums["vx"][ids] / n, "vy": self._sums["vy"][ids] / n, "wz": self._sums["wz"][ids] / n,
             "return": self._sums["reward"][ids],
             "fell": fell.astype(float),
+            **{f"term/{k}": self._sums[k][ids] for k in self.term_names},
         })
 
     def pop_step_means(self) -> dict[str, float]:
@@ -244,18 +319,8 @@ class MimicEnv(VecEnv):
         return out
 
     def _observe(self) -> TensorDict:
-        qpos, qvel, idx = self._qpos, self._qvel, self.index
-        quat = qpos[:, 3:7]
-        n = self.num_envs
-        gravity = quat_rotate_inverse(quat, np.tile([0.0, 0.0, -1.0], (n, 1)))
-        phase = 2 * np.pi * self._phase_index() / self.fpc
-        actor = np.concatenate([
-            qvel[:, 3:6], gravity, np.tile(self.command, (n, 1)), qpos[:, idx.qpos] - self.q_nominal,
-            qvel[:, idx.dof], self.last_action, np.sin(phase)[:, None], np.cos(phase)[:, None],
-        ], axis=1)
-        critic = np.concatenate([
-            actor, quat_rotate_inverse(quat, qvel[:, :3]), qpos[:, 2:3],
-            self.cycle_q[self._phase_index()][:, self.imitated],
-        ], axis=1)
+        actor = np.concatenate([t.fn(self) for t in ACTOR_TERMS], axis=1)
+        privileged = [t.fn(self) for t in CRITIC_TERMS[len(ACTOR_TERMS):]]
+        critic = np.concatenate([actor, *privileged], axis=1)
         return TensorDict({"policy": torch.from_numpy(actor.astype(np.float32)),
-                           "critic": torch.from_numpy(critic.astype(np.float32))}, batch_size=[n])
+                           "critic": torch.from_numpy(critic.astype(np.float32))}, batch_size=[self.num_envs])

@@ -1,15 +1,24 @@
-"""Reward terms of the paper's Table 3, each a small pure function of a step's quantities.
+"""Reward terms as data: a dict of small pure functions, and per-group scales from the config.
 
-Every function takes a :class:`StepQuantities` of batched arrays and returns ``(N,)`` rewards,
-already multiplied by its coefficient and by dt as in the table. RBF(x, y, s2) = exp(-|x - y|^2 / s2).
+Every term takes a :class:`StepQuantities` of batched arrays and returns ``(N,)`` *unscaled*
+values. A :class:`RewardConfig` gives, for each group of Eq. 1 (imitation r^I, performance r^P,
+regularisation r^R, other r^O), a mapping term -> scale; a term's reward is
+``scale * value * dt`` (the paper's Table 3 multiplies every per-step term by dt), except the
+event terms in :data:`EVENT_TERMS` (the fall penalty), which are ``scale * value``.
+:func:`paper_rewards` is Table 3 exactly; :func:`default_rewards` adds the reference's rhythm
+(see ``docs/training.md`` for why and what it measured). RBF(x, y, s2) = exp(-|x - y|^2 / s2).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+
+from gaitref.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -18,13 +27,15 @@ class StepQuantities:
 
     Attributes:
         dt: control period [s].
-        q, q_ref: imitated joint positions and their reference (N, ni) [rad].
-        v_base: base linear velocity in the yaw-aligned base frame (N, 3) [m/s].
+        q, q_ref: imitated joint positions and the reference at the end of the step (N, ni) [rad].
+        v_base: base linear velocity in the base frame (N, 3) [m/s].
         w_base: base angular velocity in the base frame (N, 3) [rad/s].
         command: (vx*, vy*, wz*) (N, 3) or (3,) [m/s, m/s, rad/s].
         torque: actuator torques (N, nj) [N m]. qdd: joint accelerations (N, nj) [rad/s^2].
         action, last_action: policy outputs (N, na). height: base height (N,) [m].
-        fall_height: [m].
+        fall_height: [m]. qd: joint velocities (N, nj) [rad/s].
+        foot_z, foot_z_ref: sole heights above the floor and the reference's (N, 2) [m].
+        contact, contact_ref: feet on the floor and the reference's stance pattern (N, 2) bool.
     """
 
     dt: float
@@ -39,6 +50,11 @@ class StepQuantities:
     last_action: np.ndarray
     height: np.ndarray
     fall_height: float
+    qd: np.ndarray | None = None
+    foot_z: np.ndarray | None = None
+    foot_z_ref: np.ndarray | None = None
+    contact: np.ndarray | None = None
+    contact_ref: np.ndarray | None = None
 
 
 def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
@@ -47,61 +63,151 @@ def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
     return np.exp(-np.sum(d * d, axis=-1) / sigma2)
 
 
-def imitation_joint_pos(s: StepQuantities) -> np.ndarray:
-    return 1.0 * s.dt * rbf(s.q, s.q_ref, 1.5)
+#: sigma^2 of the foot-height RBF [m^2]: a 2 cm height error on one foot gives exp(-1).
+FOOT_HEIGHT_SIGMA2 = 0.02**2
 
 
-def lin_vel_tracking(s: StepQuantities) -> np.ndarray:
+def joint_pos(s: StepQuantities) -> np.ndarray:
+    """RBF(q, q^r, 1.5) over the imitated joints (Table 3)."""
+    return rbf(s.q, s.q_ref, 1.5)
+
+
+def foot_height(s: StepQuantities) -> np.ndarray:
+    """RBF(z_feet, z_feet^r, 0.02^2): the swing feet follow the reference's lift and clearance."""
+    return rbf(s.foot_z, s.foot_z_ref, FOOT_HEIGHT_SIGMA2)
+
+
+def contact(s: StepQuantities) -> np.ndarray:
+    """Fraction of the two feet whose floor contact matches the reference's stance pattern, in [0, 1]."""
+    return np.mean(s.contact == s.contact_ref, axis=1)
+
+
+def lin_vel(s: StepQuantities) -> np.ndarray:
+    """RBF([vx, vy], [vx*, vy*], 0.16), base frame (Table 3)."""
     cmd = np.broadcast_to(s.command, s.v_base.shape)
-    return 0.75 * s.dt * rbf(s.v_base[:, :2], cmd[:, :2], 0.16)
+    return rbf(s.v_base[:, :2], cmd[:, :2], 0.16)
 
 
-def ang_vel_tracking(s: StepQuantities) -> np.ndarray:
+def ang_vel(s: StepQuantities) -> np.ndarray:
+    """RBF(wz, wz*, 2.5) (Table 3)."""
     cmd = np.broadcast_to(s.command, s.w_base.shape)
-    return 0.25 * s.dt * rbf(s.w_base[:, 2:3], cmd[:, 2:3], 2.5)
+    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], 2.5)
 
 
 def torque(s: StepQuantities) -> np.ndarray:
-    return -1e-6 * s.dt * np.sum(s.torque**2, axis=1)
+    """|tau|^2 [N^2 m^2]."""
+    return np.sum(s.torque**2, axis=1)
 
 
 def joint_acc(s: StepQuantities) -> np.ndarray:
-    return -2e-8 * s.dt * np.sum(s.qdd**2, axis=1)
+    """|qdd|^2 [rad^2/s^4]."""
+    return np.sum(s.qdd**2, axis=1)
 
 
 def lin_vel_z(s: StepQuantities) -> np.ndarray:
-    return -2e-2 * s.dt * s.v_base[:, 2] ** 2
+    """vz^2, base frame [m^2/s^2]."""
+    return s.v_base[:, 2] ** 2
 
 
 def ang_vel_xy(s: StepQuantities) -> np.ndarray:
-    return -2e-2 * s.dt * np.sum(s.w_base[:, :2] ** 2, axis=1)
+    """wx^2 + wy^2, base frame [rad^2/s^2]."""
+    return np.sum(s.w_base[:, :2] ** 2, axis=1)
 
 
 def action_rate(s: StepQuantities) -> np.ndarray:
-    return -1e-4 * s.dt * np.sum((s.action - s.last_action) ** 2, axis=1)
+    """|a_t - a_t-1|^2."""
+    return np.sum((s.action - s.last_action) ** 2, axis=1)
 
 
-def alive(s: StepQuantities) -> np.ndarray:
-    return np.where(s.height < s.fall_height, -50.0, 0.0)
+def fell(s: StepQuantities) -> np.ndarray:
+    """1 when the base is below the fall height (the episode then ends), else 0."""
+    return (s.height < s.fall_height).astype(float)
 
 
 Term = Callable[[StepQuantities], np.ndarray]
 
-#: Table 3, grouped as in Eq. 1: imitation r^I, performance r^P, regularisation r^R, other r^O.
-IMITATION: dict[str, Term] = {"joint_pos": imitation_joint_pos}
-PERFORMANCE: dict[str, Term] = {"lin_vel": lin_vel_tracking, "ang_vel": ang_vel_tracking}
-REGULARIZATION: dict[str, Term] = {
+#: Every term a config may name.
+TERMS: dict[str, Term] = {
+    "joint_pos": joint_pos, "foot_height": foot_height, "contact": contact,
+    "lin_vel": lin_vel, "ang_vel": ang_vel,
     "torque": torque, "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
-    "action_rate": action_rate,
+    "action_rate": action_rate, "fell": fell,
 }
-OTHER: dict[str, Term] = {"alive": alive}
+#: Terms counted once per event, not per second: their reward is scale * value (no dt).
+EVENT_TERMS = frozenset({"fell"})
+#: Terms bounded in [0, 1]: the only ones r^I and r^P may use (Eq. 4: 0 <= r <= R*).
+BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel"})
+GROUPS = ("imitation", "performance", "regularization", "other")
+
+
+def _paper_regularization() -> dict[str, float]:
+    return {"torque": -1e-6, "joint_acc": -2e-8, "lin_vel_z": -2e-2, "ang_vel_xy": -2e-2, "action_rate": -1e-4}
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Scales of the terms in each group of Eq. 1; see the module docstring.
+
+    r^I and r^P may use only terms bounded in [0, 1] with non-negative scales summing to at most
+    1, so that 0 <= r^I, r^P <= R* = 1 dt (Eq. 4), as AdaMimic's Eq. 6 requires.
+    """
+
+    imitation: dict[str, float] = field(default_factory=lambda: {"joint_pos": 1.0})
+    performance: dict[str, float] = field(default_factory=lambda: {"lin_vel": 0.75, "ang_vel": 0.25})
+    regularization: dict[str, float] = field(default_factory=_paper_regularization)
+    other: dict[str, float] = field(default_factory=lambda: {"fell": -50.0})
+
+    def __post_init__(self) -> None:
+        for group in GROUPS:
+            scales = getattr(self, group)
+            if not isinstance(scales, dict):
+                raise ConfigError(f"rewards.{group} must be a table of term = scale (got {scales!r})")
+            for name, scale in scales.items():
+                if name not in TERMS:
+                    raise ConfigError(f"rewards.{group}: unknown term {name!r} (terms: {', '.join(TERMS)})")
+                if isinstance(scale, bool) or not isinstance(scale, int | float) or not math.isfinite(scale):
+                    raise ConfigError(f"rewards.{group}.{name} must be a finite number (got {scale!r})")
+        for group in ("imitation", "performance"):
+            scales = getattr(self, group)
+            if not scales:
+                raise ConfigError(f"rewards.{group} needs at least one term")
+            bad = [n for n, v in scales.items() if n not in BOUNDED_TERMS or v < 0]
+            if bad or sum(scales.values()) > 1.0 + 1e-9:
+                raise ConfigError(f"rewards.{group}: terms must be among {sorted(BOUNDED_TERMS)} with scales >= 0 "
+                                  f"summing to at most 1, so that 0 <= r <= R* (Eq. 4) (got {scales})")
+
+    def to_dict(self) -> dict[str, dict[str, float]]:
+        return {g: dict(getattr(self, g)) for g in GROUPS}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> RewardConfig:
+        if not isinstance(d, dict) or set(d) - set(GROUPS):
+            raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
+        return cls(**{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
+
+    def needs_feet(self) -> bool:
+        """True if a term reads foot heights or contacts."""
+        used = {n for g in GROUPS for n in getattr(self, g)}
+        return bool(used & {"foot_height", "contact"})
+
+
+def paper_rewards() -> RewardConfig:
+    """The paper's Table 3, exactly."""
+    return RewardConfig()
+
+
+def default_rewards() -> RewardConfig:
+    """Table 3 plus the reference's rhythm: r^I also rewards the swing feet's heights (half of R*),
+    and a fixed-weight r^O term rewards feet whose contacts follow the reference's stance pattern."""
+    return RewardConfig(imitation={"joint_pos": 0.5, "foot_height": 0.5},
+                        other={"fell": -50.0, "contact": 0.25})
+
+
+def group_terms(scales: dict[str, float], s: StepQuantities) -> dict[str, np.ndarray]:
+    """Each term of a group as its scaled reward (N,)."""
+    return {name: scale * TERMS[name](s) * (1.0 if name in EVENT_TERMS else s.dt) for name, scale in scales.items()}
 
 
 def r_star(dt: float) -> float:
     """R* = 1 dt: the common bound of r^I and r^P."""
     return 1.0 * dt
-
-
-def group_sum(terms: dict[str, Term], s: StepQuantities) -> np.ndarray:
-    """Sum of a group's terms, (N,)."""
-    return sum((f(s) for f in terms.values()), start=np.zeros(len(s.height)))

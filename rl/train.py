@@ -29,6 +29,7 @@ import re
 import shutil
 import time
 from collections.abc import Callable
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -40,12 +41,27 @@ from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import TrainConfig
 from rl.env import MimicEnv
+from rl.walking import WalkCriterion, WalkReport, evaluate_walking
 
 COLUMNS = (
     "iteration", "samples", "wall_s", "samples_per_s", "performance", "imitation", "omega_mean",
     "performance_step", "imitation_step", "episode_length_s", "fall_fraction", "vx", "vy", "wz", "episodes",
     "value_loss", "surrogate_loss", "entropy", "learning_rate", "action_std", "collect_s", "learn_s",
 )
+#: Columns of the periodic deterministic evaluation (empty on rows without one); ``walks`` is 1 or 0.
+EVAL_COLUMNS = (
+    "eval_vx", "eval_vy", "eval_wz", "eval_falls", "eval_step_hz", "eval_clearance_m", "eval_double_support",
+    "eval_imitation_rms", "walks",
+)
+
+
+def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
+    """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
+    episode sum (``term_<group>_<term>``)."""
+    from rl.rewards import GROUPS
+
+    terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
+    return COLUMNS + EVAL_COLUMNS + terms
 
 
 class TrainingError(GaitrefError):
@@ -175,11 +191,11 @@ def load_run_config(run: Path) -> dict[str, Any]:
     return d
 
 
-def _truncate_progress(path: Path, last_iteration: int) -> None:
+def _truncate_progress(path: Path, last_iteration: int, fieldnames: tuple[str, ...]) -> dict[str, str] | None:
     """Keep only the well-formed rows of ``progress.csv`` up to ``last_iteration`` (rows past the checkpoint
-    were lost with the state that produced them)."""
+    were lost with the state that produced them); returns the last row kept."""
     if not path.exists():
-        return
+        return None
     try:
         rows = list(csv.DictReader(path.open(newline="")))
     except (OSError, csv.Error, UnicodeDecodeError):
@@ -192,10 +208,11 @@ def _truncate_progress(path: Path, last_iteration: int) -> None:
         except (KeyError, TypeError, ValueError):
             continue
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore")
+    w = csv.DictWriter(buf, fieldnames=fieldnames, extrasaction="ignore")
     w.writeheader()
     w.writerows(keep)
     write_text_atomic(path, buf.getvalue())
+    return keep[-1] if keep else None
 
 
 def make_runner(env: MimicEnv, cfg: TrainConfig):
@@ -226,12 +243,18 @@ def _remove_new_run(run: Path) -> None:
 def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: bool = False,
           reference_path: Path | None = None,
           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None,
-          notify: Callable[[str], None] | None = None) -> Path:
+          notify: Callable[[str], None] | None = None, minutes: float | None = None,
+          until_walks: bool = False) -> Path:
     """Train for ``cfg.iterations`` iterations into ``run``; with ``resume``, continue the run there.
 
-    ``on_iteration(row, done, total)`` is called after every iteration (progress bars); if it
-    returns True, training stops early (and still saves and exports). ``notify(text)`` receives
-    messages for the user (which checkpoint a resume starts from, which files it skipped).
+    Every ``cfg.eval_interval`` iterations (and at the end) the policy is evaluated
+    deterministically by :func:`rl.walking.evaluate_walking`; the first evaluation that walks is
+    confirmed at once by a second one from other phases, and the pair's time and samples are the
+    run's time-to-walk (``walking.json``). Training stops after ``cfg.iterations``, after
+    ``minutes`` of wall time (counted over all sessions of the run), at the first confirmed walk
+    with ``until_walks``, or when ``on_iteration(row, done, total)`` (called after every
+    iteration) returns True; it then saves and exports. ``notify(text)`` receives messages for
+    the user (which checkpoint a resume starts from, evaluations, which files it skipped).
 
     Interrupt and failure semantics (``docs/reliability.md``): a Ctrl-C (KeyboardInterrupt) saves
     the state after the last *completed* iteration and raises :class:`Interrupted`; a fresh run
@@ -248,59 +271,112 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         raise TrainingError(f"run folder {run} {what}: choose another --out or --resume it")
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, os.cpu_count() or 1))
-    env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed)
+    if minutes is not None and not (math.isfinite(minutes) and 0 < minutes <= 7 * 24 * 60):
+        raise TrainingError(f"--minutes must be a number of minutes in (0, 10080] (got {minutes})")
+    physics = None
+    if resume:
+        from rl.evaluate import run_physics
+
+        physics = run_physics(load_run_config(run))
+    env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed, physics=physics)
+    eval_env = MimicEnv(robot, ref, replace(cfg.env, num_envs=cfg.eval_envs, episode_s=cfg.eval_seconds + 1.0,
+                                            random_initial_episode_length=False), seed=cfg.seed + 1,
+                        physics=env.physics)
     runner = make_runner(env, cfg)
     alg = runner.alg
     meta = policy_metadata(robot, ref, env, cfg)
     csv_path = run / "progress.csv"
+    prior = {"wall_s": 0.0}
     if resume:
         last, ckpt, skipped = restore_latest(run, alg)
         for why in skipped:
             say(f"skipped {why}")
         say(f"resuming from {ckpt.name} (iteration {last})")
-        _truncate_progress(csv_path, last)
+        kept = _truncate_progress(csv_path, last, progress_columns(cfg))
+        if kept:
+            try:
+                prior["wall_s"] = float(kept.get("wall_s") or 0.0)
+            except ValueError:
+                pass
         start_it = last + 1
     else:
         check_creatable_folder(run, what="run folder")  # the parent exists and is writable
         (run / "checkpoints").mkdir(parents=True, exist_ok=True)
         ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
-        write_text_atomic(run / "config.json", json.dumps({"train": cfg.to_dict(), "reference_path": ref_file,
-                                                           **meta}, indent=2))
+        write_text_atomic(run / "config.json", json.dumps(
+            {"train": cfg.to_dict(), "physics": asdict(env.physics), "reference_path": ref_file, **meta}, indent=2))
         start_it = 0
+    stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior["wall_s"])
     try:
-        return _learn(env, runner, cfg, run, start_it, meta, on_iteration)
+        return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say)
     except BaseException:
         if not resume:
             _remove_new_run(run)
         raise
 
 
-def _learn(env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: int, meta: dict[str, Any],
-           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None) -> Path:
+@dataclass
+class _StopRule:
+    """When training stops besides its iteration count (see :func:`train`)."""
+
+    minutes: float | None
+    until_walks: bool
+    prior_wall_s: float  # wall time of the run's earlier sessions [s]
+    walked: dict[str, Any] | None = None  # the confirmed first walk, once there is one
+
+    def out_of_time(self, wall_s: float) -> bool:
+        return self.minutes is not None and wall_s >= self.minutes * 60.0
+
+
+def _eval_row(rep: WalkReport) -> dict[str, float]:
+    a = rep.achieved
+    return {"eval_vx": a[0], "eval_vy": a[1], "eval_wz": a[2], "eval_falls": rep.falls,
+            "eval_step_hz": rep.step_frequency_hz, "eval_clearance_m": rep.swing_clearance_m,
+            "eval_double_support": rep.double_support_fraction, "eval_imitation_rms": rep.imitation_rms_rad,
+            "walks": int(rep.walks)}
+
+
+def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: int,
+           meta: dict[str, Any], on_iteration: Callable[[dict[str, float], int, int], bool | None] | None,
+           stop: _StopRule, say: Callable[[str], None]) -> Path:
     """The PPO loop of rsl-rl-lib 5.5's ``OnPolicyRunner.learn`` (act, step, process, returns, update)
-    with gaitref's book-keeping: CSV and TensorBoard rows, checkpoints, Ctrl-C, NaN checks."""
+    with gaitref's book-keeping: CSV and TensorBoard rows, evaluations, checkpoints, Ctrl-C, NaN checks."""
     from torch.utils.tensorboard import SummaryWriter
 
     alg = runner.alg
     writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
     csv_path = run / "progress.csv"
+    columns = progress_columns(cfg)
     new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
     fcsv = csv_path.open("a", newline="")
-    w = csv.DictWriter(fcsv, fieldnames=COLUMNS)
+    w = csv.DictWriter(fcsv, fieldnames=columns)
     if new_csv:
         w.writeheader()
     samples_per_it = cfg.env.num_envs * cfg.ppo.num_steps_per_env
     total = start_it + cfg.iterations
     prior_samples = start_it * samples_per_it
-    t_start = time.perf_counter()
+    t_start = time.perf_counter() - stop.prior_wall_s
+    actor = alg.get_policy()
+
+    def evaluate(seed: int) -> WalkReport:
+        alg.eval_mode()
+        try:
+            return evaluate_walking(eval_env, actor, cfg.eval_seconds, seed=seed)
+        finally:
+            alg.train_mode()
+
     last = {"performance": 0.0, "imitation": 0.0, "episode_length_s": 0.0, "fall_fraction": 0.0,
             "vx": 0.0, "vy": 0.0, "wz": 0.0}
     completed: tuple[int, dict[str, Any] | None] = (start_it - 1, None)  # last finished iteration, its state
     saved_it = start_it - 1  # newest iteration on disk
     obs = env.get_observations()
+    _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
     try:
         for it in range(start_it, total):
+            if it > start_it and (stop.out_of_time(time.perf_counter() - t_start) or
+                                  (stop.until_walks and stop.walked is not None)):
+                break
             t0 = time.perf_counter()
             with torch.inference_mode():
                 for step in range(cfg.ppo.num_steps_per_env):
@@ -334,15 +410,31 @@ def _learn(env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: in
                 "entropy": float(losses.get("entropy", float("nan"))), "learning_rate": float(alg.learning_rate),
                 "action_std": float(alg.get_policy().output_std.detach().mean()),
                 "collect_s": collect, "learn_s": learn,
+                **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
+                   for k in env.term_names},
             }
+            final = it == total - 1 or stop.out_of_time(row["wall_s"])
+            if (it + 1) % cfg.eval_interval == 0 or final:
+                rep = evaluate(cfg.seed + it)
+                if rep.walks and stop.walked is None:  # confirm at once, from other phases
+                    confirm = evaluate(cfg.seed + it + 1_000_003)
+                    if confirm.walks:
+                        stop.walked = {"iteration": it, "samples": row["samples"],
+                                       "wall_s": time.perf_counter() - t_start, "report": rep.to_dict(),
+                                       "confirmation": confirm.to_dict()}
+                        write_text_atomic(run / "walking.json", json.dumps(
+                            {"time_to_walk": stop.walked, "criterion": asdict(WalkCriterion())}, indent=2))
+                        say(f"walks at iteration {it} ({stop.walked['wall_s']:.0f} s, {row['samples']} samples)")
+                row.update(_eval_row(rep))
+                row["wall_s"] = time.perf_counter() - t_start
             state = copy.deepcopy(alg.save())
             w.writerow(row)
             fcsv.flush()
             completed = (it, state)  # one assignment: an interrupt sees the old or the new pair, never a mix
-            for k in ("performance", "imitation", "omega_mean", "performance_step", "imitation_step",
-                      "episode_length_s", "fall_fraction", "vx", "vy", "wz", "samples_per_s", "value_loss",
-                      "surrogate_loss", "entropy", "learning_rate", "action_std"):
-                writer.add_scalar(f"gaitref/{k}", row[k], it)
+            for k, v in row.items():
+                if k not in ("iteration", "samples", "collect_s", "learn_s") and v != "":
+                    writer.add_scalar(f"gaitref/{k}" if not k.startswith("term_") else f"reward_terms/{k[5:]}",
+                                      float(v), it)
             if it % cfg.save_interval == 0:
                 save_checkpoint(state, it, run)
                 saved_it = it
@@ -359,7 +451,7 @@ def _learn(env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: in
         if not found:
             raise Interrupted("interrupted before the first iteration completed: nothing to keep, run folder "
                               "removed", None) from None
-        _truncate_progress(csv_path, saved_it)
+        _truncate_progress(csv_path, saved_it, columns)
         ck = found[0][1]
         raise Interrupted(f"interrupted; iterations up to {found[0][0]} are saved in {ck}; continue with "
                           f"--resume {run}", ck) from None

@@ -331,7 +331,7 @@ def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(tmp_path, tiny_run):
     (run / "checkpoints" / "model_best.pt").write_bytes(b"not a checkpoint name")
     res = run_gaitref(["eval", run, "--seconds", "0.5"])
     assert res.returncode == 0, res.stderr
-    assert "achieved vx" in res.stdout and not marker.exists()
+    assert "velocity" in res.stdout and not marker.exists()
 
 
 def test_truncated_newest_checkpoint_falls_back_to_the_previous(tmp_path, tiny_run, ref_file):

@@ -1,4 +1,4 @@
-"""Reward terms of Table 3 on hand-made states."""
+"""Reward terms and their scales: Table 3 is the paper preset, pinned here on hand-made states."""
 
 from __future__ import annotations
 
@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from gaitref.errors import ConfigError
 from rl import rewards as R
 
 DT = 0.02
+PAPER = R.paper_rewards()
 
 
 def quantities(**kw) -> R.StepQuantities:
@@ -18,9 +20,19 @@ def quantities(**kw) -> R.StepQuantities:
         dt=DT, q=np.zeros((n, 12)), q_ref=np.zeros((n, 12)), v_base=np.zeros((n, 3)), w_base=np.zeros((n, 3)),
         command=np.array([0.4, 0.0, 0.0]), torque=np.zeros((n, 20)), qdd=np.zeros((n, 20)),
         action=np.zeros((n, 20)), last_action=np.zeros((n, 20)), height=np.full(n, 0.37), fall_height=0.33,
+        foot_z=np.zeros((n, 2)), foot_z_ref=np.zeros((n, 2)), contact=np.ones((n, 2), bool),
+        contact_ref=np.ones((n, 2), bool),
     )
     base.update(kw)
     return R.StepQuantities(**base)
+
+
+def group(cfg: R.RewardConfig, name: str, s: R.StepQuantities) -> np.ndarray:
+    return sum(R.group_terms(getattr(cfg, name), s).values())
+
+
+def terms(cfg: R.RewardConfig, name: str, s: R.StepQuantities) -> dict[str, np.ndarray]:
+    return R.group_terms(getattr(cfg, name), s)
 
 
 def test_rbf_matches_eq7():
@@ -28,51 +40,93 @@ def test_rbf_matches_eq7():
     assert R.rbf(np.array([1.0, 2.0]), np.array([0.0, 0.0]), 2.5) == pytest.approx(math.exp(-5 / 2.5))
 
 
-def test_perfect_imitation_and_tracking_reach_r_star():
+def test_paper_preset_is_table_3():
+    """The paper preset names exactly Table 3's terms with its coefficients."""
+    assert PAPER.imitation == {"joint_pos": 1.0}
+    assert PAPER.performance == {"lin_vel": 0.75, "ang_vel": 0.25}
+    assert PAPER.regularization == {"torque": -1e-6, "joint_acc": -2e-8, "lin_vel_z": -2e-2, "ang_vel_xy": -2e-2,
+                                    "action_rate": -1e-4}
+    assert PAPER.other == {"fell": -50.0}
+
+
+@pytest.mark.parametrize("cfg", [R.paper_rewards(), R.default_rewards()], ids=["paper", "default"])
+def test_perfect_imitation_and_tracking_reach_r_star(cfg):
     """r^I and r^P both reach R* = 1 dt when the reference and the command are met exactly."""
     s = quantities(v_base=np.tile([0.4, 0.0, 0.0], (2, 1)))
-    np.testing.assert_allclose(R.group_sum(R.IMITATION, s), R.r_star(DT))
-    np.testing.assert_allclose(R.group_sum(R.PERFORMANCE, s), R.r_star(DT))
+    np.testing.assert_allclose(group(cfg, "imitation", s), R.r_star(DT))
+    np.testing.assert_allclose(group(cfg, "performance", s), R.r_star(DT))
 
 
 def test_imitation_uses_sigma2_of_one_and_a_half():
     """An offset of 0.5 rad on each of 12 joints gives 1 dt exp(-3 / 1.5)."""
     s = quantities(q=np.full((2, 12), 0.5))
-    np.testing.assert_allclose(R.imitation_joint_pos(s), DT * math.exp(-3.0 / 1.5))
+    np.testing.assert_allclose(group(PAPER, "imitation", s), DT * math.exp(-3.0 / 1.5))
 
 
 def test_velocity_tracking_coefficients():
     """Standing still against a 0.4 m/s command: 0.75 dt exp(-0.16/0.16) + 0.25 dt (yaw met)."""
-    s = quantities()
-    np.testing.assert_allclose(R.lin_vel_tracking(s), 0.75 * DT * math.exp(-1.0))
-    np.testing.assert_allclose(R.ang_vel_tracking(s), 0.25 * DT)
-    s = quantities(w_base=np.tile([0.0, 0.0, 1.0], (2, 1)))
-    np.testing.assert_allclose(R.ang_vel_tracking(s), 0.25 * DT * math.exp(-1.0 / 2.5))
+    t = terms(PAPER, "performance", quantities())
+    np.testing.assert_allclose(t["lin_vel"], 0.75 * DT * math.exp(-1.0))
+    np.testing.assert_allclose(t["ang_vel"], 0.25 * DT)
+    t = terms(PAPER, "performance", quantities(w_base=np.tile([0.0, 0.0, 1.0], (2, 1))))
+    np.testing.assert_allclose(t["ang_vel"], 0.25 * DT * math.exp(-1.0 / 2.5))
 
 
 def test_regularisation_terms_have_table3_coefficients():
     """Each penalty equals its coefficient x dt x the squared quantity."""
     s = quantities(torque=np.full((2, 20), 2.0), qdd=np.full((2, 20), 10.0), v_base=np.tile([0.0, 0.0, 0.5], (2, 1)),
                    w_base=np.tile([1.0, 2.0, 0.0], (2, 1)), action=np.ones((2, 20)))
-    np.testing.assert_allclose(R.torque(s), -1e-6 * DT * 20 * 4.0)
-    np.testing.assert_allclose(R.joint_acc(s), -2e-8 * DT * 20 * 100.0)
-    np.testing.assert_allclose(R.lin_vel_z(s), -2e-2 * DT * 0.25)
-    np.testing.assert_allclose(R.ang_vel_xy(s), -2e-2 * DT * 5.0)
-    np.testing.assert_allclose(R.action_rate(s), -1e-4 * DT * 20.0)
-    assert all(np.all(f(s) <= 0) for f in R.REGULARIZATION.values())
+    t = terms(PAPER, "regularization", s)
+    np.testing.assert_allclose(t["torque"], -1e-6 * DT * 20 * 4.0)
+    np.testing.assert_allclose(t["joint_acc"], -2e-8 * DT * 20 * 100.0)
+    np.testing.assert_allclose(t["lin_vel_z"], -2e-2 * DT * 0.25)
+    np.testing.assert_allclose(t["ang_vel_xy"], -2e-2 * DT * 5.0)
+    np.testing.assert_allclose(t["action_rate"], -1e-4 * DT * 20.0)
+    assert all(np.all(v <= 0) for v in t.values())
 
 
 def test_alive_is_minus_fifty_below_the_fall_height_only():
-    """-50 when h < 0.33 m, else 0."""
-    s = quantities(height=np.array([0.329, 0.331]))
-    np.testing.assert_array_equal(R.alive(s), [-50.0, 0.0])
+    """-50 (not multiplied by dt) when h < 0.33 m, else 0."""
+    t = terms(PAPER, "other", quantities(height=np.array([0.329, 0.331])))
+    np.testing.assert_array_equal(t["fell"], [-50.0, 0.0])
 
 
 def test_imitation_and_performance_stay_within_zero_and_r_star():
-    """Eq. 4: 0 <= r^I, r^P <= R* for any state."""
+    """Eq. 4: 0 <= r^I, r^P <= R* for any state, for both presets."""
     rng = np.random.default_rng(0)
-    for _ in range(20):
-        s = quantities(q=rng.normal(size=(2, 12)), v_base=rng.normal(size=(2, 3)), w_base=rng.normal(size=(2, 3)))
-        for group in (R.IMITATION, R.PERFORMANCE):
-            r = R.group_sum(group, s)
-            assert np.all(r >= 0) and np.all(r <= R.r_star(DT) + 1e-15)
+    for cfg in (R.paper_rewards(), R.default_rewards()):
+        for _ in range(20):
+            s = quantities(q=rng.normal(size=(2, 12)), v_base=rng.normal(size=(2, 3)), w_base=rng.normal(size=(2, 3)),
+                           foot_z=rng.uniform(0, 0.05, (2, 2)), contact=rng.random((2, 2)) < 0.5)
+            for name in ("imitation", "performance"):
+                r = group(cfg, name, s)
+                assert np.all(r >= 0) and np.all(r <= R.r_star(DT) + 1e-15)
+
+
+def test_rhythm_terms_reward_the_reference_feet():
+    """foot_height falls off with the height error (exp(-1) at 2 cm); contact counts matching feet."""
+    s = quantities(foot_z=np.array([[0.02, 0.0], [0.0, 0.0]]), contact=np.array([[True, False], [False, False]]))
+    np.testing.assert_allclose(R.foot_height(s), [math.exp(-1.0), 1.0])
+    np.testing.assert_allclose(R.contact(s), [0.5, 0.0])
+
+
+@pytest.mark.parametrize("bad", [
+    {"imitation": {"joint_pos": 1.0, "foot_height": 0.5}},  # r^I could exceed R*
+    {"imitation": {"torque": 1.0}},  # unbounded term in r^I
+    {"performance": {"lin_vel": -0.5}},
+    {"other": {"jump": 1.0}},
+    {"regularization": {"torque": float("nan")}},
+    {"imitation": {}},
+])
+def test_reward_configs_that_break_eq4_or_name_unknown_terms_are_refused(bad):
+    """Unknown terms, non-finite scales, and r^I / r^P that could leave [0, R*] are config errors."""
+    with pytest.raises(ConfigError):
+        R.RewardConfig(**bad)
+
+
+def test_reward_config_round_trips_through_a_dict():
+    """to_dict / from_dict keep every scale; unknown groups are refused."""
+    cfg = R.default_rewards()
+    assert R.RewardConfig.from_dict(cfg.to_dict()) == cfg
+    with pytest.raises(ConfigError):
+        R.RewardConfig.from_dict({"bonus": {}})

@@ -59,9 +59,10 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
 
     code, out, err = cli(["eval", run, "--seconds", "1", "--json", tmp_path / "eval.json"])
     assert code == 0, err
-    assert "achieved vx" in out and "target +0.600" in out
+    assert "WALK" in out.splitlines()[0] and "target +0.600" in out
     rep = json.loads((tmp_path / "eval.json").read_text())
-    assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and rep["falls"] >= 0
+    assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and 0 <= rep["falls"] <= rep["envs"]
+    assert rep["walks"] is (not rep["failed_checks"])
 
     png = tmp_path / "curves.png"
     assert cli(["plot-run", run, run, "--out", png])[0] == 0

@@ -1,0 +1,40 @@
+"""Named training presets: ``paper`` (the paper's exact setting) and ``default`` (what learns fastest here).
+
+The dataclass defaults in :mod:`rl.config` are the paper's setting: Table 3 rewards, legged_gym's
+PPO, 20 s episodes. :func:`default_config` changes only what the measurements in
+``docs/training.md`` showed to shorten time-to-walk or improve the gait on a 2-core CPU; every
+change is listed there with its figures.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from gaitref.errors import ConfigError
+from rl.config import EnvConfig, PPOConfig, TrainConfig
+from rl.rewards import default_rewards
+
+
+def paper_config() -> TrainConfig:
+    """The paper's setting: Table 3 with Eqs. 2, 4, 6 and legged_gym's PPO (on this CPU: 2048 x 24 samples)."""
+    return TrainConfig(preset="paper")
+
+
+def default_config() -> TrainConfig:
+    """The shipped default: the paper's reward plus the reference's rhythm, and PPO settings for a CPU."""
+    return TrainConfig(
+        env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True),
+        ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.5, actor_hidden=(128, 128), critic_hidden=(128, 128)),
+        preset="default",
+    )
+
+
+PRESETS: dict[str, Callable[[], TrainConfig]] = {"default": default_config, "paper": paper_config}
+
+
+def preset_config(name: str) -> TrainConfig:
+    """The :class:`TrainConfig` of a named preset."""
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        raise ConfigError(f"unknown preset {name!r} (presets: {', '.join(PRESETS)})") from None
