@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
-DEMO_ITERATIONS ?= 60
+DEMO_MINUTES ?= 6
 
 .PHONY: install demo test lint bench examples clean
 
@@ -24,14 +24,16 @@ demo: install
 	$(BIN)/gaitref plot $(OUT)/ref_vx0.4.npz --out $(OUT)/ref_vx0.4.png
 	$(BIN)/gaitref check $(OUT)/ref_vx0.4.npz --json $(OUT)/check_vx0.4.json --plot $(OUT)/check_vx0.4.png
 	rm -rf $(OUT)/demo_run
-	$(BIN)/gaitref train $(OUT)/ref_vx0.4.npz --target 0.4,0,0 --weights ada --envs 1024 --iterations $(DEMO_ITERATIONS) \
+	$(BIN)/gaitref train $(OUT)/ref_vx0.4.npz --target 0.4,0,0 --until-walks --minutes $(DEMO_MINUTES) \
 	  --out $(OUT)/demo_run
-	$(BIN)/gaitref eval $(OUT)/demo_run --seconds 10 --json $(OUT)/demo_eval.json
+	$(BIN)/gaitref eval $(OUT)/demo_run --seconds 10 --json $(OUT)/demo_eval.json \
+	  --video $(OUT)/demo_side_by_side.mp4 --side-by-side --frame $(OUT)/demo_frame.png
 	$(BIN)/gaitref plot-run $(OUT)/demo_run --out $(OUT)/demo_curves.png
-	@echo "demo results in $(OUT)/: ref_vx0.4.npz (reference) and ref_vx0.4.png (its plot);"
+	@echo "demo results in $(OUT)/: ref_vx0.4.npz (the casual reference) and ref_vx0.4.png (its plot);"
 	@echo "  check_vx0.4.png/.json (open-loop playback: it falls; holding still, it stands);"
-	@echo "  demo_run/ (a short AdaMimic training: policy.pt, policy.onnx, progress.csv, tb/),"
-	@echo "  demo_eval.json (the policy on its target) and demo_curves.png (learning curves)"
+	@echo "  demo_run/ (AdaMimic training until it walks: policy.pt/.onnx/.json, progress.csv, walking.json, tb/),"
+	@echo "  demo_eval.json (does it walk?), demo_side_by_side.mp4 (left: the reference open loop, falling;"
+	@echo "  right: the learned policy) with demo_frame.png, and demo_curves.png (learning curves)"
 
 test: install
 	$(BIN)/ruff check .

@@ -1,72 +1,109 @@
-"""Learning benchmark (issue 4): paper tasks on MOS with a wall-clock budget.
+"""Learning benchmark: time-to-walk on the paper's tasks, MOS, by the walking criterion of rl/walking.py.
 
-Trains from a reference toward a target with a weighting strategy and reports the Performance
-curve (episode sum of r^P over the 20 s maximum episode, in [0, 1]) and the wall time at which
-it first exceeds 0.5 (the paper: "Performance larger than 0.5 means the robot is going to
-achieve the target").
+Each run trains from a reference toward a target with a preset, evaluates the walking criterion
+every ``eval_interval`` iterations, and stops at the first confirmed walk or at the budget. It
+prints, per run, the wall time and the samples at which the policy first walked (or "did not
+walk" with the last evaluation's failed checks), and the final deterministic evaluation.
+Run one benchmark at a time, with nothing else on the machine: 2 cores are the budget.
 
-    python bench/bench_learning.py --ref out/ref_vx0.4.npz --target 0.4,0,0 --minutes 30 --out runs/task1.1
+    python bench/bench_learning.py --tasks 1.1,1.2 --seeds 1,2            # the issue's targets
+    python bench/bench_learning.py --tasks 1.3,2.2,2.3 --minutes 20
+    python bench/bench_learning.py --tasks 1.1 --preset paper --minutes 10 # the paper's setting
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
+
+#: The paper's tasks: reference vx [m/s] -> target (vx, vy, wz); the issue's wall-clock budget [min].
+TASKS = {
+    "1.1": (0.4, (0.4, 0.0, 0.0), 5.0),
+    "1.2": (0.4, (0.6, 0.0, 0.0), 10.0),
+    "1.3": (0.4, (0.5, 0.2, -1.0), 20.0),
+    "2.2": (0.15, (0.6, 0.0, 0.0), 20.0),
+    "2.3": (-0.4, (0.6, 0.0, 0.0), 20.0),
+}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--ref", required=True)
-    ap.add_argument("--target", default="0.4,0,0")
+    ap.add_argument("--tasks", default="1.1,1.2", help="comma-separated task ids: " + ", ".join(TASKS))
+    ap.add_argument("--seeds", default="1", help="comma-separated seeds")
+    ap.add_argument("--preset", default="default", choices=("default", "paper"))
     ap.add_argument("--weights", default="ada")
-    ap.add_argument("--envs", type=int, default=2048)
-    ap.add_argument("--steps", type=int, default=24)
-    ap.add_argument("--minutes", type=float, default=30.0)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--bf16", action="store_true")
-    ap.add_argument("--entropy", type=float, default=None, help="PPO entropy coefficient (default: legged_gym's 0.01)")
-    ap.add_argument("--out", required=True)
+    ap.add_argument("--minutes", type=float, default=None, help="budget per run (default: the task's target)")
+    ap.add_argument("--no-stop", action="store_true", help="train for the whole budget even after walking")
+    ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
 
+    from dataclasses import replace
+
     from gaitref import reference
+    from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
-    from rl.config import EnvConfig, PPOConfig, TrainConfig
+    from rl.evaluate import evaluate
+    from rl.presets import preset_config
     from rl.train import train
 
-    ref = reference.load(args.ref)
-    robot = load_robot(ref.meta["robot"]["name"])
-    target = tuple(float(x) for x in args.target.split(","))
-    cfg = TrainConfig(env=EnvConfig(num_envs=args.envs, target=target, weighting=args.weights),
-                      ppo=PPOConfig(num_steps_per_env=args.steps, mixed_precision=args.bf16,
-                                    **({} if args.entropy is None else {"entropy_coef": args.entropy})),
-                      iterations=100000, save_interval=50, seed=args.seed)
-    budget = args.minutes * 60
-    t0 = time.perf_counter()
-    crossed: list[float] = []
+    robot = load_robot("mos")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = []
+    for task in args.tasks.split(","):
+        ref_vx, target, budget_min = TASKS[task]
+        budget_min = args.minutes or budget_min
+        ref_path = out / f"ref_vx{ref_vx:+.2f}.npz"
+        if not ref_path.exists():
+            reference.save(reference.make_reference(robot, GaitParams.for_robot(robot.spec.gait_defaults, vx=ref_vx)),
+                           ref_path)
+        ref = reference.load(ref_path, robot)
+        for seed in (int(s) for s in args.seeds.split(",")):
+            base = preset_config(args.preset)
+            cfg = replace(base, env=replace(base.env, target=target, weighting=args.weights), seed=seed,
+                          iterations=1_000_000)
+            run = out / f"task{task}_{args.preset}_{args.weights}_seed{seed}"
+            if run.exists():
+                raise SystemExit(f"{run} exists: remove it or choose another --out")
+            t0 = time.perf_counter()
+            last: dict = {}
 
-    def on_iteration(row: dict[str, float], done: int, total: int) -> bool:
-        wall = time.perf_counter() - t0
-        if row["performance"] > 0.5 and not crossed:
-            crossed.append(wall)
-        if done % 10 == 0:
-            print(f"it {row['iteration']:5d}  wall {wall:7.1f} s  samples/s {row['samples_per_s']:7.0f}  "
-                  f"Performance {row['performance']:.3f}  Imitation {row['imitation']:.3f}  "
-                  f"w^P {row['omega_mean']:.2f}  ep {row['episode_length_s']:.1f} s  vx {row['vx']:+.2f}", flush=True)
-        return wall > budget
+            def on_iteration(row: dict, done: int, total: int, last: dict = last, t0: float = t0, task: str = task,
+                             seed: int = seed) -> None:
+                last.update(row)
+                if done % 20 == 0 or row.get("walks", "") != "":
+                    print(f"  task {task} seed {seed}: it {row['iteration']} {time.perf_counter() - t0:6.0f} s "
+                          f"{row['samples']:>9} samples, ep {row['episode_length_s']:.1f} s, Performance "
+                          f"{row['performance']:.3f}" + (
+                              f", eval vx {row['eval_vx']:+.2f} {row['eval_step_hz']:.1f} Hz "
+                              f"{row['eval_clearance_m'] * 1000:.0f} mm falls {row['eval_falls']}"
+                              if row.get("walks", "") != "" else ""), flush=True)
 
-    run = train(robot, ref, cfg, Path(args.out), reference_path=Path(args.ref), on_iteration=on_iteration)
-    import csv
-
-    rows = list(csv.DictReader((run / "progress.csv").open()))
-    best = max(rows, key=lambda r: float(r["performance"]))
-    print(f"task: ref vx={ref.meta['gait']['vx']} -> target {target}, weighting {args.weights}, "
-          f"{args.envs} envs x {args.steps} steps")
-    print(f"iterations {len(rows)}, wall {float(rows[-1]['wall_s']):.0f} s, "
-          f"mean samples/s {sum(float(r['samples_per_s']) for r in rows) / len(rows):.0f}")
-    print(f"best Performance {float(best['performance']):.3f} at iteration {best['iteration']} "
-          f"({float(best['wall_s']):.0f} s)")
-    print(f"Performance > 0.5 first at {crossed[0]:.0f} s" if crossed else "Performance never exceeded 0.5")
+            print(f"task {task}: ref vx {ref_vx:+.2f} -> target {target}, {args.preset} preset, {args.weights}, "
+                  f"seed {seed}, budget {budget_min:g} min", flush=True)
+            train(robot, ref, cfg, run, reference_path=ref_path, on_iteration=on_iteration, minutes=budget_min,
+                  until_walks=not args.no_stop)
+            wall = time.perf_counter() - t0
+            walked = run / "walking.json"
+            ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
+            rep = evaluate(robot, ref, run, 20.0)
+            row = {"task": task, "seed": seed, "preset": args.preset, "budget_min": budget_min,
+                   "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
+                   "wall_s": round(wall, 1), "samples": last.get("samples"),
+                   "samples_per_s": round(last.get("samples", 0) / max(wall, 1e-9)), "eval_20s": rep.to_dict()}
+            results.append(row)
+            (run / "bench.json").write_text(json.dumps(row, indent=2))
+            a = rep.achieved
+            verdict = (f"walks at {ttw['wall_s']:.0f} s ({ttw['samples'] / 1e6:.2f} M samples)" if ttw
+                       else f"did not walk in {budget_min:g} min")
+            print(f"RESULT task {task} seed {seed}: {verdict}; 20 s eval: {'WALKS' if rep.walks else 'no'} "
+                  f"vx {a[0]:+.3f} vy {a[1]:+.3f} wz {a[2]:+.3f}, falls {rep.falls}/{rep.envs}, "
+                  f"{rep.step_frequency_hz:.2f} steps/s (ref {rep.reference_step_frequency_hz:.2f}), clearance "
+                  f"{rep.swing_clearance_m * 1000:.0f} mm, double support {rep.double_support_fraction * 100:.0f} %"
+                  + ("" if rep.walks else f"; fails: {'; '.join(rep.failed_checks)}"), flush=True)
+    (out / "results.json").write_text(json.dumps(results, indent=2))
 
 
 if __name__ == "__main__":

@@ -48,17 +48,35 @@ class VideoRecorder:
             self._renderer.update_scene(data, camera=self.camera)
             self.frames.append(self._renderer.render().copy())
 
+    def finish(self) -> list[np.ndarray]:
+        """Release the renderer and return the frames (for :func:`write_side_by_side`)."""
+        self._renderer.close()
+        return self.frames
+
     def close(self) -> Path:
         """Encode the frames to :attr:`path` (temporary file, then rename)."""
-        import imageio.v2 as imageio
+        return write_video(self.path, self.finish(), self.fps)
 
-        self._renderer.close()
-        if not self.frames:
-            raise GaitrefError("no video frames were rendered")
-        with atomic_output(self.path) as tmp, imageio.get_writer(
-            tmp, format="FFMPEG", fps=self.fps, codec="libx264", quality=7, macro_block_size=8,
-            ffmpeg_log_level="error",
-        ) as w:
-            for f in self.frames:
-                w.append_data(f)
-        return self.path
+
+def write_video(path: str | Path, frames: list[np.ndarray], fps: int) -> Path:
+    """Encode ``frames`` (H, W, 3) uint8 as an H.264 MP4 at ``path``, atomically."""
+    import imageio.v2 as imageio
+
+    if not frames:
+        raise GaitrefError("no video frames were rendered")
+    with atomic_output(path) as tmp, imageio.get_writer(
+        tmp, format="FFMPEG", fps=fps, codec="libx264", quality=7, macro_block_size=8, ffmpeg_log_level="error",
+    ) as w:
+        for f in frames:
+            w.append_data(f)
+    return Path(path)
+
+
+def side_by_side(left: list[np.ndarray], right: list[np.ndarray], gap_px: int = 4) -> list[np.ndarray]:
+    """Frames of two videos next to each other; the shorter one holds its last frame."""
+    if not left or not right:
+        raise GaitrefError("no video frames were rendered")
+    n = max(len(left), len(right))
+    gap = np.full((left[0].shape[0], gap_px, 3), 255, dtype=np.uint8)
+    return [np.concatenate([left[min(i, len(left) - 1)], gap, right[min(i, len(right) - 1)]], axis=1)
+            for i in range(n)]

@@ -196,6 +196,12 @@ def evaluate(
         Path | None, typer.Option("--ref", help="Reference file the run was trained on. Default: from the run.")
     ] = None,
     video: Annotated[Path | None, typer.Option(help="Offscreen render of the first robot (.mp4).")] = None,
+    side_by_side: Annotated[
+        bool, typer.Option(help="With --video: the reference played open loop (left) next to the policy (right).")
+    ] = False,
+    frame: Annotated[
+        Path | None, typer.Option(help="With --video: also write the frame at mid-video as a picture (.png).")
+    ] = None,
     json_out: Annotated[Path | None, typer.Option("--json", help="Write the figures to this JSON file.")] = None,
 ) -> None:
     """Run a trained policy deterministically on its target: does it walk? Velocity, falls, gait statistics."""
@@ -218,9 +224,11 @@ def evaluate(
     if path is None or not path.is_file():
         raise GaitrefError(f"pass --ref: the reference this run was trained on ({saved or 'not recorded'}) "
                            "is not found")
-    for o, suffixes in ((video, (".mp4",)), (json_out, None)):
+    for o, suffixes in ((video, (".mp4",)), (json_out, None), (frame, (".png",))):
         if o is not None:
             check_writable(o, suffixes)
+    if (side_by_side or frame is not None) and video is None:
+        raise GaitrefError("--side-by-side and --frame go with --video")
     ref, r = reference.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
@@ -246,8 +254,28 @@ def evaluate(
 
         write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
     if recorder is not None:
-        recorder.close()
-        print(f"wrote {video}")
+        from gaitref.video import side_by_side as join
+        from gaitref.video import write_video
+
+        frames = recorder.finish()
+        if side_by_side:
+            from gaitref.playback import play
+            from gaitref.scene import build_model
+            from gaitref.video import VideoRecorder
+
+            left = VideoRecorder(build_model(r), video, ref.dt)
+            play(r, ref, seconds, frame_callback=left)
+            frames = join(left.finish(), frames)
+        write_video(video, frames, recorder.fps)
+        print(f"wrote {video}" + (" (left: the reference open loop; right: the policy)" if side_by_side else ""))
+        if frame is not None:
+            import imageio.v2 as imageio
+
+            from gaitref.atomic import atomic_output
+
+            with atomic_output(frame) as tmp:
+                imageio.imwrite(tmp, frames[len(frames) // 2], format="png")
+            print(f"wrote {frame}")
 
 
 def plot_run(

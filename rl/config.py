@@ -20,6 +20,7 @@ MAX_STEPS_PER_ENV = 10_000
 MAX_ITERATIONS = 1_000_000
 MAX_HIDDEN = 4096
 MAX_COMMAND = 10.0  # |vx|, |vy| [m/s], |wz| [rad/s]
+ACTION_OFFSETS = ("nominal", "reference")
 ACTIVATIONS = ("elu", "relu", "selu", "tanh", "leaky_relu", "sigmoid", "softsign", "gelu", "mish", "silu")
 
 
@@ -69,6 +70,9 @@ class EnvConfig:
         rewards: reward terms and scales per group (default: the paper's Table 3).
         random_initial_episode_length: start the first episodes at random lengths so that time-outs
             spread over iterations (legged_gym's ``init_at_random_ep_len``).
+        action_offset: what an action of zero means: ``"nominal"`` (the paper: the robot's nominal
+            posture) or ``"reference"`` (the reference's joint positions at the current phase, so the
+            policy learns a residual on top of the casual reference).
     """
 
     num_envs: int = 2048
@@ -80,6 +84,7 @@ class EnvConfig:
     threads: int = 0
     rewards: RewardConfig = field(default_factory=paper_rewards)
     random_initial_episode_length: bool = False
+    action_offset: str = "nominal"
 
     def __post_init__(self) -> None:
         target = self.target
@@ -103,6 +108,8 @@ class EnvConfig:
             raise ConfigError("rewards must be a RewardConfig")
         if not isinstance(self.random_initial_episode_length, bool):
             raise ConfigError("random_initial_episode_length must be true or false")
+        if self.action_offset not in ACTION_OFFSETS:
+            raise ConfigError(f"action_offset must be one of {', '.join(ACTION_OFFSETS)} (got {self.action_offset!r})")
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
-"""Learning curves: the paper's panels (Performance, Imitation, mean w^P over iterations)."""
+"""Learning curves: the paper's panels (Performance, Imitation, mean w^P) and the walking evaluation."""
 
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 from gaitref.errors import GaitrefError
@@ -39,19 +40,39 @@ def read_progress(run: Path) -> dict[str, list[float]]:
     return out
 
 
+PANELS = (
+    ("performance", "Performance"), ("imitation", "Imitation"), ("omega_mean", "mean $\\omega^P$"),
+    ("episode_length_s", "episode length [s]"), ("eval_vx", "deterministic eval: vx [m/s]"),
+    ("eval_step_hz", "deterministic eval: steps per second"),
+)
+
+
 def plot_runs(runs: list[Path], out: Path) -> Path:
-    """One column of panels per metric, one line per run, x = iteration."""
+    """One panel per metric, one line per run, x = samples (millions); evaluations as markers;
+    the first confirmed walk of a run is marked with a vertical line."""
+    import json
+
     plt = _pyplot()
-    panels = (("performance", "Performance"), ("imitation", "Imitation"), ("omega_mean", "mean $\\omega^P$"),
-              ("episode_length_s", "episode length [s]"))
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6))
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7))
+    axes = axes.ravel()
     for run in runs:
         data = read_progress(run)
-        for ax, (key, _) in zip(axes, panels, strict=True):
-            ax.plot(data["iteration"], data[key], label=Path(run).name, lw=1.2)
-    for ax, (key, title) in zip(axes, panels, strict=True):
+        x = [s / 1e6 for s in data.get("samples", data["iteration"])]
+        walked = Path(run) / "walking.json"
+        t_walk = json.loads(walked.read_text())["time_to_walk"]["samples"] / 1e6 if walked.exists() else None
+        for ax, (key, _) in zip(axes, PANELS, strict=True):
+            if key not in data:
+                continue
+            pts = [(xi, yi) for xi, yi in zip(x, data[key], strict=True) if not math.isnan(yi)]
+            if not pts:
+                continue
+            line, = ax.plot(*zip(*pts, strict=True), label=Path(run).name, lw=1.2,
+                            marker="o" if key.startswith("eval") else None, ms=3)
+            if t_walk is not None:
+                ax.axvline(t_walk, color=line.get_color(), ls="--", lw=0.8)
+    for ax, (key, title) in zip(axes, PANELS, strict=True):
         ax.set_title(title)
-        ax.set_xlabel("iteration")
+        ax.set_xlabel("samples [millions]")
         ax.grid(alpha=0.3)
         if key == "performance":
             ax.axhline(0.5, color="k", ls=":", lw=0.8)

@@ -1,7 +1,8 @@
 """The AdaMimic training environment: N MuJoCo simulations stepped by ``mujoco.batch.Batch``.
 
 Implements rsl-rl-lib 5.x's ``VecEnv``. Same scene and control as ``gaitref check``: the policy
-outputs joint targets at 50 Hz (``q_nominal + action_scale * action``), PD at 200 Hz (4
+outputs joint targets at 50 Hz (``offset + action_scale * action``, the offset being the nominal posture
+or, with ``action_offset = "reference"``, the reference's joint positions at the phase), PD at 200 Hz (4
 substeps) within the servo torque-speed envelope, legs colliding with each other. The reference
 plays cyclically by phase: its steady cycle is looped, and each episode starts at a random phase
 in the reference's state (reference state initialisation). An episode ends when the base drops
@@ -30,7 +31,7 @@ from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.timing import compared_frame
+from gaitref.timing import compared_frame, target_frame
 from rl import rewards as R
 from rl.config import EnvConfig
 from rl.weights import parse_weighting
@@ -164,7 +165,7 @@ class MimicEnv(VecEnv):
                                "are not finite")
         a = np.clip(a, -ACTION_CLIP, ACTION_CLIP)
         self.action = a
-        targets = np.clip(self.q_nominal + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
+        targets = np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
         self._ctrl[:, self.index.actuator] = targets
         diverged = np.zeros(self.num_envs, dtype=bool)
         try:
@@ -235,12 +236,19 @@ class MimicEnv(VecEnv):
         self.phase0[ids] = j
         self.ep_len[ids] = 0
         self.ep_offset[ids] = 0
-        a = (q_ref - self.q_nominal) / self.cfg.action_scale
+        a = (q_ref - self.action_offset()[ids]) / self.cfg.action_scale
         self.last_action[ids] = a
         self.action[ids] = a
         self.qd_prev[ids] = self._init_qvel[j][:, self.index.dof]
         for v in self._sums.values():
             v[ids] = 0.0
+
+    def action_offset(self) -> np.ndarray:
+        """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, or the reference frame
+        held during this step (:func:`gaitref.timing.target_frame`)."""
+        if self.cfg.action_offset == "reference":
+            return self.cycle_q[target_frame(self.phase0 + self.ep_len) % self.fpc]
+        return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))
 
     def phase_index(self) -> np.ndarray:
         """Reference frame (within the steady cycle) of each environment's current state."""

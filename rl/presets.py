@@ -23,8 +23,9 @@ def paper_config() -> TrainConfig:
 def default_config() -> TrainConfig:
     """The shipped default: the paper's reward plus the reference's rhythm, and PPO settings for a CPU."""
     return TrainConfig(
-        env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True),
-        ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.5, actor_hidden=(128, 128), critic_hidden=(128, 128)),
+        env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True,
+                      action_offset="reference"),
+        ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128)),
         preset="default",
     )
 

@@ -226,7 +226,12 @@ def policy_metadata(robot: Robot, ref: Reference, env: MimicEnv, cfg: TrainConfi
     return {
         "robot": robot.name, "model_hash": robot.model_hash, "reference_hash": ref.meta["content_hash"],
         "joint_names": list(robot.joint_names), "q_nominal": robot.q_nominal.tolist(),
-        "action_scale": cfg.env.action_scale, "action": "joint target = q_nominal + action_scale * action [rad]",
+        "action_scale": cfg.env.action_scale, "action_offset": cfg.env.action_offset,
+        "action": ("joint target = q_nominal + action_scale * action [rad]" if cfg.env.action_offset == "nominal"
+                   else "joint target = reference_cycle_joint_pos[i] + action_scale * action [rad], i = the frame "
+                        "of the current phase"),
+        "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
+        "reference_cycle_joint_pos": env.cycle_q.tolist(),
         "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,

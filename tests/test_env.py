@@ -91,3 +91,124 @@ def test_reference_state_initialisation_starts_in_the_reference(mos, ref):
     expected = env.cycle_q[env.phase0]
     np.testing.assert_allclose(q, expected, atol=1e-12)
     assert len(set(env.phase0.tolist())) > 1  # random phases
+
+
+# -- how the environment combines the reward (each test fails on a plausible bug) ----------------------
+
+def test_reward_is_eq2_with_the_ada_weight_of_eq6(mos, ref):
+    """reward = (1 - w^P) r^I + w^P r^P + r^R + r^O with w^P from Eq. 6: a swapped w^P / (1 - w^P) fails."""
+    from rl import rewards as R
+    from rl.weights import adamimic_weight
+
+    env = make(mos, ref, n=16, seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        _, rew, _, _ = env.step(torch.from_numpy(rng.normal(scale=0.3, size=(16, mos.nj)).astype(np.float32)))
+        t = env.last_terms
+        g = {k: sum(v for n, v in t.items() if n.startswith(k + "/")) for k in R.GROUPS}
+        w = adamimic_weight(g["imitation"], g["performance"], R.r_star(env.dt))
+        expected = (1 - w) * g["imitation"] + w * g["performance"] + g["regularization"] + g["other"]
+        np.testing.assert_allclose(env.last_weight, w)
+        np.testing.assert_allclose(rew.numpy(), expected, rtol=1e-5, atol=1e-7)
+        assert np.any(np.abs(g["imitation"] - g["performance"]) > 1e-4)  # the swap would be visible
+
+
+def test_velocity_reward_is_in_the_base_frame(mos, ref):
+    """A robot yawed by 90 deg walking along its own x gets the same velocity reward as an unyawed one."""
+    env = make(mos, ref, n=2, seed=0)
+    env.reset_envs(np.arange(2), phases=np.array([5, 5]))
+    yaw = np.pi / 2
+    q = env._qpos
+    q[1, 3:7] = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+    v_world = env._qvel[0, :3].copy()
+    env._qvel[1, :3] = [-v_world[1], v_world[0], v_world[2]]  # the same base-frame velocity, rotated 90 deg
+    env._qvel[1, 3:6] = env._qvel[0, 3:6]  # free-joint angular velocity is in the body frame already
+    a = torch.from_numpy(np.tile((env.cycle_q[5] - env.q_nominal) / env.cfg.action_scale, (2, 1)).astype(np.float32))
+    env.step(a)
+    perf = env.last_terms["performance/lin_vel"]
+    np.testing.assert_allclose(perf[0], perf[1], rtol=1e-3)
+    s = env.last_quantities
+    np.testing.assert_allclose(s.v_base[0], s.v_base[1], atol=1e-3)
+
+
+def test_imitation_compares_the_state_with_the_frame_the_step_ends_on(mos, ref):
+    """r^I uses reference frame k + 1 after the step from frame k (gaitref.timing): frame k would differ."""
+    from rl import rewards as R
+
+    env = make(mos, ref, n=4, seed=0)
+    phases = np.array([3, 10, 17, 25])
+    env.reset_envs(np.arange(4), phases=phases)
+    env.step(torch.zeros(4, mos.nj))
+    q = env._qpos[:, env.index.qpos][:, env.imitated]
+    scale = env.rewards.imitation["joint_pos"]
+    at_next = scale * env.dt * R.rbf(q, env.cycle_q[(phases + 1) % env.fpc][:, env.imitated], 1.5)
+    at_same = scale * env.dt * R.rbf(q, env.cycle_q[phases][:, env.imitated], 1.5)
+    np.testing.assert_allclose(env.last_terms["imitation/joint_pos"], at_next, rtol=1e-12)
+    assert not np.allclose(env.last_terms["imitation/joint_pos"], at_same, rtol=1e-3)
+
+
+def test_check_and_training_share_the_step_timing(mos, ref):
+    """check's tracking compares step k's end state with frame k + 1, as training does."""
+    from gaitref.playback import joint_targets, play
+    from gaitref.timing import compared_frame, target_frame
+
+    tr = play(mos, ref, 1.0)
+    frames = joint_targets(ref, len(tr.time) + 1)
+    k = np.arange(len(tr.time))
+    np.testing.assert_array_equal(tr.q_target, frames[target_frame(k)])
+    np.testing.assert_array_equal(tr.q_ref, frames[compared_frame(k)])
+
+
+def test_a_non_finite_reward_from_a_finite_state_names_the_term(mos, ref, monkeypatch):
+    """A reward term returning NaN is an error naming it, not a silent fall."""
+    from rl import rewards as R
+    from rl.env import RewardError
+
+    env = make(mos, ref, n=4)
+    original = R.TERMS["joint_pos"]
+    monkeypatch.setitem(R.TERMS, "joint_pos", lambda s: np.where(np.arange(len(s.height)) == 2, np.nan, original(s)))
+    with pytest.raises(RewardError, match=r"imitation/joint_pos.*environment 2.*finite state"):
+        env.step(torch.zeros(4, mos.nj))
+
+
+def test_a_diverged_simulation_counts_as_a_fall(mos, ref, monkeypatch):
+    """Only simulations MuJoCo reports as diverged become falls (fell penalty, reset, not a time-out)."""
+    from mujoco import batch as mjbatch
+
+    env = make(mos, ref, n=4)
+
+    class Diverging:  # the real batch, whose step reports simulation 1 as diverged
+        def __init__(self, batch):
+            self._batch = batch
+
+        def step(self, **kw):
+            self._batch.step(**kw)
+            raise mjbatch.SimulationError(np.array([1]), "simulation 1 diverged")
+
+    env.batch = Diverging(env.batch)
+    _, rew, done, extras = env.step(torch.zeros(4, mos.nj))
+    assert bool(done[1]) and not bool(extras["time_outs"][1])
+    assert rew[1].item() < -49 and rew[1].item() > -51
+    assert not done[[0, 2, 3]].any()
+
+
+def test_observation_layout_and_arrays_come_from_one_list(mos, ref):
+    """Every observation block has the declared size at its declared offset; policy.json lists the same."""
+    from rl.env import ACTOR_TERMS, CRITIC_TERMS
+
+    env = make(mos, ref, n=3)
+    obs = env.get_observations()
+    assert [n for n, _ in env.layout.actor] == [t.name for t in ACTOR_TERMS]
+    assert [n for n, _ in env.layout.critic] == [t.name for t in CRITIC_TERMS]
+    start = 0
+    for term, (_name, size) in zip(CRITIC_TERMS, env.layout.critic, strict=True):
+        np.testing.assert_allclose(obs["critic"][:, start:start + size].numpy(), term.fn(env), rtol=1e-6, atol=1e-6)
+        start += size
+    assert obs["critic"].shape[1] == start and obs["policy"].shape[1] == env.layout.size("actor")
+
+
+def test_random_initial_episode_length_spreads_time_outs_and_keeps_the_phase(mos, ref):
+    """With random initial episode lengths, the first time-outs spread, and the phase still matches the state."""
+    env = make(mos, ref, n=32, episode_s=1.0, random_initial_episode_length=True)
+    assert len(set(env.episode_length_buf.tolist())) > 5
+    np.testing.assert_allclose(env._qpos[:, env.index.qpos], env.cycle_q[env.phase_index()], atol=1e-12)

@@ -8,8 +8,8 @@ import pytest
 from gaitref.errors import IKError
 from gaitref.gait import GaitParams
 from gaitref.ik import IKSettings, solve_path
-from gaitref.rotations import rot_z, yaw_quat_xyzw
 from gaitref.keyframes import interpolate, plan_keyframes
+from gaitref.rotations import rot_z, yaw_quat_xyzw
 
 
 @pytest.mark.parametrize("robot_name", ["mos", "g1"])
