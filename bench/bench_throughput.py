@@ -9,7 +9,10 @@ reference, random actions:
 - end to end: PPO training samples/s (collection with the policy + update), fp32 and bf16 updates.
 Targets: collection >= 85 % of bare physics and >= 2x the Python loop; end to end >= 15k samples/s.
 
-    python bench/bench_throughput.py [--envs 2048] [--iterations 6]
+    python bench/bench_throughput.py [--preset default] [--envs N] [--iterations 6]
+
+The preset's settings (environments, networks, rewards) are used unless --envs overrides the
+number of simulations. "end to end" excludes the periodic walking evaluations (reported apart).
 """
 
 from __future__ import annotations
@@ -28,21 +31,26 @@ import torch
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--envs", type=int, default=2048)
+    ap.add_argument("--preset", default="default", choices=("default", "paper"))
+    ap.add_argument("--envs", type=int, default=None)
     ap.add_argument("--iterations", type=int, default=6)
     args = ap.parse_args()
+
+    from dataclasses import replace
 
     from gaitref import reference
     from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
-    from rl.config import EnvConfig, PPOConfig, TrainConfig
     from rl.env import MimicEnv
+    from rl.presets import preset_config
     from rl.train import train
 
     r = load_robot("mos")
     ref = reference.make_reference(r, GaitParams.for_robot(r.spec.gait_defaults, vx=0.4, cycles=4))
-    n = args.envs
-    env = MimicEnv(r, ref, EnvConfig(num_envs=n), seed=0)
+    base = preset_config(args.preset)
+    n = args.envs or base.env.num_envs
+    base = replace(base, env=replace(base.env, num_envs=n))
+    env = MimicEnv(r, ref, base.env, seed=0)
     rng = np.random.default_rng(0)
     acts = [torch.from_numpy(rng.normal(scale=0.5, size=(n, r.nj)).astype(np.float32)) for _ in range(8)]
     K = 40
@@ -57,6 +65,26 @@ def main() -> None:
     for _ in range(K):
         env.batch.step(nstep=env.physics.substeps)
     bare = n * K / (time.perf_counter() - t0)
+
+    # the cost of leg self-collision: the same batch with the legs colliding with the floor only
+    from gaitref.scene import COLLISION_BITS
+
+    m_free = env.model.__copy__()
+    body = COLLISION_BITS["body"]
+    for g in range(m_free.ngeom):
+        if m_free.geom_contype[g] in (COLLISION_BITS["left_leg"][0], COLLISION_BITS["right_leg"][0]):
+            m_free.geom_contype[g], m_free.geom_conaffinity[g] = body
+    from mujoco import batch as mjbatch
+
+    b_free = mjbatch.Batch(m_free, nsim=n, nthread=0)
+    b_free.bind("qpos")[:] = env._qpos
+    b_free.bind("qvel")[:] = env._qvel
+    b_free.bind("ctrl")[:] = env._ctrl
+    t0 = time.perf_counter()
+    for _ in range(K):
+        b_free.step(nstep=env.physics.substeps)
+    bare_free = n * K / (time.perf_counter() - t0)
+    del b_free
 
     m = env.model
     n_loop = min(n, 256)
@@ -76,20 +104,23 @@ def main() -> None:
 
     e2e = {}
     for bf16 in (False, True):
-        cfg = TrainConfig(env=EnvConfig(num_envs=n), ppo=PPOConfig(mixed_precision=bf16),
-                          iterations=args.iterations, save_interval=1000)
+        cfg = replace(base, ppo=replace(base.ppo, mixed_precision=bf16), iterations=args.iterations,
+                      save_interval=1000, eval_interval=1000)
         with tempfile.TemporaryDirectory() as tmp:
             train(r, ref, cfg, Path(tmp) / "run")
             rows = list(csv.DictReader((Path(tmp) / "run" / "progress.csv").open()))[1:]
         keys = ("samples_per_s", "collect_s", "learn_s")
         e2e[bf16] = tuple(statistics.median(float(x[k]) for x in rows) for k in keys)
-    print(f"MOS, {n} simulations, 4 substeps of 5 ms per policy step, {torch.get_num_threads()} torch threads")
+    print(f"MOS ({args.preset} preset), {n} simulations, 4 substeps of 5 ms per policy step, legs colliding, "
+          f"torque-speed envelope, {torch.get_num_threads()} torch threads")
     print(f"collection (env.step, no policy): {collect:9.0f} policy-steps/s")
     print(f"bare mujoco.batch physics:        {bare:9.0f} policy-steps/s   collection/bare = {collect / bare:.2f}")
+    print(f"bare physics, legs not colliding: {bare_free:9.0f} policy-steps/s   leg self-collision costs "
+          f"{(1 - bare / bare_free) * 100:.0f} %")
     print(f"Python loop over MjData ({n_loop}):   {loop:9.0f} policy-steps/s   collection/loop = {collect / loop:.2f}")
     for bf16, (sps, c, lrn) in e2e.items():
         print(f"end to end PPO ({'bf16' if bf16 else 'fp32'} update):   {sps:9.0f} samples/s "
-              f"(collect {c:.2f} s + learn {lrn:.2f} s per {n * 24} samples)")
+              f"(collect {c:.2f} s + learn {lrn:.2f} s per {n * base.ppo.num_steps_per_env} samples)")
     print("targets: collection/bare >= 0.85, collection/loop >= 2, end to end >= 15000 samples/s")
 
 

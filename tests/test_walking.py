@@ -1,0 +1,189 @@
+"""The walking criterion, its gait statistics, and the training stop rules built on it."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from gaitref import reference
+from gaitref.gait import GaitParams
+from rl.config import EnvConfig, PPOConfig, TrainConfig
+from rl.walking import WalkCriterion, WalkReport, judge, touchdowns_and_clearance
+
+
+def report(**kw) -> WalkReport:
+    base = dict(seconds=10.0, envs=16, falls=0, target=[0.4, 0.0, 0.0], achieved=[0.4, 0.0, 0.0],
+                step_frequency_hz=3.33, reference_step_frequency_hz=1 / 0.3, swing_clearance_m=0.03,
+                reference_swing_height_m=0.04, double_support_fraction=0.2, imitation_rms_rad=0.1,
+                envelope_fraction=0.0, mean_abs_torque_nm=0.5, peak_joint_speed_ratio=0.5, walks=False)
+    base.update(kw)
+    return WalkReport(**base)
+
+
+def test_a_gait_like_the_reference_on_target_walks():
+    """On target, no fall, the reference's step rate and enough clearance: no failed check."""
+    assert judge(report(), WalkCriterion()) == []
+
+
+@pytest.mark.parametrize("change, word", [
+    ({"falls": 1}, "fell"),
+    ({"achieved": [0.345, 0.0, 0.0]}, "vx"),  # tolerance max(0.05, 0.04) = 0.05
+    ({"achieved": [0.4, 0.051, 0.0]}, "vy"),
+    ({"achieved": [0.4, 0.0, 0.16]}, "wz"),
+    ({"step_frequency_hz": 19.0}, "step frequency"),  # shuffling
+    ({"step_frequency_hz": 2.3}, "step frequency"),
+    ({"swing_clearance_m": 0.019}, "clearance"),
+])
+def test_each_threshold_fails_alone(change, word):
+    """Each check of the criterion fails by itself just past its threshold."""
+    failed = judge(report(**change), WalkCriterion())
+    assert len(failed) == 1 and word in failed[0]
+
+
+def test_velocity_tolerance_is_ten_percent_or_five_cm_per_s():
+    """|v - v*| <= max(0.05 m/s, 10 % of |v*|)."""
+    c = WalkCriterion()
+    assert c.velocity_tol(0.4) == pytest.approx(0.05) and c.velocity_tol(0.6) == pytest.approx(0.06)
+    assert judge(report(target=[0.6, 0, 0], achieved=[0.545, 0, 0]), c) == []
+    assert judge(report(target=[0.6, 0, 0], achieved=[0.535, 0, 0]), c)
+
+
+def test_touchdowns_need_two_samples_in_the_air_and_swings_give_their_peak():
+    """A one-sample lift is not a step; each counted swing contributes its highest sole height."""
+    contact = np.array([1, 1, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 1], dtype=bool)[:, None, None].repeat(2, axis=2)
+    height = np.where(contact, 0.0, 0.03)
+    height[3] = 0.05
+    counts, peaks = touchdowns_and_clearance(contact, height)
+    assert counts.tolist() == [4]  # two counted swings per foot
+    assert sorted(peaks) == pytest.approx([0.03, 0.03, 0.05, 0.05])
+
+
+@pytest.fixture(scope="module")
+def ref_file(tmp_path_factory, mos):
+    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
+
+
+def _tiny_cfg(iterations: int = 6, eval_interval: int = 2) -> TrainConfig:
+    return TrainConfig(env=EnvConfig(num_envs=8, threads=1), iterations=iterations, save_interval=100,
+                       eval_interval=eval_interval, eval_envs=2, eval_seconds=0.2,
+                       ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
+
+
+def test_evaluations_land_in_progress_csv_every_interval(tmp_path, mos, ref_file):
+    """Every eval_interval iterations (and the last) a row carries the eval columns and a walks flag."""
+    from rl.train import train
+
+    train(mos, reference.load(ref_file, mos), _tiny_cfg(5, 2), tmp_path / "run")
+    rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
+    evaluated = [int(r["iteration"]) for r in rows if r["walks"] != ""]
+    assert evaluated == [1, 3, 4]
+    assert all(r["walks"] in ("0", "1") and r["eval_vx"] != "" for r in rows if r["walks"] != "")
+    assert not (tmp_path / "run" / "walking.json").exists() or json.loads(
+        (tmp_path / "run" / "walking.json").read_text())["time_to_walk"]["iteration"] in evaluated
+
+
+def test_until_walks_stops_at_the_first_confirmed_walk_and_records_it(tmp_path, mos, ref_file, monkeypatch):
+    """A walking evaluation confirmed by a second one stops training and writes walking.json with time and samples."""
+    import rl.train as T
+
+    calls = []
+
+    def fake(env, policy, seconds, *, seed=0, **kw):
+        calls.append(seed)
+        walks = len(calls) >= 2  # the 1st evaluation does not walk; the 2nd and its confirmation do
+        return report(walks=walks, falls=0 if walks else 3)
+
+    monkeypatch.setattr(T, "evaluate_walking", fake)
+    T.train(mos, reference.load(ref_file, mos), _tiny_cfg(40, 2), tmp_path / "run", until_walks=True)
+    rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3]
+    assert len(calls) == 3 and calls[2] != calls[1]  # the confirmation uses other phases
+    walked = json.loads((tmp_path / "run" / "walking.json").read_text())["time_to_walk"]
+    assert walked["iteration"] == 3 and walked["samples"] == 4 * 8 * 4 and walked["wall_s"] > 0
+    assert (tmp_path / "run" / "policy.onnx").exists()
+
+
+def test_an_unconfirmed_walk_does_not_count(tmp_path, mos, ref_file, monkeypatch):
+    """One lucky evaluation whose confirmation fails records nothing and training goes on."""
+    import rl.train as T
+
+    calls = []
+
+    def fake(env, policy, seconds, *, seed=0, **kw):
+        calls.append(seed)
+        return report(walks=len(calls) == 1)
+
+    monkeypatch.setattr(T, "evaluate_walking", fake)
+    T.train(mos, reference.load(ref_file, mos), _tiny_cfg(4, 2), tmp_path / "run", until_walks=True)
+    assert not (tmp_path / "run" / "walking.json").exists()
+    assert len(list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))) == 4
+
+
+def test_minutes_budget_stops_training(tmp_path, mos, ref_file, monkeypatch):
+    """--minutes stops after the wall-clock budget (with a final evaluation), well before the iteration count."""
+    import rl.train as T
+
+    clock = iter(np.arange(0.0, 1e6, 7.0))
+    monkeypatch.setattr(T.time, "perf_counter", lambda: float(next(clock)))
+    T.train(mos, reference.load(ref_file, mos), _tiny_cfg(1000, 1000), tmp_path / "run", minutes=1.0)
+    rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
+    assert 2 <= len(rows) < 20
+    assert rows[-1]["walks"] != ""  # the final row has its evaluation
+
+
+def test_physics_settings_are_saved_and_used_by_eval(tmp_path, mos, ref_file):
+    """config.json records the physics; eval rebuilds the environment from it, not from today's defaults."""
+    from rl.evaluate import run_physics
+    from rl.train import train
+
+    train(mos, reference.load(ref_file, mos), _tiny_cfg(1, 1), tmp_path / "run")
+    saved = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert saved["physics"]["timestep"] == 0.005 and saved["physics"]["solver_iterations"] == 4
+    saved["physics"]["floor_friction"] = 0.7
+    assert run_physics(saved).floor_friction == 0.7
+
+
+def test_cli_defaults_are_the_presets(tmp_path, ref_file, cli):
+    """A train command without options records exactly the default preset (one source of truth)."""
+    from dataclasses import replace
+
+    from rl.presets import default_config
+
+    code, _, err = cli(["train", ref_file, "--iterations", "1", "--envs", "8", "--steps", "4", "--hidden", "8",
+                        "--out", tmp_path / "run"])
+    assert code == 0, err
+    saved = TrainConfig.from_dict(json.loads((tmp_path / "run" / "config.json").read_text())["train"])
+    d = default_config()
+    expected = replace(d, env=replace(d.env, num_envs=8), ppo=replace(d.ppo, num_steps_per_env=4, actor_hidden=(8,),
+                                                                         critic_hidden=(8,)), iterations=1)
+    assert saved == expected
+
+
+def test_paper_preset_is_the_papers_setting():
+    """--preset paper: Table 3, legged_gym's PPO (entropy 0.01, std 1.0), actions around the nominal posture."""
+    from rl.presets import paper_config
+    from rl.rewards import paper_rewards
+
+    p = paper_config()
+    assert p.env.rewards == paper_rewards() and p.env.action_offset == "nominal"
+    assert p.ppo.entropy_coef == 0.01 and p.ppo.init_noise_std == 1.0 and p.ppo.num_learning_epochs == 5
+    assert p.env.episode_s == 20.0 and not p.env.random_initial_episode_length
+
+
+def test_residual_actions_play_the_reference_at_zero(mos, ref_file):
+    """With action_offset = reference, a zero action sends the reference frame of the step as the target."""
+    import torch
+
+    from rl.env import MimicEnv
+
+    ref = reference.load(ref_file, mos)
+    env = MimicEnv(mos, ref, EnvConfig(num_envs=3, threads=1, action_offset="reference"), seed=0)
+    phase = env.phase_index().copy()
+    env.step(torch.zeros(3, mos.nj))
+    ctrl = env.batch.bind("ctrl")[:, env.index.actuator]
+    lo, hi = env._ctrl_lo, env._ctrl_hi
+    np.testing.assert_allclose(ctrl, np.clip(env.cycle_q[phase], lo, hi))
