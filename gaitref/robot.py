@@ -133,7 +133,19 @@ def _resolve_spec_path(name_or_path: str | Path) -> Path:
     )
 
 
-def _table(raw: dict[str, Any], key: str, where: str, problems: list[str], *, required: bool = True) -> dict[str, Any]:
+def _numbers(table: dict[str, Any], where: str, problems: list[str]) -> dict[str, float]:
+    """The entries of a table of numbers as floats; each non-number is a problem."""
+    out = {}
+    for k, v in table.items():
+        p = number_problem(f"{where} {k}", v)
+        if p:
+            problems.append(p)
+        else:
+            out[k] = float(v)
+    return out
+
+
+def _table(raw: dict[str, Any], key: str, problems: list[str], *, required: bool = True) -> dict[str, Any]:
     value = raw.get(key)
     if value is None:
         if required:
@@ -192,13 +204,13 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         "base_link": _string(raw, "base_link", "", problems),
         "fall_height": _number(raw, "fall_height", "", problems, 0.0, lo_open=True),
     }
-    feet = _table(raw, "feet", str(path), problems)
+    feet = _table(raw, "feet", problems)
     if feet:
         p = unknown_keys_problem("[feet]", feet, {"left", "right"})
         problems += [p] if p else []
     out["left_sole"] = _string(feet, "left", "[feet] ", problems) if feet else ""
     out["right_sole"] = _string(feet, "right", "[feet] ", problems) if feet else ""
-    legs = _table(raw, "legs", str(path), problems)
+    legs = _table(raw, "legs", problems)
     if legs:
         p = unknown_keys_problem("[legs]", legs, {"left", "right"})
         problems += [p] if p else []
@@ -206,7 +218,7 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
     out["right_leg"] = _names(legs, "right", "[legs] ", problems) if legs else ()
     if legs and out["left_leg"] and out["right_leg"] and len(out["left_leg"]) != len(out["right_leg"]):
         problems.append("[legs] left and right must list the same number of joints")
-    imitation = _table(raw, "imitation", str(path), problems, required=False)
+    imitation = _table(raw, "imitation", problems, required=False)
     p = unknown_keys_problem("[imitation]", imitation, {"joints"})
     problems += [p] if p else []
     joints = imitation.get("joints", "legs")
@@ -217,14 +229,7 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         if p:
             problems.append(p + ' (or "legs")')
         out["imitated"] = () if p else tuple(joints)
-    nominal = _table(raw, "nominal", str(path), problems, required=False)
-    out["nominal"] = {}
-    for k, v in nominal.items():
-        p = number_problem(f"[nominal] {k}", v)
-        if p:
-            problems.append(p)
-        else:
-            out["nominal"][k] = float(v)
+    out["nominal"] = _numbers(_table(raw, "nominal", problems, required=False), "[nominal]", problems)
     groups = []
     actuators = raw.get("actuators")
     if not isinstance(actuators, list) or not actuators or not all(isinstance(g, dict) for g in actuators):
@@ -244,19 +249,12 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         if g.get("envelope", "linear") not in ENVELOPES:
             problems.append(f"{where}envelope must be one of {', '.join(ENVELOPES)} (got {g['envelope']!r})")
     out["actuators"] = tuple(groups)
-    gait = _table(raw, "gait", str(path), problems)
+    gait = _table(raw, "gait", problems)
     p = unknown_keys_problem("[gait]", gait, _GAIT_KEYS)
     problems += [p] if p else []
-    out["gait_defaults"] = {}
-    for k, v in gait.items():
-        if k in _GAIT_KEYS:
-            q = number_problem(f"[gait] {k}", v)
-            if q:
-                problems.append(q)
-            else:
-                out["gait_defaults"][k] = float(v)
+    out["gait_defaults"] = _numbers({k: v for k, v in gait.items() if k in _GAIT_KEYS}, "[gait]", problems)
     frames = []
-    for name, f in _table(raw, "frames", str(path), problems, required=False).items():
+    for name, f in _table(raw, "frames", problems, required=False).items():
         where = f"[frames.{name}] "
         if not isinstance(f, dict):
             problems.append(f"{where.strip()} must be a table with parent and xyz")

@@ -291,18 +291,19 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
     alg = runner.alg
     meta = policy_metadata(robot, ref, env, cfg)
     csv_path = run / "progress.csv"
-    prior = {"wall_s": 0.0}
+    prior_wall_s, walked = 0.0, None
     if resume:
         last, ckpt, skipped = restore_latest(run, alg)
         for why in skipped:
             say(f"skipped {why}")
         say(f"resuming from {ckpt.name} (iteration {last})")
         kept = _truncate_progress(csv_path, last, progress_columns(cfg))
-        if kept:
-            try:
-                prior["wall_s"] = float(kept.get("wall_s") or 0.0)
-            except ValueError:
-                pass
+        try:
+            prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
+            earlier = json.loads((run / "walking.json").read_text())["time_to_walk"]
+            walked = earlier if earlier["iteration"] <= last else None  # a walk past the checkpoint was lost
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
         start_it = last + 1
     else:
         check_creatable_folder(run, what="run folder")  # the parent exists and is writable
@@ -311,7 +312,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         write_text_atomic(run / "config.json", json.dumps(
             {"train": cfg.to_dict(), "physics": asdict(env.physics), "reference_path": ref_file, **meta}, indent=2))
         start_it = 0
-    stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior["wall_s"])
+    stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked)
     try:
         return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say)
     except BaseException:

@@ -187,3 +187,14 @@ def test_residual_actions_play_the_reference_at_zero(mos, ref_file):
     ctrl = env.batch.bind("ctrl")[:, env.index.actuator]
     lo, hi = env._ctrl_lo, env._ctrl_hi
     np.testing.assert_allclose(ctrl, np.clip(env.cycle_q[phase], lo, hi))
+
+
+def test_side_by_side_frames_hold_the_shorter_video_on_its_last_frame():
+    """The reference (falls, stops early) and the policy videos join frame by frame, the shorter one held."""
+    from gaitref.video import side_by_side
+
+    left = [np.full((4, 5, 3), i, np.uint8) for i in range(2)]
+    right = [np.full((4, 6, 3), 10 + i, np.uint8) for i in range(4)]
+    out = side_by_side(left, right, gap_px=1)
+    assert len(out) == 4 and out[0].shape == (4, 12, 3)
+    assert (out[3][:, :5] == 1).all() and (out[3][:, 6:] == 13).all() and (out[3][:, 5] == 255).all()
