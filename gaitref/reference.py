@@ -20,8 +20,7 @@ from typing import Any
 import numpy as np
 
 from gaitref._version import __version__
-from gaitref.atomic import atomic_output
-from gaitref.atomic import check_writable as _check_writable
+from gaitref.atomic import atomic_output, check_writable
 from gaitref.errors import GaitParamError, IKError, ReferenceFileError
 from gaitref.gait import MAX_FRAMES, GaitParams
 from gaitref.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
@@ -246,11 +245,6 @@ def make_reference(robot: Robot, params: GaitParams) -> Reference:
     }
     meta["content_hash"] = _content_hash(arrays, meta)
     return Reference(arrays=arrays, meta=meta)
-
-
-def check_writable(path: str | Path) -> Path:
-    """Raise :class:`~gaitref.errors.OutputError` unless a reference can be written at ``path``."""
-    return _check_writable(path)
 
 
 def save(ref: Reference, path: str | Path) -> Path:

@@ -185,11 +185,6 @@ class RewardConfig:
             raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
         return cls(**{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
 
-    def needs_feet(self) -> bool:
-        """True if a term reads foot heights or contacts."""
-        used = {n for g in GROUPS for n in getattr(self, g)}
-        return bool(used & {"foot_height", "contact"})
-
 
 def paper_rewards() -> RewardConfig:
     """The paper's Table 3, exactly."""

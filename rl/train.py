@@ -162,14 +162,6 @@ def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
     raise TrainingError(f"{run}: no usable checkpoint in {Path(run) / 'checkpoints'}{why}")
 
 
-def latest_checkpoint(run: Path) -> Path:
-    """Path of the newest checkpoint by name (not checked); raises TrainingError if there is none."""
-    found = checkpoints(run)
-    if not found:
-        raise TrainingError(f"{run}: no checkpoints in {Path(run) / 'checkpoints'}")
-    return found[0][1]
-
-
 def load_run_config(run: Path) -> dict[str, Any]:
     """The run's ``config.json``, with its ``train`` section validated (a :class:`TrainConfig` builds from it)."""
     run = Path(run)
