@@ -453,8 +453,13 @@ def test_ctrl_c_during_train_set_up_leaves_no_run_folder(tmp_path, ref_file):
     code, err = _interrupt(proc, 0.0)
     if code == 130:
         assert_one_line_error(code, err, 130)
-        assert not run.exists()
-        res = run_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
+        from rl.train import checkpoints
+
+        if run.exists():  # the signal landed after the first iteration: the run must then resume
+            assert checkpoints(run), "a half run folder without a checkpoint was left behind"
+            res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
+        else:  # before the first iteration: nothing left, the same command runs again
+            res = run_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
         assert res.returncode == 0, res.stderr
     else:  # finished before the signal arrived: still a complete run
         assert code == 0 and (run / "policy.onnx").exists()
