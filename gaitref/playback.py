@@ -20,6 +20,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from gaitref.contacts import touchdowns_and_clearance
 from gaitref.errors import ReferenceFileError, SimulationError
 from gaitref.keyframes import body_pose
 from gaitref.reference import Reference
@@ -31,7 +32,6 @@ from gaitref.validate import number_problem
 
 #: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
 MAX_CHECK_S = 600.0
-_AIRBORNE_SAMPLES = 2
 _SATURATION = 0.999  # |force| >= this fraction of the limit counts as saturated
 
 
@@ -163,17 +163,8 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
 def count_touchdowns(contact: np.ndarray, upto: int | None = None) -> int:
     """Touch-downs in a ``(m, 2)`` contact trace: contact after >= 2 samples in the air."""
     c = contact if upto is None else contact[: upto + 1]
-    steps = 0
-    for foot in range(c.shape[1]):
-        air = 0
-        for on in c[:, foot]:
-            if on:
-                if air >= _AIRBORNE_SAMPLES:
-                    steps += 1
-                air = 0
-            else:
-                air += 1
-    return steps
+    counts, _ = touchdowns_and_clearance(c[:, None, :], np.zeros((len(c), 1, c.shape[1])))
+    return int(counts[0])
 
 
 @dataclass

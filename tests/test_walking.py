@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from gaitref import reference
+from gaitref.contacts import touchdowns_and_clearance
 from gaitref.gait import GaitParams
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.walking import WalkCriterion, WalkReport, judge, touchdowns_and_clearance
+from rl.walking import WalkCriterion, WalkReport, judge
 
 
 def report(**kw) -> WalkReport:
