@@ -32,7 +32,8 @@ from gaitref.validate import number_problem
 
 #: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
 MAX_CHECK_S = 600.0
-_SATURATION = 0.999  # |force| >= this fraction of the limit counts as saturated
+#: |force| >= this fraction of the limit counts as saturated (the joint is on its torque-speed envelope).
+SATURATION = 0.999
 
 
 @dataclass
@@ -155,7 +156,7 @@ def play(robot: Robot, ref: Reference, duration: float, *, hold_first: bool = Fa
     return Trace(
         time=time, base_pos=base_pos[:m_], base_rpy=np.array([quat_wxyz_to_rpy(x) for x in quat[:m_]]),
         q=q[:m_], qd=qd[:m_], q_target=targets[:m_], q_ref=q_ref[:m_], torque=torque[:m_],
-        saturated=np.abs(torque[:m_]) >= _SATURATION * limit, contact=contact[:m_],
+        saturated=np.abs(torque[:m_]) >= SATURATION * limit, contact=contact[:m_],
         foot_pos=foot_pos[:m_], fall_index=fall_index, sim_wall_s=wall,
     )
 

@@ -89,7 +89,7 @@ def train(
     from gaitref.atomic import check_creatable_folder
     from rl.config import TrainConfig
     from rl.presets import preset_config
-    from rl.train import load_run_config
+    from rl.train import check_minutes, load_run_config
     from rl.weights import parse_weighting
 
     if resume is not None:  # every option is validated before any work starts
@@ -111,8 +111,7 @@ def train(
         if run.exists() and (not run.is_dir() or any(run.iterdir())):
             raise GaitrefError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
         check_creatable_folder(run, what="run folder")
-    if minutes is not None and not (math.isfinite(minutes) and 0 < minutes <= 10080):
-        raise GaitrefError(f"--minutes must be a number in (0, 10080] (got {minutes})")
+    check_minutes(minutes)
     ref, r = reference.load_with_robot(ref_path, robot)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
         raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
@@ -209,12 +208,11 @@ def evaluate(
         os.environ.setdefault("MUJOCO_GL", "egl")
     from gaitref import reference
     from gaitref.atomic import check_writable
-    from rl.evaluate import MAX_EVAL_S
+    from rl.evaluate import check_seconds
     from rl.evaluate import evaluate as run_eval
     from rl.train import load_run_config
 
-    if not (math.isfinite(seconds) and 0 < seconds <= MAX_EVAL_S):
-        raise GaitrefError(f"--seconds must be a finite number in (0, {MAX_EVAL_S:g}] (got {seconds})")
+    check_seconds(seconds)
     if not 1 <= envs <= 1024:
         raise GaitrefError(f"--envs must be in [1, 1024] (got {envs})")
     cfg = load_run_config(run)

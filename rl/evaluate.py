@@ -22,6 +22,14 @@ from rl.walking import WalkReport, evaluate_walking
 MAX_EVAL_S = 600.0
 
 
+def check_seconds(seconds: float) -> float:
+    """``seconds`` if it is a finite evaluation length in (0, MAX_EVAL_S]; else a GaitrefError saying why."""
+    problem = number_problem("--seconds", seconds, 0.0, MAX_EVAL_S, lo_open=True, why="s")
+    if problem:
+        raise GaitrefError(problem)
+    return float(seconds)
+
+
 def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig) -> Callable[[Any], torch.Tensor]:
     """The deterministic actor of ``run``'s newest usable checkpoint, loaded with ``weights_only=True``.
 
@@ -49,9 +57,7 @@ def run_physics(saved: dict[str, Any]) -> PhysicsConfig:
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, envs: int = 16,
              frame_callback: Callable[[MimicEnv, int], None] | None = None) -> WalkReport:
     """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do."""
-    problem = number_problem("--seconds", seconds, 0.0, MAX_EVAL_S, lo_open=True, why="s")
-    if problem:
-        raise GaitrefError(problem)
+    check_seconds(seconds)
     from rl.train import load_run_config
 
     saved = load_run_config(Path(run))

@@ -231,6 +231,17 @@ def policy_metadata(robot: Robot, ref: Reference, env: MimicEnv, cfg: TrainConfi
     }
 
 
+#: Longest wall-clock budget of ``--minutes``: a week.
+MAX_MINUTES = 7 * 24 * 60
+
+
+def check_minutes(minutes: float | None) -> float | None:
+    """``minutes`` if it is None or a finite budget in (0, MAX_MINUTES]; else a TrainingError."""
+    if minutes is not None and not (math.isfinite(minutes) and 0 < minutes <= MAX_MINUTES):
+        raise TrainingError(f"--minutes must be a number of minutes in (0, {MAX_MINUTES}] (got {minutes})")
+    return minutes
+
+
 def _remove_new_run(run: Path) -> None:
     """Remove a run folder this call created, if it holds no checkpoint (nothing of value is lost)."""
     if run.is_dir() and not checkpoints(run):
@@ -268,8 +279,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         raise TrainingError(f"run folder {run} {what}: choose another --out or --resume it")
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, os.cpu_count() or 1))
-    if minutes is not None and not (math.isfinite(minutes) and 0 < minutes <= 7 * 24 * 60):
-        raise TrainingError(f"--minutes must be a number of minutes in (0, 10080] (got {minutes})")
+    check_minutes(minutes)
     physics = None
     if resume:
         from rl.evaluate import run_physics

@@ -26,6 +26,7 @@ import numpy as np
 import torch
 
 from gaitref.contacts import touchdowns_and_clearance
+from gaitref.playback import SATURATION
 from rl.env import MimicEnv
 
 
@@ -132,7 +133,7 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
             contact[k] = s.contact if s.contact is not None else False
             height[k] = s.foot_z if s.foot_z is not None else 0.0
             err2[k] = np.mean((s.q - s.q_ref) ** 2, axis=1)
-            at_envelope[k] = np.any(np.abs(s.torque) >= 0.999 * limit, axis=1)
+            at_envelope[k] = np.any(np.abs(s.torque) >= SATURATION * limit, axis=1)
             abs_torque[k] = np.mean(np.abs(s.torque), axis=1)
             speed_ratio[k] = np.max(np.abs(s.qd) / env.robot.v_max, axis=1)
             alive &= ~fell
