@@ -164,7 +164,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
     mat = spec.add_material(name="grid", texrepeat=[8, 8], reflectance=0.0)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-                            material="grid", contype=1, conaffinity=1,
+                            material="grid", contype=1, conaffinity=1, priority=1,  # its friction is the contact's
                             friction=[physics.floor_friction, 0.005, 0.0001])
     spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1],
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)

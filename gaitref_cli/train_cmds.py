@@ -1,6 +1,6 @@
 """``gaitref train``, ``gaitref eval`` and ``gaitref plot-run``. torch and rl load only inside them.
 
-Training options left out take the preset's value (``--preset default``, or ``paper``): the
+Training options left out take the preset's value (``--preset default``, ``paper`` or ``robust``): the
 presets in :mod:`rl.presets` are the one source of the defaults.
 """
 
@@ -50,8 +50,9 @@ def train(
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")
     ] = "ada",
     preset: Annotated[
-        str, typer.Option(help="Settings: 'default' (learns fastest here, docs/training.md) or 'paper' (Table 3 "
-                               "and legged_gym's PPO exactly). The options below override it.")
+        str, typer.Option(help="Settings: 'default' (learns fastest here, docs/training.md), 'paper' (Table 3 "
+                               "and legged_gym's PPO exactly) or 'robust' (the default plus domain randomisation, "
+                               "docs/robustness.md). The options below override it.")
     ] = "default",
     envs: Annotated[int | None, typer.Option(help="Parallel simulations. Default: the preset's.")] = None,
     steps: Annotated[int | None, typer.Option(help="Environment steps per PPO iteration. Default: the preset's.")

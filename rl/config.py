@@ -12,6 +12,7 @@ from typing import Any
 
 from gaitref.errors import ConfigError
 from gaitref.validate import is_number, number_problem
+from rl.randomization import RandomizationConfig
 from rl.rewards import RewardConfig, paper_rewards
 
 #: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
@@ -73,6 +74,7 @@ class EnvConfig:
         action_offset: what an action of zero means: ``"nominal"`` (the paper: the robot's nominal
             posture) or ``"reference"`` (the reference's joint positions at the current phase, so the
             policy learns a residual on top of the casual reference).
+        randomization: domain randomisation (physics, latency, noise, pushes); default: none.
     """
 
     num_envs: int = 2048
@@ -85,6 +87,7 @@ class EnvConfig:
     rewards: RewardConfig = field(default_factory=paper_rewards)
     random_initial_episode_length: bool = False
     action_offset: str = "nominal"
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
     def __post_init__(self) -> None:
         target = self.target
@@ -110,6 +113,8 @@ class EnvConfig:
             raise ConfigError("random_initial_episode_length must be true or false")
         if self.action_offset not in ACTION_OFFSETS:
             raise ConfigError(f"action_offset must be one of {', '.join(ACTION_OFFSETS)} (got {self.action_offset!r})")
+        if not isinstance(self.randomization, RandomizationConfig):
+            raise ConfigError("randomization must be a RandomizationConfig")
 
 
 @dataclass(frozen=True)
@@ -190,6 +195,7 @@ class TrainConfig:
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["env"]["rewards"] = self.env.rewards.to_dict()
+        d["env"]["randomization"] = self.env.randomization.to_dict()
         return d
 
     @classmethod
@@ -204,6 +210,8 @@ class TrainConfig:
             env["target"] = tuple(env["target"])
         if "rewards" in env:
             env["rewards"] = RewardConfig.from_dict(env["rewards"])
+        if "randomization" in env:
+            env["randomization"] = RandomizationConfig.from_dict(env["randomization"])
         for k in ("actor_hidden", "critic_hidden"):
             if isinstance(ppo.get(k), list):
                 ppo[k] = tuple(ppo[k])

@@ -8,7 +8,9 @@ plays cyclically by phase: its steady cycle is looped, and each episode starts a
 in the reference's state (reference state initialisation). An episode ends when the base drops
 below the fall height (the ``fell`` term, -50 in the paper, reported as a failure) or after
 ``episode_s`` (reported as a time-out). A simulation MuJoCo reports as diverged counts as a fall;
-a non-finite reward from a finite state is an error that names the term.
+a non-finite reward from a finite state is an error that names the term. With
+``EnvConfig.randomization`` (:mod:`rl.randomization`), each environment gets its own physics,
+action latency, observation noise and pushes, redrawn at every reset.
 
 Observations are built from one ordered list of named terms (:data:`ACTOR_TERMS`,
 :data:`CRITIC_TERMS`); the layout in ``policy.json`` comes from the same list.
@@ -26,7 +28,7 @@ from mujoco import batch as mjbatch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from gaitref.errors import GaitrefError
+from gaitref.errors import ConfigError, GaitrefError
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
@@ -34,6 +36,7 @@ from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor
 from gaitref.timing import compared_frame, target_frame
 from rl import rewards as R
 from rl.config import EnvConfig
+from rl.randomization import Randomizer
 from rl.weights import parse_weighting
 
 ACTION_CLIP = 100.0  # legged_gym's clip_actions
@@ -117,6 +120,16 @@ class MimicEnv(VecEnv):
         self._qpos, self._qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
         self._ctrl, self._force = self.batch.bind("ctrl"), self.batch.bind("actuator_force")
         self._sensordata, self._site_xpos = self.batch.bind("sensordata"), self.batch.bind("site_xpos")
+        names = {t.name for t in ACTOR_TERMS}
+        unknown = sorted(set(cfg.randomization.obs_noise) - names)
+        if unknown:
+            raise ConfigError(f"randomization obs_noise: unknown observation terms {unknown} "
+                              f"(terms: {', '.join(t.name for t in ACTOR_TERMS)})")
+        self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, base_body=self.index.base_body,
+                                     actuators=self.index.actuator, dofs=self.index.dof, rng=self.rng)
+        # joint targets of the last control steps, newest first (for action latency)
+        max_lag = int(np.ceil(round(cfg.randomization.latency_s[1] / physics.timestep) / physics.substeps))
+        self._target_history = np.zeros((max_lag + 1, cfg.num_envs, robot.nj))
 
         start, stop = ref.meta["steady_cycle"]
         self.cycle_q = ref.joint_pos[start:stop]  # (fpc, nj)
@@ -166,12 +179,10 @@ class MimicEnv(VecEnv):
         a = np.clip(a, -ACTION_CLIP, ACTION_CLIP)
         self.action = a
         targets = np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
-        self._ctrl[:, self.index.actuator] = targets
-        diverged = np.zeros(self.num_envs, dtype=bool)
-        try:
-            self.batch.step(nstep=self.physics.substeps)
-        except mjbatch.SimulationError as e:  # MuJoCo reports these simulations as diverged: they count as falls
-            diverged[np.asarray(e.ids, dtype=int)] = True
+        pushed = self.randomizer.pushes(self.dt)
+        if pushed is not None:
+            self.push(*pushed)
+        diverged = self._advance(targets)
         s = self.quantities()
         terms = {f"{g}/{name}": v for g in R.GROUPS for name, v in R.group_terms(getattr(self.rewards, g), s).items()}
         groups = {g: sum((v for k, v in terms.items() if k.startswith(g + "/")), start=np.zeros(self.num_envs))
@@ -199,7 +210,33 @@ class MimicEnv(VecEnv):
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
 
+    def push(self, ids: np.ndarray, dv_world_xy: np.ndarray) -> None:
+        """Push environments ``ids``: change their base's horizontal velocity by ``dv_world_xy`` [m/s],
+        world frame (an impulse of total mass x dv at the base; all links move with the base)."""
+        self._qvel[ids, 0:2] += dv_world_xy
+
     # -- internals -------------------------------------------------------------------------
+    def _advance(self, targets: np.ndarray) -> np.ndarray:
+        """Hold ``targets`` for one control period (each environment's latency delays them by whole
+        physics steps); return which simulations MuJoCo reported as diverged."""
+        diverged = np.zeros(self.num_envs, dtype=bool)
+        lag, n_sub, act = self.randomizer.latency_steps, self.physics.substeps, self.index.actuator
+        hist = self._target_history
+        hist[1:] = hist[:-1]
+        hist[0] = targets
+        chunks = [(n_sub, None)] if not lag.any() else [(1, s) for s in range(n_sub)]
+        for nstep, s in chunks:
+            if s is None:
+                self._ctrl[:, act] = targets
+            else:  # the target issued ceil((lag - s) / n_sub) control steps ago is the one in force
+                back = np.minimum(np.maximum(0, -((s - lag) // n_sub)), len(hist) - 1)
+                self._ctrl[:, act] = hist[back, np.arange(self.num_envs)]
+            try:
+                self.batch.step(nstep=nstep)
+            except mjbatch.SimulationError as e:  # diverged simulations: they count as falls
+                diverged[np.asarray(e.ids, dtype=int)] = True
+        return diverged
+
     def _check_finite(self, reward: np.ndarray, terms: dict[str, np.ndarray], diverged: np.ndarray) -> None:
         bad = ~np.isfinite(reward) & ~diverged
         if not bad.any():
@@ -229,10 +266,12 @@ class MimicEnv(VecEnv):
     def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None) -> None:
         """Reference state initialisation at random phases of the steady cycle (or at ``phases``)."""
         j = self.rng.integers(0, self.fpc, size=len(ids)) if phases is None else np.asarray(phases) % self.fpc
+        self.randomizer.resample(ids, self.physics.timestep)
         self._qpos[ids] = self._init_qpos[j]
         self._qvel[ids] = self._init_qvel[j]
         q_ref = self.cycle_q[j]
         self._ctrl[np.ix_(ids, self.index.actuator)] = q_ref
+        self._target_history[:, ids] = q_ref
         self.phase0[ids] = j
         self.ep_len[ids] = 0
         self.ep_offset[ids] = 0
@@ -327,8 +366,13 @@ class MimicEnv(VecEnv):
         return out
 
     def _observe(self) -> TensorDict:
-        actor = np.concatenate([t.fn(self) for t in ACTOR_TERMS], axis=1)
+        blocks = [np.asarray(t.fn(self), dtype=float) for t in ACTOR_TERMS]
         privileged = [t.fn(self) for t in CRITIC_TERMS[len(ACTOR_TERMS):]]
-        critic = np.concatenate([actor, *privileged], axis=1)
+        critic = np.concatenate([*blocks, *privileged], axis=1)  # the critic sees the clean values
+        noisy = []
+        for t, b in zip(ACTOR_TERMS, blocks, strict=True):
+            noise = self.randomizer.observation_noise(t.name, b.shape)
+            noisy.append(b if noise is None else b + noise)
+        actor = np.concatenate(noisy, axis=1)
         return TensorDict({"policy": torch.from_numpy(actor.astype(np.float32)),
                            "critic": torch.from_numpy(critic.astype(np.float32))}, batch_size=[self.num_envs])

@@ -16,6 +16,7 @@ from gaitref.scene import PhysicsConfig
 from gaitref.validate import number_problem
 from rl.config import TrainConfig
 from rl.env import MimicEnv
+from rl.randomization import RandomizationConfig
 from rl.walking import WalkReport, evaluate_walking
 
 #: Longest evaluation [s].
@@ -62,7 +63,8 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, 
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
-    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False)
+    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
+                      randomization=RandomizationConfig())  # the criterion is judged on nominal physics
     env = MimicEnv(robot, ref, env_cfg, seed=cfg.seed, physics=run_physics(saved))
     policy = load_policy(run, env, cfg)
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)

@@ -1,4 +1,5 @@
-"""Named training presets: ``paper`` (the paper's exact setting) and ``default`` (what learns fastest here).
+"""Named training presets: ``paper`` (the paper's exact setting), ``default`` (what learns fastest here)
+and ``robust`` (the default plus domain randomisation, for a policy meant for a real robot).
 
 The dataclass defaults in :mod:`rl.config` are the paper's setting: Table 3 rewards, legged_gym's
 PPO, 20 s episodes. :func:`default_config` changes only what the measurements in
@@ -9,9 +10,11 @@ change is listed there with its figures.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
+from rl.randomization import robust_randomization
 from rl.rewards import default_rewards
 
 
@@ -30,7 +33,15 @@ def default_config() -> TrainConfig:
     )
 
 
-PRESETS: dict[str, Callable[[], TrainConfig]] = {"default": default_config, "paper": paper_config}
+def robust_config() -> TrainConfig:
+    """The default plus domain randomisation (:func:`rl.randomization.robust_randomization`):
+    friction, masses, gains, latency, observation noise and pushes (``docs/robustness.md``)."""
+    base = default_config()
+    return replace(base, env=replace(base.env, randomization=robust_randomization()), preset="robust")
+
+
+PRESETS: dict[str, Callable[[], TrainConfig]] = {"default": default_config, "paper": paper_config,
+                                                 "robust": robust_config}
 
 
 def preset_config(name: str) -> TrainConfig:

@@ -41,6 +41,7 @@ from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import TrainConfig
 from rl.env import MimicEnv
+from rl.randomization import RandomizationConfig
 from rl.walking import WalkCriterion, WalkReport, evaluate_walking
 
 COLUMNS = (
@@ -287,7 +288,9 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         physics = run_physics(load_run_config(run))
     env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed, physics=physics)
     eval_env = MimicEnv(robot, ref, replace(cfg.env, num_envs=cfg.eval_envs, episode_s=cfg.eval_seconds + 1.0,
-                                            random_initial_episode_length=False), seed=cfg.seed + 1,
+                                            random_initial_episode_length=False,
+                                            randomization=RandomizationConfig()),  # nominal physics
+                        seed=cfg.seed + 1,
                         physics=env.physics)
     runner = make_runner(env, cfg)
     alg = runner.alg

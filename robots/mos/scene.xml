@@ -9,7 +9,7 @@
   </asset>
 
   <worldbody>
-    <geom name="floor" size="0 0 0.05" type="plane" material="grid"/>
+    <geom name="floor" size="0 0 0.05" type="plane" priority="1" material="grid"/>
     <light name="sun" castshadow="false" pos="0 0 3" type="directional"/>
     <body name="trunk">
       <inertial pos="0 0 0.03" mass="2.1" diaginertia="0.00791 0.00623 0.00518"/>
