@@ -29,11 +29,13 @@ demo: install
 	$(BIN)/gaitref eval $(OUT)/demo_run --seconds 10 --json $(OUT)/demo_eval.json \
 	  --video $(OUT)/demo_side_by_side.mp4 --side-by-side --frame $(OUT)/demo_frame.png
 	$(BIN)/gaitref plot-run $(OUT)/demo_run --out $(OUT)/demo_curves.png
+	$(BIN)/gaitref play $(OUT)/demo_run --seconds 10 --no-viewer --json $(OUT)/demo_play.json
 	@echo "demo results in $(OUT)/: ref_vx0.4.npz (the casual reference) and ref_vx0.4.png (its plot);"
 	@echo "  check_vx0.4.png/.json (open-loop playback: it falls; holding still, it stands);"
 	@echo "  demo_run/ (AdaMimic training until it walks: policy.pt/.onnx/.json, progress.csv, walking.json, tb/),"
 	@echo "  demo_eval.json (does it walk?), demo_side_by_side.mp4 (left: the reference open loop, falling;"
-	@echo "  right: the learned policy) with demo_frame.png, and demo_curves.png (learning curves)"
+	@echo "  right: the learned policy) with demo_frame.png, demo_curves.png (learning curves), and"
+	@echo "  demo_play.json (the ONNX policy played without torch in other physics: the sim-to-sim check)"
 
 test: install
 	$(BIN)/ruff check .

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from gaitref_cli import check_cmd, reference_cmds, train_cmds
+from gaitref_cli import check_cmd, play_cmd, reference_cmds, train_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -17,3 +17,4 @@ app = typer.Typer(
 reference_cmds.register(app)
 check_cmd.register(app)
 train_cmds.register(app)
+play_cmd.register(app)

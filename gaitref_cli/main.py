@@ -60,6 +60,17 @@ def main(argv: list[str] | None = None) -> None:
         _run(argv)
     except KeyboardInterrupt:  # also during the imports, before _run's handlers exist
         _interrupted()
+    finally:
+        if argv is None:  # the command line (not an embedding caller): the outcome is decided, so an
+            _ignore_interrupts()  # interrupt during interpreter shutdown must not turn it into a -SIGINT death
+
+
+def _ignore_interrupts() -> None:
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    except ValueError:  # not the main thread
+        pass
 
 
 def _run(argv: list[str] | None) -> None:

@@ -39,6 +39,20 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
     return dims
 
 
+def _read_randomization(path: Path):  # noqa: ANN202
+    import tomllib
+
+    from rl.randomization import RandomizationConfig
+
+    try:
+        doc = tomllib.loads(path.read_text())
+    except OSError as e:
+        raise GaitrefError(f"cannot read {path}: {e.strerror or e}") from e
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise GaitrefError(f"{path} is not valid TOML: {e}") from e
+    return RandomizationConfig.from_dict(doc)
+
+
 def _given(**values: Any) -> dict[str, Any]:
     return {k: v for k, v in values.items() if v is not None}
 
@@ -77,6 +91,10 @@ def train(
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
     ] = None,
+    randomization: Annotated[
+        Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
+                                       "docs/robustness.md); replaces the preset's.")
+    ] = None,
     out: Annotated[
         Path | None, typer.Option(help="Run folder to create. Default: runs/<ref>_<weights>_<target>.")
     ] = None,
@@ -99,6 +117,8 @@ def train(
         run = resume
     else:
         base = preset_config(preset)
+        if randomization is not None:
+            base = replace(base, env=replace(base.env, randomization=_read_randomization(randomization)))
         dims = _parse_hidden(hidden) if hidden is not None else None
         cfg = replace(
             base,

@@ -229,6 +229,15 @@ def policy_metadata(robot: Robot, ref: Reference, env: MimicEnv, cfg: TrainConfi
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,
         "reference_cycle_frames": env.fpc,
+        "gait": {"step_period_s": ref.gait.step_period, "swing_height_m": ref.gait.swing_height},
+        "imitated_joints": [int(i) for i in env.imitated],
+        # training's reference state initialisation, per cycle frame (base-heading frame velocities)
+        "reference_cycle_state": {
+            "base_height_m": env._init_qpos[:, 2].tolist(),
+            "base_lin_vel": env._init_qvel[:, 0:3].tolist(),
+            "base_ang_vel": env._init_qvel[:, 3:6].tolist(),
+            "joint_vel": env._init_qvel[:, env.index.dof].tolist(),
+        },
     }
 
 

@@ -253,3 +253,30 @@ def test_training_evaluations_run_on_nominal_physics(mos, ref, tmp_path, monkeyp
                   iterations=1, eval_envs=2, eval_seconds=0.2)
     T.train(mos, ref, cfg, tmp_path / "run")
     assert built[0].randomization.enabled and not built[1].randomization.enabled
+
+
+def test_the_example_file_is_the_robust_preset():
+    import tomllib
+    from pathlib import Path
+
+    doc = tomllib.loads((Path(__file__).resolve().parents[1] / "examples" / "randomization.toml").read_text())
+    assert RandomizationConfig.from_dict(doc) == robust_randomization()
+
+
+@pytest.mark.parametrize("text, message", [
+    ("kp_scale = [1.2, 0.8]\n", "low <= high"),
+    ("gravity = 2\n", "unknown randomization keys"),
+    ("kp_scale = [0.9\n", "not valid TOML"),
+])
+def test_train_refuses_a_bad_randomization_file(cli, tmp_path, text, message):
+    from gaitref.reference import make_reference, save
+    from gaitref.robot import load_robot
+
+    mos = load_robot("mos")
+    ref = tmp_path / "ref.npz"
+    save(make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=2)), ref)
+    f = tmp_path / "r.toml"
+    f.write_text(text)
+    code, out, err = cli(["train", ref, "--randomization", f, "--out", tmp_path / "run", "--iterations", "1"])
+    assert code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "run").exists()

@@ -1,0 +1,169 @@
+"""What "walks" means: the thresholds, the report, and the statistics behind it (no torch).
+
+:class:`WalkCriterion` holds the thresholds, in one place; a policy **walks** when all of its
+checks pass:
+
+- no fall, in any robot;
+- |vx - vx*| <= max(0.05 m/s, 10 % of |vx*|), and the same for vy;
+- |wz - wz*| <= 0.15 rad/s;
+- step frequency (touch-downs per second, both feet, from the touch sensors) within +-30 % of
+  the reference's (two touch-downs per gait cycle: 1 / step_period);
+- mean swing clearance (the highest sole height of each swing) >= 50 % of the reference's swing height.
+
+:func:`summarize` turns per-step samples of any number of robots into a :class:`WalkReport`; the
+training evaluation (:func:`rl.walking.evaluate_walking`) and the ONNX player
+(:mod:`gaitref.player`) both record those samples and call it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from gaitref.contacts import touchdowns_and_clearance
+
+
+@dataclass(frozen=True)
+class WalkCriterion:
+    """Thresholds of "walks" (see the module docstring)."""
+
+    velocity_abs_tol: float = 0.05  # [m/s]
+    velocity_rel_tol: float = 0.10  # fraction of |v*|
+    yaw_rate_tol: float = 0.15  # [rad/s]
+    step_frequency_rel_tol: float = 0.30  # fraction of the reference's step frequency
+    clearance_ratio: float = 0.50  # fraction of the reference's swing height
+
+    def velocity_tol(self, commanded: float) -> float:
+        """Allowed |v - v*| [m/s] for a commanded component v*."""
+        return max(self.velocity_abs_tol, self.velocity_rel_tol * abs(commanded))
+
+
+@dataclass
+class WalkReport:
+    """Result of one deterministic evaluation (see :func:`evaluate_walking`).
+
+    Velocities are means over time and the environments that did not fall, in the base frame.
+    """
+
+    seconds: float
+    envs: int
+    falls: int
+    target: list[float]
+    achieved: list[float]
+    step_frequency_hz: float
+    reference_step_frequency_hz: float
+    swing_clearance_m: float
+    reference_swing_height_m: float
+    double_support_fraction: float
+    imitation_rms_rad: float
+    envelope_fraction: float
+    mean_abs_torque_nm: float
+    peak_joint_speed_ratio: float
+    walks: bool
+    failed_checks: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def judge(report: WalkReport, criterion: WalkCriterion) -> list[str]:
+    """The checks of ``criterion`` that ``report`` fails (empty: it walks)."""
+    failed = []
+    t, a = report.target, report.achieved
+    if report.falls:
+        failed.append(f"{report.falls} of {report.envs} fell")
+    for i, name in enumerate(("vx", "vy")):
+        tol = criterion.velocity_tol(t[i])
+        if not abs(a[i] - t[i]) <= tol:
+            failed.append(f"{name} {a[i]:+.3f} m/s vs {t[i]:+.3f} (tolerance {tol:.3f})")
+    if not abs(a[2] - t[2]) <= criterion.yaw_rate_tol:
+        failed.append(f"wz {a[2]:+.3f} rad/s vs {t[2]:+.3f} (tolerance {criterion.yaw_rate_tol:.2f})")
+    f_ref = report.reference_step_frequency_hz
+    if not abs(report.step_frequency_hz - f_ref) <= criterion.step_frequency_rel_tol * f_ref:
+        failed.append(f"step frequency {report.step_frequency_hz:.2f} Hz vs the reference's {f_ref:.2f} Hz "
+                      f"(+-{criterion.step_frequency_rel_tol * 100:.0f} %)")
+    need = criterion.clearance_ratio * report.reference_swing_height_m
+    if not report.swing_clearance_m >= need:
+        failed.append(f"swing clearance {report.swing_clearance_m * 1000:.0f} mm < {need * 1000:.0f} mm")
+    return failed
+
+
+@dataclass
+class Samples:
+    """Per-control-step records of ``N`` robots over ``T`` steps (what :func:`summarize` reads).
+
+    Attributes:
+        velocity: ``(T, N, 3)`` base-frame vx [m/s], vy [m/s], wz [rad/s].
+        contact: ``(T, N, 2)`` feet on the floor (left, right).
+        foot_height: ``(T, N, 2)`` sole heights [m].
+        imitation_err2: ``(T, N)`` mean squared joint error to the reference over the imitated joints [rad^2].
+        at_envelope: ``(T, N)`` some servo at its torque limit.
+        abs_torque: ``(T, N)`` mean |torque| over the joints [N m].
+        speed_ratio: ``(T, N)`` largest |joint speed| / no-load speed.
+        valid: ``(T, N)`` the robot had not fallen by the end of the step.
+    """
+
+    velocity: np.ndarray
+    contact: np.ndarray
+    foot_height: np.ndarray
+    imitation_err2: np.ndarray
+    at_envelope: np.ndarray
+    abs_torque: np.ndarray
+    speed_ratio: np.ndarray
+    valid: np.ndarray
+
+    def record(self, k: int, *, up: np.ndarray, v_base: np.ndarray, w_base: np.ndarray, contact: np.ndarray,
+               foot_z: np.ndarray, q: np.ndarray, q_ref: np.ndarray, torque: np.ndarray, torque_limit: np.ndarray,
+               qd: np.ndarray, v_max: np.ndarray) -> None:
+        """Store step ``k`` of every robot: ``up`` (N,) not fallen yet; base-frame velocities (N, 3);
+        contacts and sole heights (N, 2); imitated joints and their reference (N, ni) [rad]; torques,
+        their limits [N m], joint speeds and no-load speeds [rad/s] (N, nj)."""
+        from gaitref.playback import SATURATION
+
+        self.valid[k] = up
+        self.velocity[k] = np.concatenate([v_base[:, :2], w_base[:, 2:3]], axis=1)
+        self.contact[k] = contact
+        self.foot_height[k] = foot_z
+        self.imitation_err2[k] = np.mean((q - q_ref) ** 2, axis=1)
+        self.at_envelope[k] = np.any(np.abs(torque) >= SATURATION * torque_limit, axis=1)
+        self.abs_torque[k] = np.mean(np.abs(torque), axis=1)
+        self.speed_ratio[k] = np.max(np.abs(qd) / v_max, axis=1)
+
+    @classmethod
+    def empty(cls, steps: int, n: int) -> Samples:
+        z = np.zeros
+        return cls(velocity=z((steps, n, 3)), contact=z((steps, n, 2), dtype=bool), foot_height=z((steps, n, 2)),
+                   imitation_err2=z((steps, n)), at_envelope=z((steps, n), dtype=bool), abs_torque=z((steps, n)),
+                   speed_ratio=z((steps, n)), valid=z((steps, n), dtype=bool))
+
+
+def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s: float, swing_height_m: float,
+              criterion: WalkCriterion | None = None) -> WalkReport:
+    """The :class:`WalkReport` of recorded samples: velocities over the steps each robot was up, gait
+    statistics over the robots that never fell, and the verdict of ``criterion``."""
+    criterion = criterion or WalkCriterion()
+    s = samples
+    steps, n = s.valid.shape
+    ok = s.valid[-1] if steps else np.ones(n, dtype=bool)  # up the whole time
+    counts, peaks = touchdowns_and_clearance(s.contact[:, ok], s.foot_height[:, ok])
+    valid = s.valid
+    achieved = (s.velocity * valid[:, :, None]).sum(axis=(0, 1)) / max(1, int(valid.sum()))
+    any_valid = bool(valid.any())
+    report = WalkReport(
+        seconds=steps * dt, envs=n, falls=int((~ok).sum()), target=[float(x) for x in target],
+        achieved=[float(x) for x in achieved],
+        step_frequency_hz=float(counts.mean() / (steps * dt)) if ok.any() else 0.0,
+        reference_step_frequency_hz=1.0 / step_period_s,
+        swing_clearance_m=float(np.mean(peaks)) if peaks else 0.0, reference_swing_height_m=swing_height_m,
+        double_support_fraction=float(s.contact[:, ok].all(axis=2).mean()) if ok.any() else 0.0,
+        imitation_rms_rad=float(np.sqrt(s.imitation_err2[valid].mean())) if any_valid else float("nan"),
+        envelope_fraction=float(s.at_envelope[valid].mean()) if any_valid else 0.0,
+        mean_abs_torque_nm=float(s.abs_torque[valid].mean()) if any_valid else 0.0,
+        peak_joint_speed_ratio=float(s.speed_ratio[valid].max()) if any_valid else 0.0,
+        walks=False,
+    )
+    report.failed_checks = judge(report, criterion)
+    report.walks = not report.failed_checks
+    return report
