@@ -22,11 +22,26 @@ LATENCIES_S = (0.0, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04, 0.06)
 NOISE_MULTIPLIERS = (0.0, 1.0, 2.0)
 
 
+def _row(v: float, r) -> dict:  # noqa: ANN001
+    return {"value": v, "falls": r.falls, "walks": r.walks, "vx": r.achieved[0], "vy": r.achieved[1],
+            "wz": r.achieved[2], "vx_error": abs(r.achieved[0] - r.target[0]), "step_hz": r.step_frequency_hz,
+            "clearance_mm": r.swing_clearance_m * 1000}
+
+
 def measure(run: Path, envs: int, seconds: float) -> dict:
     from gaitref import player
     from gaitref.robot import load_robot
     from rl.randomization import robust_randomization
-    from rl.robustness import PolicyUnderTest, friction_range, largest_latency, largest_push, noise_tracking
+    from rl.robustness import (
+        PolicyUnderTest,
+        contiguous_range,
+        friction_sweep,
+        largest_push,
+        latency_sweep,
+        noise_sweep,
+        stays_up,
+        walks,
+    )
 
     t0 = time.perf_counter()
     p = PolicyUnderTest.load(run)
@@ -34,14 +49,13 @@ def measure(run: Path, envs: int, seconds: float) -> dict:
     out: dict = {"run": str(run), "preset": p.cfg.preset, "target": list(p.cfg.env.target)}
     for d in ("front", "side"):
         out[f"push_{d}_ns"] = largest_push(p, d, IMPULSES_NS, envs=envs)
-    fr, rng = friction_range(p, FRICTIONS, **kw)
-    out["friction"], out["friction_range"] = fr, rng
-    lat, best = largest_latency(p, LATENCIES_S, **kw)
-    out["latency"], out["latency_max_s"] = lat, best
-    noise = robust_randomization().obs_noise
-    out["noise"] = [{"multiplier": m, "vx_error": abs(r.achieved[0] - r.target[0]), "falls": r.falls,
-                     "walks": r.walks, "step_hz": r.step_frequency_hz}
-                    for m, r in noise_tracking(p, noise, NOISE_MULTIPLIERS, **kw)]
+    fr = friction_sweep(p, FRICTIONS, **kw)
+    out["friction"] = [_row(v, r) for v, r in fr]
+    out["friction_up"], out["friction_walks"] = contiguous_range(fr, 1.0, stays_up), contiguous_range(fr, 1.0, walks)
+    lat = latency_sweep(p, LATENCIES_S, **kw)
+    out["latency"] = [_row(v, r) for v, r in lat]
+    out["latency_up"], out["latency_walks"] = contiguous_range(lat, 0.0, stays_up), contiguous_range(lat, 0.0, walks)
+    out["noise"] = [_row(m, r) for m, r in noise_sweep(p, robust_randomization().obs_noise, NOISE_MULTIPLIERS, **kw)]
     info = player.read_policy_info(run / "policy.json")
     rep = player.play(load_robot(info.robot), run / "policy.onnx", info,
                       [player.Segment(10.0, tuple(float(v) for v in info.target))])
@@ -52,34 +66,32 @@ def measure(run: Path, envs: int, seconds: float) -> dict:
 
 
 def table(results: list[dict], names: list[str]) -> str:
-    def cell(r: dict, key: str) -> str:
-        if key == "push_front_ns" or key == "push_side_ns":
-            return f"{r[key]:g} N s"
-        if key == "friction_range":
-            v = r[key]
-            return "does not walk at 1.0" if v is None else f"{v[0]:g} - {v[1]:g}"
-        if key == "latency_max_s":
-            v = r[key]
-            return "none" if v is None else f"{v * 1000:g} ms"
-        if key.startswith("noise"):
-            m = float(key.split("_")[1])
-            n = next(x for x in r["noise"] if x["multiplier"] == m)
-            return (f"|vx err| {n['vx_error']:.3f} m/s, {n['falls']}/16 fall"
-                    + (", walks" if n["walks"] else ""))
-        if key == "sim_to_sim":
-            s = r[key]
-            if s["fell_at_s"] is not None:
-                return f"falls at {s['fell_at_s']:.1f} s"
-            return f"{'walks' if s['walks'] else 'up, does not walk'}: vx {s['vx']:.3f}, {s['step_hz']:.2f} steps/s"
-        return str(r[key])
+    def rng(v, unit: str = "", scale: float = 1.0) -> str:  # noqa: ANN001
+        return "none" if v is None else f"{v[0] * scale:g} - {v[1] * scale:g}{unit}"
 
-    rows = [("largest push survived, from the front", "push_front_ns"),
-            ("largest push survived, from the side", "push_side_ns"),
-            ("floor friction walked on", "friction_range"), ("largest latency walked with", "latency_max_s"),
-            ("observation noise x0", "noise_0"), ("observation noise x1 (training's)", "noise_1"),
-            ("observation noise x2", "noise_2"), ("sim-to-sim (gaitref play, 10 s)", "sim_to_sim")]
+    def noise(r: dict, m: float) -> str:
+        n = next(x for x in r["noise"] if x["value"] == m)
+        return (f"vx {n['vx']:.3f} (err {n['vx_error']:.3f}), {n['falls']}/16 fall, {n['step_hz']:.1f} steps/s"
+                + (", walks" if n["walks"] else ""))
+
+    def s2s(r: dict) -> str:
+        s = r["sim_to_sim"]
+        if s["fell_at_s"] is not None:
+            return f"falls at {s['fell_at_s']:.1f} s"
+        return f"{'walks' if s['walks'] else 'up, does not walk'}: vx {s['vx']:.3f}, {s['step_hz']:.2f} steps/s"
+
+    rows = [
+        ("largest push survived, from the front", lambda r: f"{r['push_front_ns']:g} N s"),
+        ("largest push survived, from the side", lambda r: f"{r['push_side_ns']:g} N s"),
+        ("floor friction with no fall", lambda r: rng(r["friction_up"])),
+        ("floor friction where it walks (criterion)", lambda r: rng(r["friction_walks"])),
+        ("action latency with no fall", lambda r: rng(r["latency_up"], " ms", 1000)),
+        ("action latency where it walks (criterion)", lambda r: rng(r["latency_walks"], " ms", 1000)),
+        *((f"observation noise x{m:g}", lambda r, m=m: noise(r, m)) for m in NOISE_MULTIPLIERS),
+        ("sim-to-sim (gaitref play, 10 s)", s2s),
+    ]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
-    lines += [f"| {label} | " + " | ".join(cell(r, key) for r in results) + " |" for label, key in rows]
+    lines += [f"| {label} | " + " | ".join(fn(r) for r in results) + " |" for label, fn in rows]
     return "\n".join(lines)
 
 

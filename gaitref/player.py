@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +25,7 @@ import numpy as np
 
 from gaitref.errors import GaitrefError
 from gaitref.scene import PhysicsConfig
-from gaitref.validate import is_number
+from gaitref.validate import is_number, read_toml
 from gaitref.walking import Samples, WalkReport, summarize
 
 #: The sim-to-sim setting: PD at 400 Hz and a converged constraint solver (training: 200 Hz, 4 iterations).
@@ -304,12 +303,7 @@ def parse_command(text: str) -> tuple[float, float, float]:
 def read_schedule(path: str | Path) -> list[Segment]:
     """A TOML schedule: ``[[segment]]`` tables with ``seconds`` and ``command = [vx, vy, wz]``."""
     path = Path(path)
-    try:
-        doc = tomllib.loads(path.read_text())
-    except OSError as e:
-        raise PlayerError(f"cannot read {path}: {e.strerror or e}") from e
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise PlayerError(f"{path} is not valid TOML: {e}") from e
+    doc = read_toml(path, PlayerError, "schedule")
     unknown = set(doc) - {"segment"}
     segs = doc.get("segment")
     if unknown or not isinstance(segs, list) or not segs or len(segs) > MAX_SEGMENTS:

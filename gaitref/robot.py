@@ -17,7 +17,6 @@ import hashlib
 import os
 import sys
 import tempfile
-import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -28,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import RobotSpecError
-from gaitref.validate import number_problem, string_list_problem, unknown_keys_problem
+from gaitref.validate import number_problem, read_toml, string_list_problem, unknown_keys_problem
 
 
 def _robots_dir() -> Path:
@@ -278,12 +277,7 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     path = _resolve_spec_path(name_or_path)
     if path.is_dir():
         raise RobotSpecError(f"robot spec {path} is a folder, not a .toml file")
-    try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError as e:
-        raise RobotSpecError(f"robot spec {path} does not exist") from e
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise RobotSpecError(f"cannot read robot spec {path}: {e}") from e
+    raw = read_toml(path, RobotSpecError, "robot spec")
     v, problems = _parse_spec(raw, path)
     if problems:
         raise RobotSpecError(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}: "

@@ -7,6 +7,8 @@ collect every problem of a file before raising one error that lists them all.
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 from typing import Any
 
 
@@ -48,3 +50,22 @@ def unknown_keys_problem(where: str, table: dict[str, Any], valid: set[str] | fr
     if unknown:
         return f"{where}: unknown keys {sorted(unknown)} (valid: {sorted(valid)})"
     return None
+
+
+def read_toml(path: str | Path, error: type[Exception], what: str = "") -> dict[str, Any]:
+    """The TOML document in ``path``; raises ``error`` with one line if it cannot be read or parsed.
+
+    ``what`` names the file in the message (e.g. ``"robot spec"``).
+    """
+    path = Path(path)
+    name = f"{what} {path}" if what else str(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise error(f"{name} does not exist") from None
+    except IsADirectoryError:
+        raise error(f"{name} is a folder, not a .toml file") from None
+    except OSError as e:
+        raise error(f"cannot read {name}: {e.strerror or e}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise error(f"{name} is not valid TOML: {e}") from None

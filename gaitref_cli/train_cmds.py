@@ -40,17 +40,10 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
 
 
 def _read_randomization(path: Path):  # noqa: ANN202
-    import tomllib
-
+    from gaitref.validate import read_toml
     from rl.randomization import RandomizationConfig
 
-    try:
-        doc = tomllib.loads(path.read_text())
-    except OSError as e:
-        raise GaitrefError(f"cannot read {path}: {e.strerror or e}") from e
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise GaitrefError(f"{path} is not valid TOML: {e}") from e
-    return RandomizationConfig.from_dict(doc)
+    return RandomizationConfig.from_dict(read_toml(path, GaitrefError, "randomization file"))
 
 
 def _given(**values: Any) -> dict[str, Any]:

@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 
 from gaitref.errors import ConfigError
-from gaitref.validate import is_number
+from gaitref.validate import is_number, unknown_keys_problem
 
 #: Ranges of the scale factors [-] and amplitudes that a config may ask for.
 MAX_SCALE = 10.0
@@ -125,10 +125,9 @@ class RandomizationConfig:
         """Inverse of :meth:`to_dict`; unknown keys are errors."""
         if not isinstance(d, dict):
             raise ConfigError(f"randomization must be a table of settings (got {type(d).__name__})")
-        names = {f.name for f in fields(cls)}
-        unknown = set(d) - names
-        if unknown:
-            raise ConfigError(f"unknown randomization keys {sorted(unknown)} (valid: {sorted(names)})")
+        problem = unknown_keys_problem("randomization", d, {f.name for f in fields(cls)})
+        if problem:
+            raise ConfigError(problem)
         return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
 
 

@@ -100,38 +100,45 @@ def walks_under(p: PolicyUnderTest, rnd: RandomizationConfig, **kw: Any) -> Walk
     return p.evaluate(rnd, **kw)
 
 
-def friction_range(p: PolicyUnderTest, frictions: Sequence[float], **kw: Any) -> tuple[list[tuple[float, bool]],
-                                                                                      tuple[float, float] | None]:
-    """Walks (by the criterion) at each floor friction; the contiguous walking range around the training
-    floor's friction 1.0 (None: not even there)."""
-    results = [(f, walks_under(p, RandomizationConfig(floor_friction=(f, f)), **kw).walks) for f in frictions]
-    ok = [f for f, w in results if w]
-    if 1.0 not in ok:
-        return results, None
-    fs = [f for f, _ in results]
-    i = fs.index(1.0)
+def stays_up(r: WalkReport) -> bool:
+    """No robot fell."""
+    return r.falls == 0
+
+
+def walks(r: WalkReport) -> bool:
+    """Walks by the criterion of :mod:`gaitref.walking`."""
+    return r.walks
+
+
+def contiguous_range(results: Sequence[tuple[float, WalkReport]], nominal: float,
+                     ok: Callable[[WalkReport], bool]) -> tuple[float, float] | None:
+    """The values around ``nominal`` (one of the values) over which ``ok`` holds without a gap (None: not at
+    ``nominal`` itself)."""
+    values = [v for v, _ in results]
+    flags = [ok(r) for _, r in results]
+    i = values.index(nominal)
+    if not flags[i]:
+        return None
     lo = hi = i
-    while lo > 0 and results[lo - 1][1]:
+    while lo > 0 and flags[lo - 1]:
         lo -= 1
-    while hi < len(fs) - 1 and results[hi + 1][1]:
+    while hi < len(values) - 1 and flags[hi + 1]:
         hi += 1
-    return results, (fs[lo], fs[hi])
+    return values[lo], values[hi]
 
 
-def largest_latency(p: PolicyUnderTest, latencies_s: Sequence[float], **kw: Any) -> tuple[list[tuple[float, bool]],
-                                                                                        float | None]:
-    """Walks at each action latency (ascending); the largest up to which it walks at all of them."""
-    results, best = [], None
-    for lat in latencies_s:
-        w = walks_under(p, RandomizationConfig(latency_s=(lat, lat)), **kw).walks
-        results.append((lat, w))
-        if all(x for _, x in results):
-            best = lat
-    return results, best
+def friction_sweep(p: PolicyUnderTest, frictions: Sequence[float], **kw: Any) -> list[tuple[float, WalkReport]]:
+    """The walking report on each floor friction (training's floor: 1.0)."""
+    return [(f, walks_under(p, RandomizationConfig(floor_friction=(f, f)), **kw)) for f in frictions]
 
 
-def noise_tracking(p: PolicyUnderTest, noise: dict[str, float], multipliers: Sequence[float],
-                   **kw: Any) -> list[tuple[float, WalkReport]]:
+def latency_sweep(p: PolicyUnderTest, latencies_s: Sequence[float], **kw: Any) -> list[tuple[float, WalkReport]]:
+    """The walking report with each action latency [s] (training: 0 unless randomised)."""
+    return [(lat, walks_under(p, RandomizationConfig(latency_s=(lat, lat)), **kw)) for lat in latencies_s]
+
+
+def noise_sweep(p: PolicyUnderTest, noise: dict[str, float], multipliers: Sequence[float],
+                **kw: Any) -> list[tuple[float, WalkReport]]:
     """The walking report with the observation noise amplitudes ``noise`` times each multiplier."""
     return [(m, walks_under(p, RandomizationConfig(obs_noise={k: v * m for k, v in noise.items()}), **kw))
             for m in multipliers]

@@ -170,7 +170,7 @@ def _edit(d: Path, change) -> None:
     (["--command", "0.4,0,0", "--schedule", "x.toml"], "not both"),
     (["--seconds", "-1"], "seconds must be"),
     (["--start", "sitting"], "start must be"),
-    (["--schedule", "missing.toml"], "cannot read"),
+    (["--schedule", "missing.toml"], "does not exist"),
 ])
 def test_bad_play_options_give_one_line_errors(cli, args, message):
     code, out, err = cli(["play", SHIPPED, "--no-viewer", *args])

@@ -29,6 +29,23 @@ def make(mos, ref, rnd: RandomizationConfig, n=16, seed=0) -> MimicEnv:
     return MimicEnv(mos, ref, EnvConfig(num_envs=n, threads=1, randomization=rnd), seed=seed)
 
 
+def record_servo_targets(env: MimicEnv) -> list[np.ndarray]:
+    """Wrap the environment's batch so that every physics step appends the servo targets in force."""
+    seen: list[np.ndarray] = []
+
+    class Recording:
+        def __init__(self, batch):
+            self._batch = batch
+
+        def step(self, nstep):
+            for _ in range(nstep):
+                seen.append(env._ctrl[:, env.index.actuator].copy())
+                self._batch.step(nstep=1)
+
+    env.batch = Recording(env.batch)
+    return seen
+
+
 RANGES = {k: v for k, v in robust_randomization().to_dict().items() if isinstance(v, list)}
 
 
@@ -115,18 +132,7 @@ def test_latency_holds_the_previous_target_for_whole_physics_steps(mos, ref):
     rnd = RandomizationConfig(latency_s=(0.01, 0.01))
     env = make(mos, ref, rnd, n=3)
     assert np.all(env.randomizer.latency_steps == 2)
-    seen = []
-
-    class Recording:  # the real batch, recording the servo targets at each physics step
-        def __init__(self, batch):
-            self._batch = batch
-
-        def step(self, nstep):
-            for _ in range(nstep):
-                seen.append(env._ctrl[:, env.index.actuator].copy())
-                self._batch.step(nstep=1)
-
-    env.batch = Recording(env.batch)
+    seen = record_servo_targets(env)
     a1, a2 = torch.full((3, mos.nj), 0.4), torch.full((3, mos.nj), -0.4)
     env.step(a1)
     t1 = env._target_history[0].copy()
@@ -142,18 +148,7 @@ def test_latency_holds_the_previous_target_for_whole_physics_steps(mos, ref):
 def test_latency_beyond_one_control_period_reaches_back_further(mos, ref):
     env = make(mos, ref, RandomizationConfig(latency_s=(0.03, 0.03)), n=2)  # 6 physics steps
     assert env._target_history.shape[0] == 3
-    seen = []
-
-    class Recording:
-        def __init__(self, batch):
-            self._batch = batch
-
-        def step(self, nstep):
-            for _ in range(nstep):
-                seen.append(env._ctrl[:, env.index.actuator].copy())
-                self._batch.step(nstep=1)
-
-    env.batch = Recording(env.batch)
+    seen = record_servo_targets(env)
     targets = []
     for v in (0.3, -0.3, 0.1):
         env.step(torch.full((2, mos.nj), v))
@@ -265,7 +260,7 @@ def test_the_example_file_is_the_robust_preset():
 
 @pytest.mark.parametrize("text, message", [
     ("kp_scale = [1.2, 0.8]\n", "low <= high"),
-    ("gravity = 2\n", "unknown randomization keys"),
+    ("gravity = 2\n", "randomization: unknown keys"),
     ("kp_scale = [0.9\n", "not valid TOML"),
 ])
 def test_train_refuses_a_bad_randomization_file(cli, tmp_path, text, message):
