@@ -3,7 +3,10 @@
 Damped least squares with Pinocchio on the floating base and both sole frames. The base pose
 is prescribed by the reference (fixed height, zero roll and pitch, commanded yaw), so the
 floating-base coordinates are set, not solved, and each frame reduces to two independent
-6-DoF leg problems, solved together as a batch. Frames are warm-started from the previous
+leg problems (a 6-D sole pose from the leg's n joints), solved together as a batch: a Newton step
+where n = 6, damped least squares otherwise (n = 7: the least-norm step of a redundant leg; n = 5:
+the least-squares step, exact where the pose is reachable, e.g. a leg without hip yaw walking
+straight). Frames are warm-started from the previous
 solution extrapolated one frame ahead. Joint limits are enforced on every iterate; a frame
 whose targets cannot be met within tolerance raises :class:`~gaitref.errors.IKError`.
 """
@@ -46,15 +49,20 @@ class IKSolution:
 
 
 def _step(J: np.ndarray, e: np.ndarray, damping: float) -> np.ndarray:
-    """Least-squares joint step ``(2, 6)`` for two 6x6 leg Jacobians ``J`` and errors ``e``."""
-    try:
-        dq = np.linalg.solve(J, e[:, :, None])[:, :, 0]
-        if np.abs(dq).max() < 0.5:
-            return dq
-    except np.linalg.LinAlgError:
-        pass
-    JT = np.transpose(J, (0, 2, 1))  # near a singularity: damped least squares
-    return (JT @ np.linalg.solve(J @ JT + max(damping, 1e-4) * np.eye(6), e[:, :, None]))[:, :, 0]
+    """Joint step ``(2, n)`` for two ``6 x n`` leg Jacobians ``J`` and pose errors ``e`` ``(2, 6)``."""
+    n = J.shape[2]
+    if n == 6:
+        try:
+            dq = np.linalg.solve(J, e[:, :, None])[:, :, 0]
+            if np.abs(dq).max() < 0.5:
+                return dq
+        except np.linalg.LinAlgError:
+            pass
+    JT = np.transpose(J, (0, 2, 1))  # damped least squares: near a singularity, or n != 6
+    lam = max(damping, 1e-4) if n == 6 else max(damping, 1e-8)
+    if n > 6:  # redundant: the least-norm step
+        return (JT @ np.linalg.solve(J @ JT + lam * np.eye(6), e[:, :, None]))[:, :, 0]
+    return np.linalg.solve(JT @ J + lam * np.eye(n), JT @ e[:, :, None])[:, :, 0]
 
 
 def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None) -> IKSolution:
@@ -62,8 +70,8 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
     s = settings or IKSettings()
     model, data = robot.model, robot.data
     n = len(path.time)
-    q_idx = 7 + robot.leg_index  # (2, 6) configuration indices of the leg joints
-    v_idx = 6 + robot.leg_index  # (2, 6) velocity indices
+    q_idx = 7 + robot.leg_index  # (2, n) configuration indices of the leg joints
+    v_idx = 6 + robot.leg_index  # (2, n) velocity indices
     lo, hi = robot.q_min[robot.leg_index], robot.q_max[robot.leg_index]
     feet = robot.sole_frame_ids
     local = pin.ReferenceFrame.LOCAL
@@ -73,7 +81,7 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
     residual = np.empty(n)
     iterations = np.zeros(n, dtype=np.int64)
     e = np.empty((2, 6))
-    J = np.empty((2, 6, 6))
+    J = np.empty((2, 6, robot.leg_index.shape[1]))
     legs = robot.leg_index
     R_feet = rot_z(path.foot_yaw)  # (n, 2, 3, 3)
     for k in range(n):
@@ -102,6 +110,7 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
             which = "left" if np.abs(e[0]).max() >= np.abs(e[1]).max() else "right"
             leg = 0 if which == "left" else 1
             pos_err = float(np.linalg.norm(e[leg, :3]))
+            rot_err = float(np.linalg.norm(e[leg, 3:]))
             at_limit = np.isclose(q[q_idx[leg]], lo[leg]) | np.isclose(q[q_idx[leg]], hi[leg])
             why = ""
             if at_limit.any():
@@ -109,7 +118,7 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
                 why = f" ({', '.join(names[j] for j in np.flatnonzero(at_limit))} at its limit)"
             raise IKError(
                 f"{which} foot target out of reach at frame {k} (t = {path.time[k]:.2f} s): "
-                f"misses by {pos_err * 1000:.1f} mm{why}",
+                f"misses by {pos_err * 1000:.1f} mm and {np.degrees(rot_err):.1f} deg{why}",
                 frame=k, time=float(path.time[k]), residual=err,
             )
         out[k] = q[7:]

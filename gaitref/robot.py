@@ -19,7 +19,7 @@ import sys
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -73,11 +73,13 @@ class ActuatorGroup:
 
 @dataclass(frozen=True)
 class ExtraFrame:
-    """A frame the URDF lacks (e.g. a sole frame), fixed in ``parent`` at ``xyz`` [m]."""
+    """A frame the URDF lacks (e.g. a sole frame), fixed in ``parent`` at ``xyz`` [m], rotated by ``rpy``
+    [rad] (URDF convention: roll, pitch, yaw about the parent's fixed x, y, z axes)."""
 
     name: str
     parent: str
     xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -248,7 +250,7 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         if g.get("envelope", "linear") not in ENVELOPES:
             problems.append(f"{where}envelope must be one of {', '.join(ENVELOPES)} (got {g['envelope']!r})")
     out["actuators"] = tuple(groups)
-    gait = _table(raw, "gait", problems)
+    gait = _table(raw, "gait", problems, required=False)
     p = unknown_keys_problem("[gait]", gait, _GAIT_KEYS)
     problems += [p] if p else []
     out["gait_defaults"] = _numbers({k: v for k, v in gait.items() if k in _GAIT_KEYS}, "[gait]", problems)
@@ -258,13 +260,16 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         if not isinstance(f, dict):
             problems.append(f"{where.strip()} must be a table with parent and xyz")
             continue
-        p = unknown_keys_problem(where.strip(), f, {"parent", "xyz"})
+        p = unknown_keys_problem(where.strip(), f, {"parent", "xyz", "rpy"})
         problems += [p] if p else []
-        xyz = f.get("xyz", [0.0, 0.0, 0.0])
-        if not isinstance(xyz, list) or len(xyz) != 3 or any(number_problem("x", v) for v in xyz):
-            problems.append(f"{where}xyz must be a list of three numbers [m] (got {xyz!r})")
-            xyz = [0.0, 0.0, 0.0]
-        frames.append(ExtraFrame(name, _string(f, "parent", where, problems), tuple(float(v) for v in xyz)))
+        vectors = {}
+        for key, unit in (("xyz", "[m]"), ("rpy", "[rad]")):
+            v = f.get(key, [0.0, 0.0, 0.0])
+            if not isinstance(v, list) or len(v) != 3 or any(number_problem("x", x) for x in v):
+                problems.append(f"{where}{key} must be a list of three numbers {unit} (got {v!r})")
+                v = [0.0, 0.0, 0.0]
+            vectors[key] = tuple(float(x) for x in v)
+        frames.append(ExtraFrame(name, _string(f, "parent", where, problems), vectors["xyz"], vectors["rpy"]))
     out["extra_frames"] = tuple(frames)
     return out, problems
 
@@ -338,7 +343,7 @@ class Robot:
             if not model.existFrame(fr.parent):
                 raise RobotSpecError(f"{spec.spec_path}: frame parent {fr.parent!r} is not a link of the URDF")
             parent = model.frames[model.getFrameId(fr.parent)]
-            placement = parent.placement * pin.SE3(np.eye(3), np.array(fr.xyz))
+            placement = parent.placement * pin.SE3(pin.rpy.rpyToMatrix(*fr.rpy), np.array(fr.xyz))
             model.addFrame(pin.Frame(fr.name, parent.parentJoint, model.getFrameId(fr.parent),
                                      placement, pin.FrameType.OP_FRAME))
         self.model = model
@@ -384,6 +389,11 @@ class Robot:
         if np.any(self.tau_max <= 0) or np.any(self.v_max <= 0):
             bad = [names[i] for i in np.flatnonzero((self.tau_max <= 0) | (self.v_max <= 0))]
             raise RobotSpecError(f"{spec.urdf_path}: joints without effort/velocity limits: {bad}")
+        #: [gait] values the spec leaves out, derived from the robot's geometry (:func:`gait_from_geometry`)
+        missing = _GAIT_KEYS - set(spec.gait_defaults)
+        self.gait_from_geometry = ({k: v for k, v in gait_from_geometry(self).items() if k in missing}
+                                   if missing else {})
+        self.spec = replace(spec, gait_defaults={**self.gait_from_geometry, **spec.gait_defaults})
         #: Back-EMF damping tau_s / w_0 [N m s/rad] per joint (0 where the group's envelope is "none"):
         #: with the PD clipped to +-tau_s, the available torque is tau_s (1 - qdot / w_0) when motoring.
         self.back_emf_damping = np.where(envelope, self.tau_max / self.v_max, 0.0)
@@ -418,6 +428,40 @@ class Robot:
         pos, _ = self.sole_poses(q)
         q[2] = -pos[:, 2].min()
         return q
+
+
+#: MOS's hip height [m] at its nominal posture, and its hand-set gait: the scale of the geometric defaults.
+_MOS_LEG_M, _MOS_STEP_PERIOD_S, _MOS_SWING_M = 0.342, 0.3, 0.04
+
+
+def gait_from_geometry(robot: Robot) -> dict[str, float]:
+    """Gait defaults from the robot's legs at its nominal posture, scaled from MOS's hand-set gait.
+
+    With the leg length L (hip joint height above the soles): step period 0.3 s x sqrt(L / 0.342 m)
+    (equal Froude number; rounded to 0.01 s), swing height 0.04 m x L / 0.342 m, double support 0.2,
+    body height 2 % of L below the standing height (a slight crouch, so that IK keeps the knees off
+    their stretch), foot spacing the soles' lateral distance. For MOS and the G1 this gives within
+    0.02 s / 2 mm of their hand-written specs.
+    """
+    import pinocchio as pin
+
+    q = robot.standing_configuration()
+    pin.framesForwardKinematics(robot.model, robot.data, q)
+    soles = np.array([robot.data.oMf[f].translation for f in robot.sole_frame_ids])
+    hips = [robot.data.oMi[robot.model.getJointId(leg[0])].translation
+            for leg in (robot.spec.left_leg, robot.spec.right_leg)]
+    leg = float(np.mean([h[2] - s[2] for h, s in zip(hips, soles, strict=True)]))
+    if not leg > 0:
+        raise RobotSpecError(f"{robot.spec.spec_path}: the hips are not above the soles at the nominal posture "
+                             f"(leg length {leg:.3f} m): check [feet] and the base orientation")
+    ratio = leg / _MOS_LEG_M
+    return {
+        "step_period": max(0.08, round(_MOS_STEP_PERIOD_S * ratio ** 0.5, 2)),
+        "double_support": 0.2,
+        "swing_height": round(_MOS_SWING_M * ratio, 4),
+        "body_height": round(float(q[2]) - 0.02 * leg, 4),
+        "foot_spacing": round(float(abs(soles[0, 1] - soles[1, 1])), 4),
+    }
 
 
 def load_robot(name_or_path: str | Path = "mos") -> Robot:

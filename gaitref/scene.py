@@ -23,7 +23,8 @@ Two things keep the model honest enough for a gait to transfer:
 
 from __future__ import annotations
 
-import re
+import os
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -79,25 +80,160 @@ def _leg_root_body(spec: mujoco.MjSpec, joint_name: str) -> mujoco.MjsBody:
     raise RobotSpecError(f"leg joint {joint_name!r} is missing from the MuJoCo model")
 
 
+#: Mesh formats MuJoCo reads; others (COLLADA .dae, ...) are converted with trimesh where it is installed.
+MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
+#: Radius [m, as a fraction of the standing base height] of the solid sphere that replaces an invalid inertia.
+_REPAIR_RADIUS = 0.02
+_REPAIR_MASS_KG = 1e-3
+
+
+def resolve_mesh(filename: str, robot: Robot) -> Path | None:
+    """The file a URDF mesh ``filename`` names: ``package://pkg/rel`` searched in the spec's package
+    folders (as ``pkg/rel`` and as ``rel``), ``file://`` and absolute paths as given, others relative to
+    the URDF; None if it does not exist."""
+    urdf_dir = robot.spec.urdf_path.parent
+    if filename.startswith("package://"):
+        rel = filename[len("package://"):]
+        tail = rel.split("/", 1)[1] if "/" in rel else rel
+        roots = [*robot.spec.package_dirs, urdf_dir, urdf_dir.parent]
+        candidates = [Path(d) / r for d in roots for r in (rel, tail)]
+    elif filename.startswith("file://"):
+        candidates = [Path(filename[len("file://"):])]
+    else:
+        candidates = [Path(filename) if Path(filename).is_absolute() else urdf_dir / filename]
+    return next((c.resolve() for c in candidates if c.is_file()), None)
+
+
+def _converted_mesh(path: Path) -> Path | None:
+    """``path`` converted to STL in gaitref's cache (trimesh, pycollada for .dae), or None without trimesh."""
+    try:
+        import trimesh
+    except ImportError:
+        return None
+    import hashlib
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
+    key = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    out = cache / f"{path.stem}-{key}.stl"
+    if not out.is_file():
+        try:
+            mesh = trimesh.load(str(path), force="mesh")
+        except Exception:  # noqa: BLE001 - trimesh/pycollada raise assorted errors for files they cannot read
+            return None
+        cache.mkdir(parents=True, exist_ok=True)
+        from gaitref.atomic import write_bytes_atomic
+
+        write_bytes_atomic(out, trimesh.exchange.stl.export_stl(mesh))
+    return out
+
+
+def _inertia_problem(inertial: ET.Element | None) -> str | None:
+    """Why a link's <inertial> would make MuJoCo refuse a moving body (None: it is fine)."""
+    if inertial is None:
+        return "no <inertial> (mass 0)"
+    mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
+    try:
+        mass = float(mass_el.get("value")) if mass_el is not None else 0.0
+        keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        el = {k: float(inertia_el.get(k, 0.0)) for k in keys} if inertia_el is not None else dict.fromkeys(keys, 0.0)
+    except (TypeError, ValueError):
+        return "a non-numeric mass or inertia"
+    if not mass > 1e-9:
+        return f"mass {mass:g} kg"
+    M = np.array([[el["ixx"], el["ixy"], el["ixz"]], [el["ixy"], el["iyy"], el["iyz"]],
+                  [el["ixz"], el["iyz"], el["izz"]]])
+    eig = np.linalg.eigvalsh(M) if np.all(np.isfinite(M)) else np.array([np.nan])
+    if not np.all(eig > 1e-12):
+        return f"inertia not positive definite (principal moments {', '.join(f'{e:.2g}' for e in eig)} kg m^2)"
+    return None
+
+
+def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
+    """The URDF text MuJoCo compiles, and notes on what was changed to make it compile.
+
+    - visuals are removed (the scene collides and renders with the collision geometry);
+    - every collision mesh is resolved by its own path (:func:`resolve_mesh`), formats MuJoCo cannot
+      read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
+      read is left out (its link keeps its other collision geometry);
+    - a moving link with no mass, or with an inertia that is not positive definite, gets a small solid
+      sphere's (its own mass, or 1 g; radius 2 % of the standing height), listed in the notes.
+    """
+    try:
+        root = ET.fromstring(robot.spec.urdf_path.read_text())
+    except (OSError, ET.ParseError) as e:
+        raise RobotSpecError(f"cannot read {robot.spec.urdf_path}: {e}") from e
+    notes: list[str] = []
+    missing, unreadable, converted = [], [], []
+    for link in root.iter("link"):
+        for v in link.findall("visual"):
+            link.remove(v)
+        for c in link.findall("collision"):
+            mesh = c.find("geometry/mesh")
+            if mesh is None:
+                continue
+            name = mesh.get("filename", "")
+            path = resolve_mesh(name, robot)
+            if path is not None and path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
+                new = _converted_mesh(path)
+                (converted if new is not None else unreadable).append(f"{link.get('name')}: {path.name}")
+                path = new
+            elif path is None:
+                missing.append(f"{link.get('name')}: {name}")
+            if path is None:
+                link.remove(c)
+            else:
+                mesh.set("filename", str(path))
+    if missing:
+        notes.append(f"{len(missing)} collision mesh(es) not found, left out: {'; '.join(missing)}")
+    if unreadable:
+        notes.append(f"{len(unreadable)} collision mesh(es) in a format MuJoCo cannot read, left out (pip install "
+                     f"'gaitref[meshes]' converts them): {'; '.join(unreadable)}")
+    if converted:
+        notes.append(f"{len(converted)} collision mesh(es) converted to STL with trimesh: {'; '.join(converted)}")
+    moving = {j.find("child").get("link") for j in root.iter("joint")
+              if j.get("type") != "fixed" and j.find("child") is not None}
+    moving.add(robot.spec.base_link)  # the free joint
+    radius = _REPAIR_RADIUS * float(robot.standing_configuration()[2])
+    repaired = []
+    for link in root.iter("link"):
+        if link.get("name") not in moving:
+            continue
+        inertial = link.find("inertial")
+        problem = _inertia_problem(inertial)
+        if problem is None:
+            continue
+        if inertial is None:
+            inertial = ET.SubElement(link, "inertial")
+        mass_el = inertial.find("mass")
+        try:
+            mass = float(mass_el.get("value")) if mass_el is not None else 0.0
+        except (TypeError, ValueError):
+            mass = 0.0
+        mass = mass if mass > 1e-9 else _REPAIR_MASS_KG
+        for tag in ("mass", "inertia"):
+            for el in inertial.findall(tag):
+                inertial.remove(el)
+        ET.SubElement(inertial, "mass", value=f"{mass:.9g}")
+        i = 0.4 * mass * radius**2
+        ET.SubElement(inertial, "inertia", ixx=f"{i:.9g}", iyy=f"{i:.9g}", izz=f"{i:.9g}", ixy="0", ixz="0", iyz="0")
+        repaired.append(f"{link.get('name')} ({problem})")
+    if repaired:
+        notes.append(f"{len(repaired)} link(s) with an invalid mass or inertia got a {radius * 1000:.0f} mm solid "
+                     f"sphere's: {'; '.join(repaired)}")
+    compiler = ET.Element("mujoco")
+    ET.SubElement(compiler, "compiler", meshdir="", strippath="false", discardvisual="true", fusestatic="false",
+                  balanceinertia="true", angle="radian")
+    root.insert(0, compiler)
+    return ET.tostring(root, encoding="unicode"), notes
+
+
 def _urdf_for_mujoco(robot: Robot) -> str:
-    """URDF text with a ``<mujoco>`` compiler block that resolves meshes and keeps fixed links."""
-    text = robot.spec.urdf_path.read_text()
-    meshes = re.findall(r'filename="([^"]+)"', text)
-    meshdir = ""
-    if meshes:
-        first = meshes[0]
-        if first.startswith("package://"):
-            rel = first[len("package://"):]
-            candidates = [Path(d) / rel for d in robot.spec.package_dirs]
-            found = next((c for c in candidates if c.is_file()), None)
-            if found is None:
-                raise RobotSpecError(f"cannot resolve mesh {first} in {[str(d) for d in robot.spec.package_dirs]}")
-            meshdir = str(found.parent)
-        else:
-            meshdir = str((robot.spec.urdf_path.parent / first).resolve().parent)
-    block = (f'<mujoco><compiler meshdir="{meshdir}" strippath="true" discardvisual="true" '
-             'fusestatic="false" balanceinertia="true" angle="radian"/></mujoco>')
-    return re.sub(r"(<robot\b[^>]*>)", r"\1" + block, text, count=1)
+    return prepare_urdf(robot)[0]
+
+
+def model_notes(robot: Robot) -> list[str]:
+    """What :func:`prepare_urdf` changed so that MuJoCo accepts the robot's URDF (empty: nothing)."""
+    return prepare_urdf(robot)[1]
 
 
 def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjSpec:
@@ -324,7 +460,7 @@ def place_on_floor(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex
 
 
 def _geom_bottom(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> float:
-    """Lowest world z of geom ``g`` [m] (exact for boxes, spheres, capsules, cylinders; AABB otherwise)."""
+    """Lowest world z of geom ``g`` [m] (exact for boxes, spheres, capsules, cylinders and meshes; AABB otherwise)."""
     R = data.geom_xmat[g].reshape(3, 3)
     size = model.geom_size[g]
     t = model.geom_type[g]
@@ -338,6 +474,11 @@ def _geom_bottom(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> float:
         radial = np.sqrt(max(0.0, 1 - axis_z**2))
         cap = size[0] if t == mujoco.mjtGeom.mjGEOM_CAPSULE else size[0] * radial
         return float(z - axis_z * size[1] - cap)
+    if t == mujoco.mjtGeom.mjGEOM_MESH and model.geom_dataid[g] >= 0:  # the lowest vertex, exactly
+        m = model.geom_dataid[g]
+        start, count = model.mesh_vertadr[m], model.mesh_vertnum[m]
+        verts = model.mesh_vert[start:start + count]
+        return float(z + (verts @ R[2, :]).min())
     aabb = model.geom_aabb[g]  # center (3), half sizes (3) in the geom frame
     return float(z + (R[2, :] @ aabb[:3]) - np.abs(R[2, :]) @ aabb[3:])
 

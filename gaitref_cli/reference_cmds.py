@@ -49,6 +49,15 @@ def make(
         r.spec.gait_defaults, vx=vx, vy=vy, wz=wz, step_period=period, double_support=double_support,
         swing_height=swing_height, body_height=body_height, foot_spacing=foot_spacing, cycles=cycles,
     )
+    given = {"step_period": period, "double_support": double_support, "swing_height": swing_height,
+             "body_height": body_height, "foot_spacing": foot_spacing}
+    derived = {k: v for k, v in r.gait_from_geometry.items() if given.get(k) is None}
+    if derived:
+        import sys
+
+        print(f"gaitref: note: {r.spec.spec_path.name} has no [gait] {', '.join(derived)}; from the robot's "
+              "geometry (leg length, standing height, sole spacing): "
+              + ", ".join(f"{k} = {v:g}" for k, v in derived.items()), file=sys.stderr)
     ref = reference.make_reference(r, params)
     reference.save(ref, out)
     print_summary(f"wrote {out}", ref.summary())
