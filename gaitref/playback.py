@@ -282,6 +282,10 @@ def check_duration(duration: float) -> float:
     return float(duration)
 
 
+#: Foot slip while holding still that ``check`` warns about [m].
+SLIP_WARNING_M = 0.02
+
+
 def check(robot: Robot, ref: Reference, duration: float | None = None, *,
           physics: PhysicsConfig | None = None, frame_callback: Any = None) -> tuple[CheckReport, Trace, Trace]:
     """Play ``ref`` open loop and hold its first posture, both for ``duration`` [s] (default: the reference's)."""
@@ -291,10 +295,20 @@ def check(robot: Robot, ref: Reference, duration: float | None = None, *,
     tr = play(robot, ref, duration, physics=physics, frame_callback=frame_callback, model=model)
     ctrl = play(robot, ref, duration, hold_first=True, physics=physics, model=model)
     run, control = analyse(robot, ref, tr, hold_first=False), analyse(robot, ref, ctrl, hold_first=True)
-    notes = []
+    from gaitref.scene import model_notes
+
+    notes = [f"model: {n}" for n in model_notes(robot)]
     if control.fell:
         notes.append("the robot cannot stand still in the reference's first posture: the model or its PD gains "
                      "are wrong, not the reference")
+    elif control.foot_slip_m > SLIP_WARNING_M:
+        notes.append(f"the feet slid {control.foot_slip_m * 1000:.0f} mm while standing still: the robot is not "
+                     "resting on its feet (floor contact, placement or gains)")
+    ik = ref.meta.get("ik", {})
+    if ik.get("speed_ratio_max", 0.0) > 1.0:
+        notes.append(f"the reference asks {ik.get('speed_ratio_joint')} for {ik['speed_ratio_max'] * 100:.0f} % of "
+                     f"its no-load speed (in the physics: {run.peak_joint_speed_ratio * 100:.0f} % at the most): the "
+                     "servos cannot follow it there")
     g = ref.meta["gait"]
     report = CheckReport(
         robot=robot.name,

@@ -83,20 +83,23 @@ def _leg_root_body(spec: mujoco.MjSpec, joint_name: str) -> mujoco.MjsBody:
 #: Mesh formats MuJoCo reads; others (COLLADA .dae, ...) are converted with trimesh where it is installed.
 MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
 #: Radius [m, as a fraction of the standing base height] of the solid sphere that replaces an invalid inertia.
-_REPAIR_RADIUS = 0.02
+_REPAIR_RADIUS = 0.1
 _REPAIR_MASS_KG = 1e-3
 
 
 def resolve_mesh(filename: str, robot: Robot) -> Path | None:
     """The file a URDF mesh ``filename`` names: ``package://pkg/rel`` searched in the spec's package
-    folders (as ``pkg/rel`` and as ``rel``), ``file://`` and absolute paths as given, others relative to
-    the URDF; None if it does not exist."""
+    folders and the URDF's parent folders (as ``pkg/rel`` and as ``rel``, and under a folder named
+    ``pkg``), ``file://`` and absolute paths as given, others relative to the URDF; None if it does
+    not exist."""
     urdf_dir = robot.spec.urdf_path.parent
     if filename.startswith("package://"):
         rel = filename[len("package://"):]
-        tail = rel.split("/", 1)[1] if "/" in rel else rel
-        roots = [*robot.spec.package_dirs, urdf_dir, urdf_dir.parent]
+        pkg, _, tail = rel.partition("/")
+        ancestors = [urdf_dir, *urdf_dir.parents]
+        roots = [*robot.spec.package_dirs, *ancestors]
         candidates = [Path(d) / r for d in roots for r in (rel, tail)]
+        candidates += [a / tail for a in ancestors if a.name == pkg]  # ROS: the package's own folder
     elif filename.startswith("file://"):
         candidates = [Path(filename[len("file://"):])]
     else:
@@ -156,7 +159,7 @@ def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
       read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
       read is left out (its link keeps its other collision geometry);
     - a moving link with no mass, or with an inertia that is not positive definite, gets a small solid
-      sphere's (its own mass, or 1 g; radius 2 % of the standing height), listed in the notes.
+      sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
     try:
         root = ET.fromstring(robot.spec.urdf_path.read_text())

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from gaitref_cli import check_cmd, play_cmd, reference_cmds, train_cmds
+from gaitref_cli import check_cmd, play_cmd, reference_cmds, robot_cmds, train_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -18,3 +18,4 @@ reference_cmds.register(app)
 check_cmd.register(app)
 train_cmds.register(app)
 play_cmd.register(app)
+robot_cmds.register(app)

@@ -131,8 +131,8 @@ right_ankle_pitch = -0.3
 
 [[actuators]]
 joints = ["*"]
-kp = 20.0
-kd = 0.5
+kp = 50.0
+kd = 1.0
 '''
     if gait:
         text += ("\n[gait]\nstep_period = 0.3\ndouble_support = 0.2\nswing_height = 0.03\nbody_height = 0.34\n"

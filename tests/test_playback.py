@@ -41,7 +41,10 @@ def test_holding_the_first_posture_stands_for_the_whole_duration(mos, paper_refs
     assert not report.control_run.fell, report.control_run.verdict
     assert report.control_run.verdict == f"STANDS for {report.duration_s:.1f} s"
     assert ctrl.time[-1] == pytest.approx(report.duration_s)
-    assert report.notes == []
+    assert not [n for n in report.notes if n.startswith("model:") or "standing" in n or "stand still" in n]
+    # the casual references ask for more joint speed than the servos have, and check says so
+    speed = ref_speed = paper_refs[vx].meta["ik"]["speed_ratio_max"]
+    assert (ref_speed > 1.0) == any("no-load speed" in n for n in report.notes), (speed, report.notes)
 
 
 def test_g1_reference_runs_through_check(g1):

@@ -1,0 +1,220 @@
+"""``gaitref robot check``: is a robot spec ready for ``make``, ``check`` and ``train``?
+
+:func:`check_robot` builds both models (Pinocchio for IK, MuJoCo for physics), collects every
+problem it can find at once instead of stopping at the first, reports what the MuJoCo import had
+to repair, the reach envelope at the spec's default gait (body-height window; vx, vy, wz ranges),
+and a standing test (the nominal posture held by the PD servos for a few seconds), with gains to
+try when the robot cannot stand. Its verdict says what to do next.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitref.errors import GaitParamError, GaitrefError, RobotSpecError
+
+#: How long the standing test holds the nominal posture [s], and the slip it tolerates [m].
+STAND_S = 3.0
+STAND_SLIP_M = 0.02
+
+
+@dataclass
+class StandingTest:
+    """The nominal posture held by the servos from rest on the floor."""
+
+    stands: bool
+    seconds: float
+    base_height_start_m: float
+    base_height_end_m: float
+    foot_slip_m: float
+
+
+@dataclass
+class RobotCheckReport:
+    """Result of :func:`check_robot` (see the module docstring)."""
+
+    robot: str
+    spec_path: str
+    problems: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    joints: int = 0
+    mass_kg: float = math.nan
+    standing_height_m: float = math.nan
+    gait_defaults: dict[str, float] = field(default_factory=dict)
+    gait_from_geometry: list[str] = field(default_factory=list)
+    ranges: dict[str, list[float]] = field(default_factory=dict)
+    standing: StandingTest | None = None
+    suggested_leg_kp: float | None = None
+    verdict: str = ""
+
+    @property
+    def ready(self) -> bool:
+        return not self.problems and self.standing is not None and self.standing.stands
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["ready"] = self.ready
+        return d
+
+
+def standing_test(robot: Any, seconds: float = STAND_S) -> StandingTest:
+    """Hold the nominal posture from rest, feet on the floor, under the scene's PD servos."""
+    import mujoco
+
+    from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+
+    physics = PhysicsConfig()
+    m = build_model(robot, physics)
+    d = mujoco.MjData(m)
+    idx = SceneIndex(m, robot)
+    q0 = robot.standing_configuration()
+    set_state(m, d, idx, q0[:3] + np.array([0.0, 0.0, 0.05]), q0[3:7], robot.q_nominal)
+    place_on_floor(m, d, idx)
+    h0 = float(d.qpos[2])
+    sole0 = d.site_xpos[idx.sole_site, :2].copy()
+    steps = int(round(seconds / physics.timestep))
+    fell = False
+    for _ in range(steps):
+        mujoco.mj_step(m, d)
+        if not np.all(np.isfinite(d.qpos)) or d.qpos[2] < robot.spec.fall_height:
+            fell = True
+            break
+    slip = float(np.max(np.linalg.norm(d.site_xpos[idx.sole_site, :2] - sole0, axis=1)))
+    return StandingTest(stands=not fell and slip <= STAND_SLIP_M, seconds=float(d.time),
+                        base_height_start_m=h0, base_height_end_m=float(d.qpos[2]), foot_slip_m=slip)
+
+
+def pitch_joints(robot: Any) -> int:
+    """Joints of the left leg whose axis is the lateral (y) axis at the nominal posture (hip, knee and
+    ankle pitch on most humanoids), from the kinematics rather than the names."""
+    import pinocchio as pin
+
+    q = robot.standing_configuration()
+    pin.computeJointJacobians(robot.model, robot.data, q)
+    count = 0
+    for name in robot.spec.left_leg:
+        jid = robot.model.getJointId(name)
+        J = pin.getJointJacobian(robot.model, robot.data, jid, pin.ReferenceFrame.WORLD)
+        axis = J[3:, robot.model.joints[jid].idx_v]
+        count += abs(axis[1]) > 0.9 * np.linalg.norm(axis)
+    return int(count)
+
+
+def suggested_leg_kp(robot: Any, mass_kg: float, com_height_m: float) -> float:
+    """Stiffness per leg pitch joint [N m/rad] that holds the robot up open loop: the n pitch joints of
+    a leg act in series (k / n each leg), the two legs in parallel (2 k / n), against the inverted
+    pendulum's m g h; twice that, for margin (the rule behind the G1 spec's gains)."""
+    n_pitch = max(1, pitch_joints(robot))
+    return float(2.0 * n_pitch * mass_kg * 9.81 * com_height_m / 2.0)
+
+
+def _unmatched_patterns(robot: Any) -> list[str]:
+    out = []
+    for i, g in enumerate(robot.spec.actuators):
+        for p in g.patterns:
+            if not any(fnmatch.fnmatchcase(j, p) for j in robot.joint_names):
+                out.append(f"[[actuators]] #{i + 1} pattern {p!r} matches no joint")
+    return out
+
+
+def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckReport:
+    """Check a robot spec end to end (see the module docstring); never raises for a bad robot."""
+    from gaitref.robot import load_robot_spec
+
+    rep = RobotCheckReport(robot=str(name_or_path), spec_path=str(name_or_path))
+    try:
+        spec = load_robot_spec(name_or_path)
+    except RobotSpecError as e:
+        rep.problems.append(str(e))
+        rep.verdict = "NOT READY: the spec cannot be read; fix the problems above"
+        return rep
+    rep.robot, rep.spec_path = spec.name, str(spec.spec_path)
+    from gaitref.robot import Robot
+
+    try:
+        robot = Robot(spec)
+    except RobotSpecError as e:
+        rep.problems.append(str(e))
+        rep.verdict = "NOT READY: Pinocchio cannot build the robot from the spec; fix the problems above"
+        return rep
+    rep.joints = robot.nj
+    rep.gait_defaults = dict(robot.spec.gait_defaults)
+    rep.gait_from_geometry = sorted(robot.gait_from_geometry)
+    rep.notes += _unmatched_patterns(robot)
+    narrow = [n for n, lo, hi in zip(robot.joint_names, robot.q_min, robot.q_max, strict=True) if not hi - lo > 1e-6]
+    if narrow:
+        rep.problems.append(f"joints without a range of motion (lower >= upper limit): {narrow}")
+    from gaitref.scene import build_model, model_notes
+
+    try:
+        model = build_model(robot)
+        rep.notes += [f"MuJoCo import: {n}" for n in model_notes(robot)]
+    except RobotSpecError as e:
+        rep.problems.append(str(e))
+        rep.verdict = "NOT READY: MuJoCo cannot build the scene; fix the problems above"
+        return rep
+    rep.mass_kg = float(model.body_mass.sum())
+    rep.standing_height_m = float(robot.standing_configuration()[2])
+    if reach:
+        rep.ranges = _reach(robot, rep)
+    try:
+        rep.standing = standing_test(robot)
+    except GaitrefError as e:
+        rep.problems.append(f"standing test: {e}")
+    if rep.standing is not None and not rep.standing.stands:
+        import mujoco
+
+        d = mujoco.MjData(model)
+        from gaitref.scene import SceneIndex, set_state
+
+        q0 = robot.standing_configuration()
+        set_state(model, d, SceneIndex(model, robot), q0[:3], q0[3:7], robot.q_nominal)
+        rep.suggested_leg_kp = suggested_leg_kp(robot, rep.mass_kg, float(d.subtree_com[0, 2]))
+    rep.verdict = _verdict(rep, robot)
+    return rep
+
+
+def _reach(robot: Any, rep: RobotCheckReport) -> dict[str, list[float]]:
+    from gaitref.gait import GaitParams
+    from gaitref.reference import reachable_range
+
+    try:
+        params = GaitParams.for_robot(robot.spec.gait_defaults)
+    except GaitParamError as e:
+        rep.problems.append(f"[gait]: {e}")
+        return {}
+    out = {}
+    search = {"body_height": params.body_height, "vx": 3.0, "vy": 3.0, "wz": 6.0}  # bounds of the search
+    for name in ("body_height", "vx", "vy", "wz"):
+        lo, hi = reachable_range(robot, params.with_(**{name: search[name]}), name, iterations=8)
+        out[name] = [lo, hi]
+    if math.isnan(out["body_height"][0]):
+        rep.problems.append(f"IK cannot stand the robot at the default body height {params.body_height:.3f} m "
+                            "with the default foot spacing: set [gait] body_height / foot_spacing, or check [feet] "
+                            "and the sole frames")
+    elif max(abs(v) for v in out["vx"]) < 0.05:
+        rep.problems.append("IK can hardly step at the default gait (|vx| < 0.05 m/s reachable): lower [gait] "
+                            "body_height or swing_height")
+    return out
+
+
+def _verdict(rep: RobotCheckReport, robot: Any) -> str:
+    if rep.problems:
+        return f"NOT READY: {len(rep.problems)} problem(s) above"
+    st = rep.standing
+    if st is None:
+        return "NOT READY: the standing test did not run"
+    if not st.stands:
+        why = (f"it fell within {st.seconds:.1f} s" if st.base_height_end_m < robot.spec.fall_height
+               else f"its feet slid {st.foot_slip_m * 1000:.0f} mm")
+        return (f"NOT READY: holding the nominal posture, {why}; try kp >= {rep.suggested_leg_kp:.3g} N m/rad on the "
+                "leg pitch joints (hips, knees, ankles), or a less crouched [nominal]")
+    vx = rep.ranges.get("vx")
+    reach = f"; vx reachable in [{vx[0]:+.2f}, {vx[1]:+.2f}] m/s at the default gait" if vx else ""
+    return f"READY: it stands, and make / check / train can run{reach}"

@@ -1,0 +1,60 @@
+"""``gaitref robot check``: is a robot spec ready? (see :mod:`gaitref.robot_check`)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+robot_app = typer.Typer(help="Onboard a robot: check its spec and URDF.", no_args_is_help=True)
+
+
+@robot_app.command("check")
+def check(
+    spec: Annotated[str, typer.Argument(metavar="SPEC", help="Robot spec .toml (or its folder), or mos / g1.")],
+    reach: Annotated[bool, typer.Option(help="Also measure the reach envelope (about 10 s).")] = True,
+    json_out: Annotated[Path | None, typer.Option("--json", help="Write the report to this JSON file.")] = None,
+) -> None:
+    """List every problem of a robot at once, what the MuJoCo import repaired, its reach, and whether it stands.
+
+    The first line is the verdict (READY / NOT READY and what to do); exit code 0 whenever the check ran.
+    """
+    from gaitref.atomic import check_writable, write_text_atomic
+    from gaitref.robot_check import check_robot
+    from gaitref_cli.reference_cmds import print_summary
+
+    if json_out is not None:
+        check_writable(json_out)
+    rep = check_robot(spec, reach=reach)
+    print(rep.verdict)
+    for p in rep.problems:
+        print(f"problem: {p}")
+    for n in rep.notes:
+        print(f"note: {n}")
+    rows = {}
+    if rep.joints:
+        rows["joints, mass"] = f"{rep.joints} joints, {rep.mass_kg:.2f} kg"
+        rows["standing height"] = f"{rep.standing_height_m:.3f} m (base, nominal posture)"
+    if rep.gait_defaults:
+        derived = set(rep.gait_from_geometry)
+        rows["default gait"] = ", ".join(f"{k} {v:g}{' (geometry)' if k in derived else ''}"
+                                         for k, v in rep.gait_defaults.items())
+    units = {"body_height": "m", "vx": "m/s", "vy": "m/s", "wz": "rad/s"}
+    for k, (lo, hi) in rep.ranges.items():
+        rows[f"reachable {k}"] = "none" if lo != lo else f"[{lo:+.3f}, {hi:+.3f}] {units[k]}"
+    if rep.standing is not None:
+        s = rep.standing
+        verdict = "stands" if s.stands else "FAILS"
+        rows["standing test"] = (f"{verdict}: {s.seconds:.1f} s, base {s.base_height_start_m:.3f} -> "
+                                 f"{s.base_height_end_m:.3f} m, feet slid {s.foot_slip_m * 1000:.0f} mm")
+    if rows:
+        print_summary(rep.robot, rows)
+    if json_out is not None:
+        write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
+        print(f"wrote {json_out}")
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(robot_app, name="robot")
