@@ -340,6 +340,9 @@ class Robot:
         except (RuntimeError, ValueError) as e:
             raise RobotSpecError(f"Pinocchio cannot load {spec.urdf_path}: {' '.join(str(e).split())}") from e
         for fr in spec.extra_frames:
+            if model.existFrame(fr.name):
+                raise RobotSpecError(f"{spec.spec_path}: [frames.{fr.name}] is already a link or frame of the URDF: "
+                                     "name it in [feet] directly, or choose another name")
             if not model.existFrame(fr.parent):
                 raise RobotSpecError(f"{spec.spec_path}: frame parent {fr.parent!r} is not a link of the URDF")
             parent = model.frames[model.getFrameId(fr.parent)]

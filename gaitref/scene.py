@@ -87,17 +87,17 @@ _REPAIR_RADIUS = 0.1
 _REPAIR_MASS_KG = 1e-3
 
 
-def resolve_mesh(filename: str, robot: Robot) -> Path | None:
+def resolve_mesh(filename: str, urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> Path | None:
     """The file a URDF mesh ``filename`` names: ``package://pkg/rel`` searched in the spec's package
     folders and the URDF's parent folders (as ``pkg/rel`` and as ``rel``, and under a folder named
     ``pkg``), ``file://`` and absolute paths as given, others relative to the URDF; None if it does
     not exist."""
-    urdf_dir = robot.spec.urdf_path.parent
+    urdf_dir = Path(urdf_path).parent
     if filename.startswith("package://"):
         rel = filename[len("package://"):]
         pkg, _, tail = rel.partition("/")
         ancestors = [urdf_dir, *urdf_dir.parents]
-        roots = [*robot.spec.package_dirs, *ancestors]
+        roots = [*package_dirs, *ancestors]
         candidates = [Path(d) / r for d in roots for r in (rel, tail)]
         candidates += [a / tail for a in ancestors if a.name == pkg]  # ROS: the package's own folder
     elif filename.startswith("file://"):
@@ -152,6 +152,13 @@ def _inertia_problem(inertial: ET.Element | None) -> str | None:
 
 
 def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
+    """The URDF text MuJoCo compiles for ``robot``, and notes on what was changed (:func:`prepare_urdf_file`)."""
+    return prepare_urdf_file(robot.spec.urdf_path, robot.spec.package_dirs, robot.spec.base_link,
+                             _REPAIR_RADIUS * float(robot.standing_configuration()[2]))
+
+
+def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link: str | None,
+                      repair_radius_m: float) -> tuple[str, list[str]]:
     """The URDF text MuJoCo compiles, and notes on what was changed to make it compile.
 
     - visuals are removed (the scene collides and renders with the collision geometry);
@@ -162,9 +169,9 @@ def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
       sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
     try:
-        root = ET.fromstring(robot.spec.urdf_path.read_text())
+        root = ET.fromstring(Path(urdf_path).read_text())
     except (OSError, ET.ParseError) as e:
-        raise RobotSpecError(f"cannot read {robot.spec.urdf_path}: {e}") from e
+        raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
     notes: list[str] = []
     missing, unreadable, converted = [], [], []
     for link in root.iter("link"):
@@ -175,7 +182,7 @@ def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
             if mesh is None:
                 continue
             name = mesh.get("filename", "")
-            path = resolve_mesh(name, robot)
+            path = resolve_mesh(name, urdf_path, package_dirs)
             if path is not None and path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
                 new = _converted_mesh(path)
                 (converted if new is not None else unreadable).append(f"{link.get('name')}: {path.name}")
@@ -195,8 +202,9 @@ def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
         notes.append(f"{len(converted)} collision mesh(es) converted to STL with trimesh: {'; '.join(converted)}")
     moving = {j.find("child").get("link") for j in root.iter("joint")
               if j.get("type") != "fixed" and j.find("child") is not None}
-    moving.add(robot.spec.base_link)  # the free joint
-    radius = _REPAIR_RADIUS * float(robot.standing_configuration()[2])
+    if base_link is not None:
+        moving.add(base_link)  # the free joint
+    radius = repair_radius_m
     repaired = []
     for link in root.iter("link"):
         if link.get("name") not in moving:

@@ -1,4 +1,4 @@
-"""``gaitref robot check``: is a robot spec ready? (see :mod:`gaitref.robot_check`)."""
+"""``gaitref robot init`` and ``gaitref robot check``: a first spec from a URDF, and is a spec ready?"""
 
 from __future__ import annotations
 
@@ -58,3 +58,27 @@ def check(
 
 def register(app: typer.Typer) -> None:
     app.add_typer(robot_app, name="robot")
+
+
+@robot_app.command("init")
+def init(
+    urdf: Annotated[Path, typer.Argument(metavar="URDF", help="The robot's URDF.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Spec to write (.toml).")] = Path("robot.toml"),
+    name: Annotated[str | None, typer.Option(help="Robot name. Default: from the URDF.")] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite --out if it exists.")] = False,
+) -> None:
+    """Write a first spec for URDF (legs, soles, nominal posture, gains, fall height), commented."""
+    from gaitref.atomic import check_writable, write_text_atomic
+    from gaitref.errors import GaitrefError
+    from gaitref.robot_init import init_spec
+
+    check_writable(out, (".toml",))
+    if out.exists() and not force:
+        raise GaitrefError(f"{out} exists: pass --force to overwrite it, or another --out")
+    if not urdf.is_file():
+        raise GaitrefError(f"{urdf}: no such file")
+    text, notes = init_spec(urdf, name=name, spec_dir=out.resolve().parent)
+    write_text_atomic(out, text)
+    for n in notes:
+        print(f"note: {n}")
+    print(f"wrote {out}; next: gaitref robot check {out}")

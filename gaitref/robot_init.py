@@ -1,0 +1,269 @@
+"""``gaitref robot init``: a first robot spec from a URDF alone.
+
+:func:`init_spec` reads the URDF's kinematics (Pinocchio, fixed base, all joints at zero) and its
+collision geometry (MuJoCo, through the same import the scene uses) and writes a commented spec:
+
+- the base is the URDF's root link; the feet are the lowest leaf link on each side (+y left),
+  the legs the moving joints from the root down to them, hip first;
+- sole frames at the lowest collision point of each foot, centred on the foot's bottom;
+- the layout is checked: feet below the base, the left foot at +y; a base whose axes do not point
+  forward / up is reported (gaitref has no base rotation yet);
+- a nominal posture from IK: the feet flat under the hips with the hips 4 % of the leg length lower
+  than with straight legs; its standing height, and a fall height at 60 % of it;
+- one actuator group for the legs with kp from the m g h rule (:func:`gaitref.robot_check.suggested_leg_kp`),
+  one for everything else at half of it; kd = kp / 50;
+- no ``[gait]``: its values come from the leg length (:func:`gaitref.robot.gait_from_geometry`).
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from gaitref.errors import RobotSpecError
+
+#: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
+CROUCH = 0.02
+FALL_FRACTION = 0.6
+
+
+def _joints(root: ET.Element) -> dict[str, dict]:
+    out = {}
+    for j in root.iter("joint"):
+        parent, child = j.find("parent"), j.find("child")
+        if parent is None or child is None:
+            continue
+        out[j.get("name")] = {"type": j.get("type"), "parent": parent.get("link"), "child": child.get("link")}
+    return out
+
+
+def _chain(joints: dict[str, dict], root_link: str, link: str) -> list[str]:
+    """Moving joints from ``root_link`` down to ``link``, root first."""
+    by_child = {j["child"]: (name, j) for name, j in joints.items()}
+    chain = []
+    while link != root_link:
+        if link not in by_child:
+            raise RobotSpecError(f"link {link!r} is not below the root {root_link!r}")
+        name, j = by_child[link]
+        if j["type"] not in ("fixed", "floating", "planar"):
+            chain.append(name)
+        link = j["parent"]
+    return chain[::-1]
+
+
+def _toml_list(names: list[str]) -> str:
+    return "[" + ", ".join(f'"{n}"' for n in names) + "]"
+
+
+def init_spec(urdf_path: str | Path, *, name: str | None = None,
+              spec_dir: str | Path | None = None) -> tuple[str, list[str]]:
+    """A first spec for ``urdf_path`` as TOML text, and notes on what it could not decide.
+
+    ``spec_dir`` is where the spec will be written (the URDF path in it is made relative to it).
+    Raises :class:`RobotSpecError` when the URDF has no two legs to find.
+    """
+    import mujoco
+    import pinocchio as pin
+
+    from gaitref.robot import _captured_stderr
+    from gaitref.scene import _geom_bottom, prepare_urdf_file
+
+    urdf_path = Path(urdf_path).resolve()
+    try:
+        root = ET.fromstring(urdf_path.read_text())
+    except (OSError, ET.ParseError) as e:
+        raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
+    notes: list[str] = []
+    joints = _joints(root)
+    links = [link.get("name") for link in root.iter("link")]
+    children = {j["child"] for j in joints.values()}
+    roots = [n for n in links if n not in children]
+    if len(roots) != 1:
+        raise RobotSpecError(f"{urdf_path}: expected one root link, found {roots}")
+    base = roots[0]
+    parents = {j["parent"] for j in joints.values()}
+    leaves = [n for n in links if n not in parents]
+    try:
+        with _captured_stderr():
+            model = pin.buildModelFromUrdf(str(urdf_path))
+    except (RuntimeError, ValueError) as e:
+        raise RobotSpecError(f"Pinocchio cannot load {urdf_path}: {' '.join(str(e).split())}") from e
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.framesForwardKinematics(model, data, q0)
+    pos = {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+
+    # collision geometry, through the scene's own URDF import (fixed base at the origin, joints at 0)
+    text, import_notes = prepare_urdf_file(urdf_path, (urdf_path.parent,), None, 0.01)
+    notes += [f"MuJoCo import: {n}" for n in import_notes]
+    try:
+        mj = mujoco.MjModel.from_xml_string(text)
+    except ValueError as e:
+        raise RobotSpecError(f"MuJoCo cannot read {urdf_path}: {e}") from e
+    md = mujoco.MjData(mj)
+    mujoco.mj_forward(mj, md)
+
+    def lowest(link: str) -> tuple[float, np.ndarray | None]:
+        """Lowest collision point of ``link``'s foot (the link, or its nearest ancestor with collision
+        geometry, with the links fixed below it): (z, xy centre of the geoms within 5 mm of the bottom)."""
+        b = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, link)
+        if b < 0:
+            return float(pos.get(link, np.zeros(3))[2]), None
+
+        def geoms_of(body: int) -> list[int]:
+            bodies = {body} | {i for i in range(mj.nbody) if mj.body_parentid[i] == body and mj.body_jntnum[i] == 0}
+            return [g for g in range(mj.ngeom) if mj.geom_bodyid[g] in bodies]
+
+        geoms = geoms_of(b)
+        while not geoms and b > 0 and mj.body_jntnum[b] == 0:  # a sole link fixed below the foot
+            b = int(mj.body_parentid[b])
+            geoms = geoms_of(b)
+        if not geoms:
+            return float(md.xpos[b][2]), None
+        bottoms = np.array([_geom_bottom(mj, md, g) for g in geoms])
+        zmin = float(bottoms.min())
+        low = [g for g, z in zip(geoms, bottoms, strict=True) if z <= zmin + 0.005]
+        return zmin, np.mean([md.geom_xpos[g][:2] for g in low], axis=0)
+
+    feet = {}
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        cands = [n for n in leaves if n in pos and sign * pos[n][1] > 1e-3 and len(_chain(joints, base, n)) >= 3]
+        if not cands:
+            raise RobotSpecError(f"{urdf_path}: no {side} leg found (a leaf link at {'+' if sign > 0 else '-'}y "
+                                 "with at least 3 joints from the root)")
+        feet[side] = min(cands, key=lambda n: lowest(n)[0])
+    legs = {s: _chain(joints, base, f) for s, f in feet.items()}
+    # a foot link is often a fixed child (a sole link) of the last moving link: walk up to a body with geometry
+    if len(legs["left"]) != len(legs["right"]):
+        raise RobotSpecError(f"{urdf_path}: the legs have {len(legs['left'])} and {len(legs['right'])} joints")
+    if not 5 <= len(legs["left"]) <= 7:
+        notes.append(f"legs of {len(legs['left'])} joints: gaitref's IK is tested with 5 to 7")
+    left_named = any(k in feet["left"].lower() for k in ("left", "l_", "_l"))
+    right_named = any(k in feet["left"].lower() for k in ("right", "r_", "_r"))
+    if right_named and not left_named:
+        notes.append("the leg at +y is named right: the base's x axis points backwards; gaitref has no base "
+                     "rotation yet, so walking forward will be walking backward")
+    base_z = float(pos[base][2])
+    soles = {}
+    for side, foot in feet.items():
+        z, xy = lowest(foot)
+        if z >= base_z:
+            raise RobotSpecError(f"{urdf_path}: the {side} foot is not below the base: the base's z axis does not "
+                                 "point up")
+        world = np.array([*(xy if xy is not None else pos[foot][:2]), z])
+        if xy is None:
+            notes.append(f"{foot} has no collision geometry: its sole frame is at the link's origin height")
+        T = data.oMf[model.getFrameId(foot)]
+        soles[side] = T.rotation.T @ (world - T.translation)
+    leg_length = float(np.mean([pos[base][2] - lowest(f)[0] for f in feet.values()]))
+
+    name = name or re.sub(r"[^a-z0-9_]+", "_", (root.get("name") or urdf_path.stem).lower()).strip("_") or "robot"
+    spec_dir = Path(spec_dir).resolve() if spec_dir is not None else urdf_path.parent
+    try:
+        urdf_ref = str(urdf_path.relative_to(spec_dir))
+    except ValueError:
+        urdf_ref = str(urdf_path)
+    moving = [n for n, j in joints.items() if j["type"] not in ("fixed", "floating", "planar")]
+    leg_set = set(legs["left"] + legs["right"])
+    others = [n for n in moving if n not in leg_set]
+
+    sole_names = {s: next(n for n in (f"{s}_sole", f"gaitref_{s}_sole", f"gaitref_{s}_sole_frame")
+                          if n not in links) for s in ("left", "right")}
+
+    def spec_text(nominal: dict[str, float], kp_leg: float, fall: float, standing: float | None) -> str:
+        frames = "\n".join(
+            f"[frames.{sole_names[s]}]        # the lowest collision point of the foot, mid-bottom\n"
+            f'parent = "{feet[s]}"\nxyz = [{soles[s][0]:.4f}, {soles[s][1]:.4f}, {soles[s][2]:.4f}]\n'
+            for s in ("left", "right"))
+        nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
+        group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
+                       f'joints = {_toml_list(others)}\nkp = {kp_leg / 2:.4g}\nkd = {kp_leg / 100:.4g}\n'
+                       if others else "")
+        stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
+        return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
+# Check every line against the robot, then run `gaitref robot check` on this file.
+# Lengths [m], angles [rad], gains [N m/rad] and [N m s/rad].
+name = "{name}"
+urdf = "{urdf_ref}"
+base_link = "{base}"               # the URDF's root link
+fall_height = {fall:.4f}           # [m] base height below which the robot has fallen ({stand})
+
+[feet]
+left = "{sole_names['left']}"
+right = "{sole_names['right']}"
+
+{frames}
+[legs]                             # the moving joints from the base to each foot, hip first
+left = {_toml_list(legs["left"])}
+right = {_toml_list(legs["right"])}
+
+[imitation]
+joints = "legs"
+
+[nominal]                # feet flat under the hips, hips {CROUCH * 100:.0f} % of the leg length below straight
+{nominal_lines}
+
+# Open loop the n pitch joints of a leg act in series against gravity: 2 kp / n >= m g h, doubled
+# for margin (total mass {mass:.2f} kg, centre of mass {com_z:.3f} m above the feet).
+[[actuators]]
+joints = {_toml_list(sorted(leg_set))}
+kp = {kp_leg:.4g}
+kd = {kp_leg / 50:.4g}
+{group_other}
+# No [gait]: step period, swing and body height and foot spacing come from the leg length
+# ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.
+'''
+
+    mass = float(sum(model.inertias[i].mass for i in range(model.njoints)))
+    pin.centerOfMass(model, data, q0)
+    com_z = float(data.com[0][2] - min(lowest(f)[0] for f in feet.values()))
+    n_pitch = 3
+    kp_leg = float(n_pitch * mass * 9.81 * com_z)  # 2 x (n m g h / 2)
+    nominal, standing = _nominal_by_ik(spec_text, legs, kp_leg, leg_length, notes, spec_dir)
+    fall = FALL_FRACTION * (standing if standing else leg_length)
+    return spec_text(nominal, kp_leg, fall, standing), notes
+
+
+def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_length: float,  # noqa: ANN001
+                   notes: list[str], spec_dir: Path) -> tuple[dict[str, float], float | None]:
+    """Crouched posture with the soles flat under the hips, by the reference IK."""
+    from gaitref.ik import IKSettings, solve_path
+    from gaitref.keyframes import TaskPath
+    from gaitref.robot import Robot, load_robot_spec
+
+    with tempfile.TemporaryDirectory() as tmp:
+        draft = Path(tmp) / "draft.toml"
+        text = spec_text({}, kp_leg, 0.1, None)
+        # the URDF path is relative to the spec folder: point the draft at the same file
+        urdf_line = next(line for line in text.splitlines() if line.startswith("urdf = "))
+        urdf = urdf_line.split('"')[1]
+        absolute = str((spec_dir / urdf).resolve()) if not Path(urdf).is_absolute() else urdf
+        draft.write_text(text.replace(urdf_line, f'urdf = "{absolute}"'))
+        robot = Robot(load_robot_spec(draft))
+    q_straight = robot.standing_configuration()
+    soles, _ = robot.sole_poses(q_straight)
+    guess = np.zeros(robot.nj)
+    for side in ("left", "right"):  # bend the knee (the middle pitch joint) the way its limits allow
+        idx = robot.leg_index[0 if side == "left" else 1]
+        knee = idx[len(idx) // 2]
+        lo, hi = robot.q_min[knee], robot.q_max[knee]
+        guess[knee] = 0.3 if hi >= -lo else -0.3
+    robot.q_nominal = np.clip(guess, robot.q_min, robot.q_max)
+    height = float(q_straight[2]) - CROUCH * leg_length
+    path = TaskPath(time=np.zeros(1), base_pos=np.array([[0.0, 0.0, height]]), base_yaw=np.zeros(1),
+                    base_lin_vel=np.zeros((1, 3)), base_ang_vel=np.zeros((1, 3)),
+                    foot_pos=np.array([[[soles[0, 0], soles[0, 1], 0.0], [soles[1, 0], soles[1, 1], 0.0]]]),
+                    foot_yaw=np.zeros((1, 2)), contact=np.ones((1, 2), dtype=bool), phase=np.zeros(1))
+    try:
+        q = solve_path(robot, path, IKSettings(max_iterations=200)).q[0]
+    except Exception as e:  # noqa: BLE001 - IKError or a singular leg: fall back to straight legs
+        notes.append(f"IK found no crouched posture ({e}); the nominal posture is all zeros: set [nominal] by hand")
+        return {}, float(q_straight[2])
+    leg_joints = legs["left"] + legs["right"]
+    index = {n: i for i, n in enumerate(robot.joint_names)}
+    nominal = {n: float(q[index[n]]) for n in leg_joints if abs(q[index[n]]) > 1e-4}
+    return nominal, height
