@@ -45,7 +45,7 @@ _SPEC_KEYS = {
     "actuators", "gait", "frames",
 }
 _GAIT_KEYS = {"step_period", "double_support", "swing_height", "body_height", "foot_spacing"}
-_ACTUATOR_KEYS = {"joints", "kp", "kd", "armature", "frictionloss", "envelope"}
+_ACTUATOR_KEYS = {"joints", "kp", "kd", "armature", "frictionloss", "envelope", "effort", "velocity"}
 ENVELOPES = ("linear", "none")
 
 
@@ -61,6 +61,8 @@ class ActuatorGroup:
         frictionloss: dry joint friction [N m].
         envelope: ``"linear"``: the servo torque-speed envelope (torque falls linearly from the URDF
             effort limit at rest to zero at the URDF velocity limit); ``"none"``: full torque at any speed.
+        effort, velocity: stall torque [N m] and no-load speed [rad/s] for joints whose URDF gives none
+            (0: use the URDF's).
     """
 
     patterns: tuple[str, ...]
@@ -69,6 +71,8 @@ class ActuatorGroup:
     armature: float
     frictionloss: float
     envelope: str = "linear"
+    effort: float = 0.0
+    velocity: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -245,6 +249,8 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
             kd=_number(g, "kd", where, problems, 0.0),
             armature=_number(g, "armature", where, problems, 0.0, default=0.0),
             frictionloss=_number(g, "frictionloss", where, problems, 0.0, default=0.0),
+            effort=_number(g, "effort", where, problems, 0.0, default=0.0),
+            velocity=_number(g, "velocity", where, problems, 0.0, default=0.0),
             envelope=g.get("envelope", "linear") if g.get("envelope", "linear") in ENVELOPES else "linear",
         ))
         if g.get("envelope", "linear") not in ENVELOPES:
@@ -389,9 +395,14 @@ class Robot:
             self.kp[i], self.kd[i] = group.kp, group.kd
             self.armature[i], self.frictionloss[i] = group.armature, group.frictionloss
             envelope[i] = group.envelope == "linear"
+            if not self.tau_max[i] > 0 and group.effort > 0:  # the URDF gives no limit: the spec's
+                self.tau_max[i] = group.effort
+            if not self.v_max[i] > 0 and group.velocity > 0:
+                self.v_max[i] = group.velocity
         if np.any(self.tau_max <= 0) or np.any(self.v_max <= 0):
             bad = [names[i] for i in np.flatnonzero((self.tau_max <= 0) | (self.v_max <= 0))]
-            raise RobotSpecError(f"{spec.urdf_path}: joints without effort/velocity limits: {bad}")
+            raise RobotSpecError(f"{spec.urdf_path}: joints without effort/velocity limits: {bad}; give them in their "
+                                 "[[actuators]] group (effort = N m, velocity = rad/s)")
         #: [gait] values the spec leaves out, derived from the robot's geometry (:func:`gait_from_geometry`)
         missing = _GAIT_KEYS - set(spec.gait_defaults)
         self.gait_from_geometry = ({k: v for k, v in gait_from_geometry(self).items() if k in missing}

@@ -195,9 +195,10 @@ def _reach(robot: Any, rep: RobotCheckReport) -> dict[str, list[float]]:
         lo, hi = reachable_range(robot, params.with_(**{name: search[name]}), name, iterations=8)
         out[name] = [lo, hi]
     if math.isnan(out["body_height"][0]):
-        rep.problems.append(f"IK cannot stand the robot at the default body height {params.body_height:.3f} m "
-                            "with the default foot spacing: set [gait] body_height / foot_spacing, or check [feet] "
-                            "and the sole frames")
+        rep.problems.append(f"IK cannot step in place at the default gait (body height {params.body_height:.3f} m, "
+                            f"swing height {params.swing_height:.3f} m, foot spacing {params.foot_spacing:.3f} m): "
+                            "try `gaitref make --vx 0 --swing-height ... --body-height ...` to find values that work "
+                            "and set them in [gait] (the error names the joint at its limit), or check [feet]")
     elif max(abs(v) for v in out["vx"]) < 0.05:
         rep.problems.append("IK can hardly step at the default gait (|vx| < 0.05 m/s reachable): lower [gait] "
                             "body_height or swing_height")

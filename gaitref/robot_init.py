@@ -41,6 +41,38 @@ def _joints(root: ET.Element) -> dict[str, dict]:
     return out
 
 
+def _zero_outside_limits(root: ET.Element) -> dict[str, float]:
+    """Joints whose range excludes zero -> a posture inside it (the nearer limit, 5 % of the range in)."""
+    out = {}
+    for j in root.iter("joint"):
+        lim = j.find("limit")
+        if j.get("type") not in ("revolute", "prismatic") or lim is None:
+            continue
+        try:
+            lo, hi = float(lim.get("lower", 0.0)), float(lim.get("upper", 0.0))
+        except ValueError:
+            continue
+        if hi > lo and not lo <= 0.0 <= hi:
+            out[j.get("name")] = lo + 0.05 * (hi - lo) if lo > 0 else hi - 0.05 * (hi - lo)
+    return out
+
+
+def _without_limits(root: ET.Element) -> set[str]:
+    """Moving joints whose URDF <limit> gives no positive effort or velocity."""
+    out = set()
+    for j in root.iter("joint"):
+        if j.get("type") not in ("revolute", "prismatic", "continuous"):
+            continue
+        lim = j.find("limit")
+        try:
+            ok = lim is not None and float(lim.get("effort", 0)) > 0 and float(lim.get("velocity", 0)) > 0
+        except ValueError:
+            ok = False
+        if not ok:
+            out.add(j.get("name"))
+    return out
+
+
 def _chain(joints: dict[str, dict], root_link: str, link: str) -> list[str]:
     """Moving joints from ``root_link`` down to ``link``, root first."""
     by_child = {j["child"]: (name, j) for name, j in joints.items()}
@@ -174,7 +206,20 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     sole_names = {s: next(n for n in (f"{s}_sole", f"gaitref_{s}_sole", f"gaitref_{s}_sole_frame")
                           if n not in links) for s in ("left", "right")}
 
+    inside = _zero_outside_limits(root)
+    unlimited = _without_limits(root)
+
+    def limits(joint_names: list[str] | set[str], kp: float) -> str:
+        """effort / velocity lines for a group with joints the URDF gives no limits (else nothing)."""
+        lacking = sorted(unlimited & set(joint_names))
+        if not lacking:
+            return ""
+        return (f"effort = {0.2 * kp:.4g}               # [N m] for {len(lacking)} joint(s) the URDF gives no limits\n"
+                f"velocity = 10.0              # [rad/s] likewise (check them: {', '.join(lacking[:4])}"
+                f"{', ...' if len(lacking) > 4 else ''})\n")
+
     def spec_text(nominal: dict[str, float], kp_leg: float, fall: float, standing: float | None) -> str:
+        nominal = {**inside, **nominal}
         frames = "\n".join(
             f"[frames.{sole_names[s]}]        # the lowest collision point of the foot, mid-bottom\n"
             f'parent = "{feet[s]}"\nxyz = [{soles[s][0]:.4f}, {soles[s][1]:.4f}, {soles[s][2]:.4f}]\n'
@@ -182,7 +227,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
         group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
                        f'joints = {_toml_list(others)}\nkp = {kp_leg / 2:.4g}\nkd = {kp_leg / 100:.4g}\n'
-                       if others else "")
+                       + limits(others, kp_leg / 2) if others else "")
         stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
         return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
 # Check every line against the robot, then run `gaitref robot check` on this file.
@@ -213,7 +258,7 @@ joints = "legs"
 joints = {_toml_list(sorted(leg_set))}
 kp = {kp_leg:.4g}
 kd = {kp_leg / 50:.4g}
-{group_other}
+{limits(leg_set, kp_leg)}{group_other}
 # No [gait]: step period, swing and body height and foot spacing come from the leg length
 # ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.
 '''

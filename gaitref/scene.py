@@ -115,7 +115,7 @@ def _converted_mesh(path: Path) -> Path | None:
         return None
     import hashlib
 
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
+    cache = _cache_dir()
     key = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     out = cache / f"{path.stem}-{key}.stl"
     if not out.is_file():
@@ -128,6 +128,43 @@ def _converted_mesh(path: Path) -> Path | None:
 
         write_bytes_atomic(out, trimesh.exchange.stl.export_stl(mesh))
     return out
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
+
+
+def _is_ascii_stl(path: Path) -> bool:
+    with open(path, "rb") as f:
+        head = f.read(512)
+    return head.lstrip().startswith(b"solid") and b"facet" in head
+
+
+def _binary_stl(path: Path) -> Path:
+    """An ASCII STL rewritten as binary STL in gaitref's cache (numpy only)."""
+    import hashlib
+    import struct
+
+    data = path.read_bytes()
+    out = _cache_dir() / f"{path.stem}-{hashlib.sha256(data).hexdigest()[:16]}.stl"
+    if not out.is_file():
+        words = data.split()
+        verts = [float(words[i + k]) for i, w in enumerate(words) if w == b"vertex" for k in (1, 2, 3)]
+        tri = np.array(verts, dtype=np.float32).reshape(-1, 3, 3)
+        body = bytearray(b"\0" * 80 + struct.pack("<I", len(tri)))
+        for t in tri:
+            n = np.cross(t[1] - t[0], t[2] - t[0])
+            n = n / (np.linalg.norm(n) or 1.0)
+            body += struct.pack("<12fH", *n, *t.ravel(), 0)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        from gaitref.atomic import write_bytes_atomic
+
+        write_bytes_atomic(out, bytes(body))
+    return out
+
+
+def _listing(items: list[str], most: int = 6) -> str:
+    return "; ".join(items[:most]) + (f"; and {len(items) - most} more" if len(items) > most else "")
 
 
 def _inertia_problem(inertial: ET.Element | None) -> str | None:
@@ -165,7 +202,8 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     - every collision mesh is resolved by its own path (:func:`resolve_mesh`), formats MuJoCo cannot
       read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
       read is left out (its link keeps its other collision geometry);
-    - a moving link with no mass, or with an inertia that is not positive definite, gets a small solid
+    - an ASCII STL is rewritten as binary STL (MuJoCo reads binary STL only);
+    - a moving link with no mass, or any link with an inertia that is not positive definite, gets a solid
       sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
     try:
@@ -173,7 +211,7 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     except (OSError, ET.ParseError) as e:
         raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
     notes: list[str] = []
-    missing, unreadable, converted = [], [], []
+    missing, unreadable, converted, rewritten = [], [], [], []
     for link in root.iter("link"):
         for v in link.findall("visual"):
             link.remove(v)
@@ -183,7 +221,10 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
                 continue
             name = mesh.get("filename", "")
             path = resolve_mesh(name, urdf_path, package_dirs)
-            if path is not None and path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
+            if path is not None and path.suffix.lower() == ".stl" and _is_ascii_stl(path):
+                path = _binary_stl(path)  # MuJoCo reads binary STL only
+                rewritten.append(f"{link.get('name')}: {Path(name).name}")
+            elif path is not None and path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
                 new = _converted_mesh(path)
                 (converted if new is not None else unreadable).append(f"{link.get('name')}: {path.name}")
                 path = new
@@ -194,12 +235,14 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
             else:
                 mesh.set("filename", str(path))
     if missing:
-        notes.append(f"{len(missing)} collision mesh(es) not found, left out: {'; '.join(missing)}")
+        notes.append(f"{len(missing)} collision mesh(es) not found, left out: {_listing(missing)}")
     if unreadable:
         notes.append(f"{len(unreadable)} collision mesh(es) in a format MuJoCo cannot read, left out (pip install "
-                     f"'gaitref[meshes]' converts them): {'; '.join(unreadable)}")
+                     f"'gaitref[meshes]' converts them): {_listing(unreadable)}")
     if converted:
-        notes.append(f"{len(converted)} collision mesh(es) converted to STL with trimesh: {'; '.join(converted)}")
+        notes.append(f"{len(converted)} collision mesh(es) converted to STL with trimesh: {_listing(converted)}")
+    if rewritten:
+        notes.append(f"{len(rewritten)} ASCII STL mesh(es) rewritten as binary STL: {_listing(rewritten)}")
     moving = {j.find("child").get("link") for j in root.iter("joint")
               if j.get("type") != "fixed" and j.find("child") is not None}
     if base_link is not None:
@@ -207,12 +250,12 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     radius = repair_radius_m
     repaired = []
     for link in root.iter("link"):
-        if link.get("name") not in moving:
-            continue
         inertial = link.find("inertial")
         problem = _inertia_problem(inertial)
         if problem is None:
             continue
+        if link.get("name") not in moving and (problem.startswith("no <inertial>") or problem.startswith("mass")):
+            continue  # a massless link fixed to its parent is fine
         if inertial is None:
             inertial = ET.SubElement(link, "inertial")
         mass_el = inertial.find("mass")
@@ -230,7 +273,7 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
         repaired.append(f"{link.get('name')} ({problem})")
     if repaired:
         notes.append(f"{len(repaired)} link(s) with an invalid mass or inertia got a {radius * 1000:.0f} mm solid "
-                     f"sphere's: {'; '.join(repaired)}")
+                     f"sphere's: {_listing(repaired)}")
     compiler = ET.Element("mujoco")
     ET.SubElement(compiler, "compiler", meshdir="", strippath="false", discardvisual="true", fusestatic="false",
                   balanceinertia="true", angle="radian")

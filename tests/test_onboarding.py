@@ -150,3 +150,33 @@ def test_check_runs_on_the_mesh_footed_biped_and_it_stands(tmp_path, cli):
 def test_the_builtin_robots_need_no_repair(mos, g1):
     assert model_notes(mos) == [] and model_notes(g1) == []
     assert Path(mos.spec.urdf_path).is_file()
+
+
+def test_an_ascii_stl_is_rewritten_as_binary(tmp_path):
+    """MuJoCo reads binary STL only ("number of faces should be between 1 and 200000 ... ASCII file?")."""
+    from synthetic_biped import box_mesh
+
+    spec = write_biped(tmp_path, foot_mesh="meshes/foot.stl")
+    v, f = box_mesh((0.06, 0.03, 0.01))
+    lines = ["solid foot"]
+    for tri in f:
+        lines += ["facet normal 0 0 0", "outer loop", *(f"vertex {x} {y} {z}" for x, y, z in v[tri]), "endloop",
+                  "endfacet"]
+    (tmp_path / "meshes" / "foot.stl").write_text("\n".join([*lines, "endsolid foot"]) + "\n")
+    robot = load_robot(spec)
+    m = build_model(robot)
+    assert m.nmesh == 1
+    assert any("ASCII STL" in n and "foot.stl" in n for n in model_notes(robot))
+
+
+def test_a_fixed_link_with_a_singular_inertia_is_repaired_too(tmp_path):
+    """MuJoCo checks every body's inertia, also of links fixed to their parent (iCub's head)."""
+    spec = write_biped(tmp_path)
+    urdf = tmp_path / "biped.urdf"
+    urdf.write_text(urdf.read_text().replace("</robot>", (
+        '<link name="head"><inertial><mass value="0.5"/><inertia ixx="1e-3" iyy="-1e-3" izz="0" ixy="0" ixz="0" '
+        'iyz="0"/></inertial></link><joint name="neck" type="fixed"><parent link="pelvis"/><child link="head"/>'
+        '<origin xyz="0 0 0.1"/></joint></robot>')))
+    robot = load_robot(spec)
+    build_model(robot)
+    assert any("head" in n for n in model_notes(robot))
