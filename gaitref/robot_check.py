@@ -123,25 +123,27 @@ def _unmatched_patterns(robot: Any) -> list[str]:
     return out
 
 
+def _stage(rep: RobotCheckReport, what: str, fn: Any, *args: Any) -> Any:
+    """``fn(*args)``, or None with the error as a problem and a NOT READY verdict saying ``what`` failed."""
+    try:
+        return fn(*args)
+    except RobotSpecError as e:
+        rep.problems.append(str(e))
+        rep.verdict = f"NOT READY: {what}; fix the problems above"
+        return None
+
+
 def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckReport:
     """Check a robot spec end to end (see the module docstring); never raises for a bad robot."""
-    from gaitref.robot import load_robot_spec
+    from gaitref.robot import Robot, load_robot_spec
 
     rep = RobotCheckReport(robot=str(name_or_path), spec_path=str(name_or_path))
-    try:
-        spec = load_robot_spec(name_or_path)
-    except RobotSpecError as e:
-        rep.problems.append(str(e))
-        rep.verdict = "NOT READY: the spec cannot be read; fix the problems above"
+    spec = _stage(rep, "the spec cannot be read", load_robot_spec, name_or_path)
+    if spec is None:
         return rep
     rep.robot, rep.spec_path = spec.name, str(spec.spec_path)
-    from gaitref.robot import Robot
-
-    try:
-        robot = Robot(spec)
-    except RobotSpecError as e:
-        rep.problems.append(str(e))
-        rep.verdict = "NOT READY: Pinocchio cannot build the robot from the spec; fix the problems above"
+    robot = _stage(rep, "Pinocchio cannot build the robot from the spec", Robot, spec)
+    if robot is None:
         return rep
     rep.joints = robot.nj
     rep.gait_defaults = dict(robot.spec.gait_defaults)
@@ -152,13 +154,10 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
         rep.problems.append(f"joints without a range of motion (lower >= upper limit): {narrow}")
     from gaitref.scene import build_model, model_notes
 
-    try:
-        model = build_model(robot)
-        rep.notes += [f"MuJoCo import: {n}" for n in model_notes(robot)]
-    except RobotSpecError as e:
-        rep.problems.append(str(e))
-        rep.verdict = "NOT READY: MuJoCo cannot build the scene; fix the problems above"
+    model = _stage(rep, "MuJoCo cannot build the scene", build_model, robot)
+    if model is None:
         return rep
+    rep.notes += [f"MuJoCo import: {n}" for n in model_notes(robot)]
     rep.mass_kg = float(model.body_mass.sum())
     rep.standing_height_m = float(robot.standing_configuration()[2])
     if reach:
