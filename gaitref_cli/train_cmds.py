@@ -81,6 +81,10 @@ def train(
     ] = None,
     bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's.")
                     ] = None,
+    symmetry: Annotated[
+        bool | None, typer.Option(help="Left/right mirror augmentation of the PPO batches (rl/symmetry.py). "
+                                       "Default: the preset's (off).")
+    ] = None,
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
     ] = None,
@@ -117,7 +121,8 @@ def train(
             base,
             env=replace(base.env, target=_parse_target(target), weighting=weights, **_given(num_envs=envs)),
             ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
-                                           mixed_precision=bf16, entropy_coef=entropy_coef)),
+                                           mixed_precision=bf16, entropy_coef=entropy_coef,
+                                           symmetry=symmetry)),
             iterations=iterations, **_given(save_interval=save_interval, seed=seed, eval_interval=eval_interval),
         )
         tgt = "_".join(f"{x:g}" for x in cfg.env.target)

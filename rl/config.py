@@ -138,6 +138,7 @@ class PPOConfig:
     critic_hidden: tuple[int, ...] = (256, 128, 64)
     activation: str = "elu"
     mixed_precision: bool = False  # bf16 autocast in the PPO update
+    symmetry: bool = False  # left/right mirror augmentation of every mini-batch (rsl-rl's Symmetry, rl/symmetry.py)
 
     def __post_init__(self) -> None:
         _raise_first(
@@ -162,6 +163,8 @@ class PPOConfig:
             raise ConfigError(f"activation must be one of {', '.join(ACTIVATIONS)} (got {self.activation!r})")
         if not isinstance(self.mixed_precision, bool):
             raise ConfigError(f"mixed_precision must be true or false (got {self.mixed_precision!r})")
+        if not isinstance(self.symmetry, bool):
+            raise ConfigError(f"symmetry must be true or false (got {self.symmetry!r})")
 
 
 @dataclass(frozen=True)
@@ -232,6 +235,8 @@ class TrainConfig:
                 "value_loss_coef": p.value_loss_coef, "entropy_coef": p.entropy_coef,
                 "learning_rate": p.learning_rate, "max_grad_norm": p.max_grad_norm, "schedule": p.schedule,
                 "desired_kl": p.desired_kl, "use_mixed_precision": p.mixed_precision,
+                **({"symmetry_cfg": {"use_data_augmentation": True, "use_mirror_loss": False,
+                                     "data_augmentation_func": "rl.symmetry:mirror_batch"}} if p.symmetry else {}),
             },
             "actor": {
                 "class_name": "MLPModel", "hidden_dims": list(p.actor_hidden), "activation": p.activation,

@@ -1,0 +1,86 @@
+"""Left/right mirror for rsl-rl's symmetry augmentation: the mirror of a state's observation is the
+observation of the mirrored state."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from gaitref import reference
+from gaitref.gait import GaitParams
+from rl.env import MimicEnv
+from rl.presets import default_config
+from rl.symmetry import Mirror, joint_mirror, mirror_batch
+
+
+@pytest.fixture(scope="module")
+def env(mos):
+    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    return MimicEnv(mos, ref, replace(default_config().env, num_envs=2, threads=1), seed=3)
+
+
+def test_joint_signs_come_from_the_axes(mos):
+    perm, sign = joint_mirror(mos)
+    name = dict(zip(mos.joint_names, range(mos.nj), strict=True))
+    for j in ("left_hip_roll", "left_ankle_roll", "left_knee_yaw", "head_yaw"):
+        assert sign[name[j]] == -1.0, j
+    for j in ("left_hip_pitch", "left_knee_pitch", "head_pitch"):
+        assert sign[name[j]] == 1.0, j
+    assert mos.joint_names[perm[name["left_knee_pitch"]]] == "right_knee_pitch"
+    assert np.all(perm[perm] == np.arange(mos.nj))
+
+
+def test_the_steady_cycle_mirrors_onto_itself_half_a_cycle_later(mos, env):
+    perm, sign = joint_mirror(mos)
+    q, h = env.cycle_q, env.fpc // 2
+    for i in range(env.fpc):
+        np.testing.assert_allclose(q[(i + h) % env.fpc], sign * q[i][perm], atol=1e-9)
+
+
+def test_the_mirror_of_an_observation_is_the_observation_of_the_mirrored_state(mos, env):
+    rng = np.random.default_rng(0)
+    for _ in range(9):
+        env.step(torch.from_numpy(rng.normal(0, 0.3, (2, mos.nj)).astype(np.float32)))
+    perm, sign = joint_mirror(mos)
+    idx = env.index
+    qpos, qvel = env._qpos[0].copy(), env._qvel[0].copy()
+    m_qpos, m_qvel = qpos.copy(), qvel.copy()
+    m_qpos[1] = -qpos[1]
+    w, x, y, z = qpos[3:7]
+    m_qpos[3:7] = [w, -x, y, -z]  # S R S for the reflection S = diag(1, -1, 1)
+    m_qpos[idx.qpos] = sign * qpos[idx.qpos][perm]
+    m_qvel[0:3] = qvel[0:3] * [1, -1, 1]
+    m_qvel[3:6] = qvel[3:6] * [-1, 1, -1]
+    m_qvel[idx.dof] = sign * qvel[idx.dof][perm]
+    env._qpos[1], env._qvel[1] = m_qpos, m_qvel
+    env.phase0[1] = env.phase0[0] + env.fpc // 2
+    env.ep_len[1] = env.ep_len[0]
+    env.last_action[1] = sign * env.last_action[0][perm]
+    obs = env._observe()
+    mirrored = Mirror(env).observations(obs)
+    for group in ("policy", "critic"):
+        np.testing.assert_allclose(mirrored[group][0].numpy(), obs[group][1].numpy(), atol=1e-5)
+
+
+def test_the_augmentation_doubles_the_batch_and_is_an_involution(env):
+    obs = env.get_observations()
+    a = torch.randn(2, env.num_actions)
+    o2, a2 = mirror_batch(env, obs, a)
+    assert o2.batch_size[0] == 4 and a2.shape == (4, env.num_actions)
+    m = Mirror(env)
+    np.testing.assert_allclose(m.actions(m.actions(a)).numpy(), a.numpy())
+    np.testing.assert_allclose(o2["policy"][:2].numpy(), obs["policy"].numpy())
+
+
+def test_training_with_symmetry_runs(mos, env, tmp_path):
+    from rl.train import train
+
+    cfg = default_config()
+    cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1),
+                  ppo=replace(cfg.ppo, num_steps_per_env=4, symmetry=True), iterations=2, eval_envs=2,
+                  eval_seconds=0.2)
+    run = train(mos, env.ref, cfg, tmp_path / "run")
+    assert (run / "policy.onnx").is_file()
