@@ -11,7 +11,8 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
 - a nominal posture from IK: the feet flat under the hips with the hips 4 % of the leg length lower
   than with straight legs; its standing height, and a fall height at 60 % of it;
 - one actuator group for the legs with kp from the m g h rule (:func:`gaitref.robot_check.suggested_leg_kp`),
-  one for everything else at half of it; kd = kp / 50;
+  one for everything else at half of it; kd the first of kp / 50, kp x 0.13 sqrt(h / g) (a damping
+  time that scales with the pendulum's) and kp / 12 with which a 3 s standing test stands;
 - no ``[gait]``: its values come from the leg length (:func:`gaitref.robot.gait_from_geometry`).
 """
 
@@ -29,6 +30,8 @@ from gaitref.errors import RobotSpecError
 #: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
 CROUCH = 0.02
 FALL_FRACTION = 0.6
+#: kd / kp = KD_TIME x sqrt(h / g): kp / 50 for MOS (h = 0.22 m), about kp / 25 for a 0.9 m Talos.
+KD_TIME = 0.13
 
 
 def _joints(root: ET.Element) -> dict[str, dict]:
@@ -226,7 +229,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
             for s in ("left", "right"))
         nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
         group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
-                       f'joints = {_toml_list(others)}\nkp = {kp_leg / 2:.4g}\nkd = {kp_leg / 100:.4g}\n'
+                       f'joints = {_toml_list(others)}\nkp = {kp_leg / 2:.4g}\nkd = {kd_ratio * kp_leg / 2:.4g}\n'
                        + limits(others, kp_leg / 2) if others else "")
         stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
         return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
@@ -257,7 +260,7 @@ joints = "legs"
 [[actuators]]
 joints = {_toml_list(sorted(leg_set))}
 kp = {kp_leg:.4g}
-kd = {kp_leg / 50:.4g}
+kd = {kd_ratio * kp_leg:.4g}                  # chosen by a standing test (see robot init's notes)
 {limits(leg_set, kp_leg)}{group_other}
 # No [gait]: step period, swing and body height and foot spacing come from the leg length
 # ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.
@@ -268,9 +271,44 @@ kd = {kp_leg / 50:.4g}
     com_z = float(data.com[0][2] - min(lowest(f)[0] for f in feet.values()))
     n_pitch = 3
     kp_leg = float(n_pitch * mass * 9.81 * com_z)  # 2 x (n m g h / 2)
+    kd_ratio = KD_TIME * float(np.sqrt(com_z / 9.81))
     nominal, standing = _nominal_by_ik(spec_text, legs, kp_leg, leg_length, notes, spec_dir)
     fall = FALL_FRACTION * (standing if standing else leg_length)
+    # damping: the first of kp / 50 (light, MOS-like), the pendulum-time rule, and kp / 12 with which the
+    # standing test stands (heavy robots need more; some light-limbed ones fall with too much)
+    for ratio in (0.02, kd_ratio, 1.0 / 12):
+        kd_ratio = ratio
+        if _stands(_with_absolute_urdf(spec_text(nominal, kp_leg, fall, standing), spec_dir)):
+            notes.append(f"kd = kp x {ratio:.3g}: the first damping of kp / 50, kp x 0.13 sqrt(h / g) and kp / 12 "
+                         "with which the nominal posture stands (3 s standing test)")
+            break
+    else:
+        kd_ratio = KD_TIME * float(np.sqrt(com_z / 9.81))
+        notes.append("the nominal posture did not stand with any of the damping values tried: run `gaitref robot "
+                     "check` and tune [[actuators]]")
     return spec_text(nominal, kp_leg, fall, standing), notes
+
+
+def _with_absolute_urdf(text: str, spec_dir: Path) -> str:
+    """``text`` with its ``urdf = ...`` line made absolute (for a draft written elsewhere)."""
+    line = next(x for x in text.splitlines() if x.startswith("urdf = "))
+    urdf = line.split('"')[1]
+    absolute = urdf if Path(urdf).is_absolute() else str((spec_dir / urdf).resolve())
+    return text.replace(line, f'urdf = "{absolute}"')
+
+
+def _stands(text: str) -> bool:
+    from gaitref.robot import Robot, load_robot_spec
+    from gaitref.robot_check import standing_test
+
+    with tempfile.TemporaryDirectory() as tmp:
+        draft = Path(tmp) / "draft.toml"
+        draft.write_text(text)
+        try:
+            robot = Robot(load_robot_spec(draft))
+            return standing_test(robot).stands
+        except RobotSpecError:
+            return False
 
 
 def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_length: float,  # noqa: ANN001
@@ -282,12 +320,7 @@ def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_len
 
     with tempfile.TemporaryDirectory() as tmp:
         draft = Path(tmp) / "draft.toml"
-        text = spec_text({}, kp_leg, 0.1, None)
-        # the URDF path is relative to the spec folder: point the draft at the same file
-        urdf_line = next(line for line in text.splitlines() if line.startswith("urdf = "))
-        urdf = urdf_line.split('"')[1]
-        absolute = str((spec_dir / urdf).resolve()) if not Path(urdf).is_absolute() else urdf
-        draft.write_text(text.replace(urdf_line, f'urdf = "{absolute}"'))
+        draft.write_text(_with_absolute_urdf(spec_text({}, kp_leg, 0.1, None), spec_dir))
         robot = Robot(load_robot_spec(draft))
     q_straight = robot.standing_configuration()
     soles, _ = robot.sole_poses(q_straight)

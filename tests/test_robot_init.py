@@ -76,3 +76,16 @@ def test_init_refuses_what_it_cannot_use(cli, tmp_path):
     code, _, err = cli(["robot", "init", tmp_path / "biped.urdf", "--out", tmp_path / "x.toml"])
     assert code == 2 and "--force" in err
     assert (tmp_path / "x.toml").read_text() == "keep me"
+
+
+def test_init_on_talos_stands_without_a_hand_edit(tmp_path):
+    """A 90 kg humanoid from example-robot-data: the spec robot init writes stands in robot check
+    (it needs more damping than kp / 50, which init finds by its standing test)."""
+    from gaitref.robot_init import init_spec
+
+    urdf = example_robot_data_dir() / "talos_data" / "robots" / "talos_reduced.urdf"
+    text, notes = init_spec(urdf, spec_dir=tmp_path)
+    (tmp_path / "talos.toml").write_text(text)
+    rep = check_robot(tmp_path / "talos.toml", reach=False)
+    assert rep.ready, rep.verdict
+    assert any("kd = kp x" in n for n in notes)
