@@ -10,6 +10,7 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
   forward / up is reported (gaitref has no base rotation yet);
 - a nominal posture from IK: the feet flat under the hips with the hips 4 % of the leg length lower
   than with straight legs; its standing height, and a fall height at 60 % of it;
+- armature kp x (5 ms)^2 per group, so that the PD stays stable at the physics step on light links;
 - one actuator group for the legs with kp from the m g h rule (:func:`gaitref.robot_check.suggested_leg_kp`),
   one for everything else at half of it; kd the first of kp / 50, kp x 0.13 sqrt(h / g) (a damping
   time that scales with the pendulum's) and kp / 12 with which a 3 s standing test stands;
@@ -32,6 +33,9 @@ CROUCH = 0.02
 FALL_FRACTION = 0.6
 #: kd / kp = KD_TIME x sqrt(h / g): kp / 50 for MOS (h = 0.22 m), about kp / 25 for a 0.9 m Talos.
 KD_TIME = 0.13
+#: Armature = kp x ARMATURE_STEP_S^2, so that a stiff PD on a light link stays stable at the 5 ms physics
+#: step (sqrt(kp / armature) x dt <= 1); about the reflected rotor inertia of real servos (MOS 0.001, G1 0.017).
+ARMATURE_STEP_S = 0.005
 
 
 def _joints(root: ET.Element) -> dict[str, dict]:
@@ -230,6 +234,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
         group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
                        f'joints = {_toml_list(others)}\nkp = {kp_leg / 2:.4g}\nkd = {kd_ratio * kp_leg / 2:.4g}\n'
+                       f'armature = {ARMATURE_STEP_S ** 2 * kp_leg / 2:.3g}\n'
                        + limits(others, kp_leg / 2) if others else "")
         stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
         return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
@@ -261,6 +266,7 @@ joints = "legs"
 joints = {_toml_list(sorted(leg_set))}
 kp = {kp_leg:.4g}
 kd = {kd_ratio * kp_leg:.4g}                  # chosen by a standing test (see robot init's notes)
+armature = {ARMATURE_STEP_S ** 2 * kp_leg:.3g}       # [kg m^2] kp x (5 ms)^2: stable PD at the physics step
 {limits(leg_set, kp_leg)}{group_other}
 # No [gait]: step period, swing and body height and foot spacing come from the leg length
 # ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.
