@@ -42,26 +42,20 @@ MAX_TILT_RAD = 1.0
 class SimulatedRobot:
     """A stand-in robot: MuJoCo with gaitref's scene, read and written like hardware."""
 
-    def __init__(self, robot_name: str, info, physics_dt: float = 0.0025) -> None:  # noqa: ANN001
+    def __init__(self, robot_name: str, info) -> None:  # noqa: ANN001
         import mujoco
 
+        from gaitref.player import SIM_TO_SIM_PHYSICS, start_state
         from gaitref.robot import load_robot
-        from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+        from gaitref.scene import SceneIndex, build_model
 
         robot = load_robot(robot_name)
         self._mujoco = mujoco
-        self.model = build_model(robot, PhysicsConfig(timestep=physics_dt, solver_iterations=50, ls_iterations=50))
+        self.model = build_model(robot, SIM_TO_SIM_PHYSICS)  # 2.5 ms steps, 50 solver iterations
         self.data = mujoco.MjData(self.model)
         self.index = SceneIndex(self.model, robot)
-        self.substeps = round(info.control_dt / physics_dt)
-        s = info.initial_state  # start in the reference's state, as training's episodes do (else at rest)
-        up = np.array([0, 0, 0, 1.0])
-        if s is None:
-            set_state(self.model, self.data, self.index, np.array([0, 0, 1.0]), up, info.cycle_q[0])
-        else:
-            set_state(self.model, self.data, self.index, np.array([0, 0, s["base_height_m"][0]]), up,
-                      info.cycle_q[0], s["base_lin_vel"][0], s["base_ang_vel"][0], s["joint_vel"][0])
-        place_on_floor(self.model, self.data, self.index)
+        self.substeps = SIM_TO_SIM_PHYSICS.substeps
+        start_state(self.model, self.data, self.index, info, 0)  # the reference's state, as training starts
 
     def read(self) -> Sensors:
         d, i = self.data, self.index

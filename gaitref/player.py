@@ -17,13 +17,14 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from gaitref.errors import GaitrefError
+from gaitref.rotations import quat_rotate_inverse
 from gaitref.scene import PhysicsConfig
 from gaitref.validate import is_number, read_toml
 from gaitref.walking import Samples, WalkReport, summarize
@@ -197,10 +198,10 @@ class Sensors:
 
 
 def projected_gravity(quat_wxyz: np.ndarray) -> np.ndarray:
-    """The unit gravity vector (0, 0, -1) expressed in the base frame."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
-    # third row of R^T applied to -e_z, i.e. -(R^T e_z)
-    return -np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
+    """The unit gravity vector (0, 0, -1) expressed in the base frame (as training's observation; an
+    IMU's quaternion is normalised first)."""
+    q = np.asarray(quat_wxyz, dtype=float)
+    return quat_rotate_inverse((q / np.linalg.norm(q))[None], np.array([[0.0, 0.0, -1.0]]))[0]
 
 
 class PolicyController:
@@ -344,11 +345,26 @@ class PlayReport:
     segments: list[SegmentReport]
     fell_at_s: float | None
     physics: dict[str, float]
-    velocity: np.ndarray = field(repr=False)  # (T, 3) base-frame vx, vy, wz per control step
 
     def to_dict(self) -> dict[str, Any]:
         return {"walk": self.walk.to_dict(), "segments": [s.to_dict() for s in self.segments],
                 "fell_at_s": self.fell_at_s, "physics": self.physics}
+
+
+def start_state(model: Any, data: Any, index: Any, info: PolicyInfo, frame: int = 0, start: str = "reference") -> None:
+    """Put a MuJoCo robot in the reference's posture at cycle ``frame``, feet on the floor: with the
+    reference's velocities (``"reference"``, as training's episodes start) or at rest (``"rest"``, and for
+    a policy.json without initial states)."""
+    from gaitref.scene import place_on_floor, set_state
+
+    init = info.initial_state if start == "reference" else None
+    up = np.array([0, 0, 0, 1.0])
+    if init is None:
+        set_state(model, data, index, np.array([0.0, 0.0, 1.0]), up, info.cycle_q[frame])
+    else:
+        set_state(model, data, index, np.array([0.0, 0.0, init["base_height_m"][frame]]), up, info.cycle_q[frame],
+                  init["base_lin_vel"][frame], init["base_ang_vel"][frame], init["joint_vel"][frame])
+    place_on_floor(model, data, index)
 
 
 def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Segment], *,
@@ -364,7 +380,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     """
     import mujoco
 
-    from gaitref.scene import SceneIndex, build_model, place_on_floor, set_state
+    from gaitref.scene import SceneIndex, build_model
 
     if robot.model_hash != info.model_hash:
         raise PlayerError(f"the policy was trained on another model of {info.robot!r} (model hash differs): "
@@ -379,15 +395,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     d = mujoco.MjData(m)
     idx = SceneIndex(m, robot)
     ctrl = PolicyController(onnx_path, info, phase)
-    f = ctrl.frame
-    init = info.initial_state if start == "reference" else None
-    q0 = info.cycle_q[f]
-    if init is None:
-        set_state(m, d, idx, np.array([0.0, 0.0, 1.0]), np.array([0, 0, 0, 1.0]), q0)
-    else:
-        set_state(m, d, idx, np.array([0.0, 0.0, init["base_height_m"][f]]), np.array([0, 0, 0, 1.0]), q0,
-                  init["base_lin_vel"][f], init["base_ang_vel"][f], init["joint_vel"][f])
-    place_on_floor(m, d, idx)
+    start_state(m, d, idx, info, ctrl.frame, start)
     substeps = physics.substeps
     steps = [round(s.seconds / physics.control_dt) for s in schedule]
     if not schedule or min(steps) < 1:
@@ -396,7 +404,6 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     commands = np.repeat(np.array([s.command for s in schedule]), steps, axis=0)
     rec = Samples.empty(total, 1)
     limit = m.actuator_forcerange[idx.actuator, 1]
-    left, right = idx.touch_sensors
     fell_at = None
     up = np.ones(1, dtype=bool)
     for k in range(total):
@@ -410,13 +417,11 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
             up[0] = False
             if fell_at is None:
                 fell_at = (k + 1) * physics.control_dt
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, d.qpos[3:7])
-        v_base = (R.reshape(3, 3).T @ d.qvel[:3])[None]
-        forces = np.array([d.sensordata[left].sum(), d.sensordata[right].sum()])
+        v_base = quat_rotate_inverse(d.qpos[None, 3:7], d.qvel[None, :3])
         q = d.qpos[idx.qpos][None]
         rec.record(k, up=up.copy(), v_base=v_base, w_base=d.qvel[3:6][None],
-                   contact=(forces > idx.contact_force_threshold)[None], foot_z=d.site_xpos[idx.sole_site, 2][None],
+                   contact=idx.foot_forces(d.sensordata[None]) > idx.contact_force_threshold,
+                   foot_z=d.site_xpos[idx.sole_site, 2][None],
                    q=q[:, info.imitated], q_ref=info.cycle_q[ctrl.frame][None, info.imitated],
                    torque=d.actuator_force[idx.actuator][None], torque_limit=limit, qd=d.qvel[idx.dof][None],
                    v_max=robot.v_max)
@@ -424,7 +429,6 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
             frame_callback(m, d, k)
         if fell_at is not None and k * physics.control_dt > fell_at + 0.5:
             rec = _truncate(rec, k + 1)
-            commands = commands[: k + 1]
             break
     walk = summarize(rec, dt=physics.control_dt, target=info.target, step_period_s=info.step_period_s,
                      swing_height_m=info.swing_height_m)
@@ -439,10 +443,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
         t0 += n
         if t0 >= len(vel):
             break
-    return PlayReport(walk=walk, segments=segs, fell_at_s=fell_at, velocity=vel,
-                      physics={"timestep": physics.timestep, "control_dt": physics.control_dt,
-                               "solver_iterations": physics.solver_iterations,
-                               "ls_iterations": physics.ls_iterations, "floor_friction": physics.floor_friction})
+    return PlayReport(walk=walk, segments=segs, fell_at_s=fell_at, physics=asdict(physics))
 
 
 def _truncate(rec: Samples, n: int) -> Samples:
