@@ -125,8 +125,8 @@ class MimicEnv(VecEnv):
         if unknown:
             raise ConfigError(f"randomization obs_noise: unknown observation terms {unknown} "
                               f"(terms: {', '.join(t.name for t in ACTOR_TERMS)})")
-        self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, base_body=self.index.base_body,
-                                     actuators=self.index.actuator, dofs=self.index.dof, rng=self.rng)
+        self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, index=self.index,
+                                     timestep=physics.timestep, rng=self.rng)
         # joint targets of the last control steps, newest first (for action latency)
         max_lag = int(np.ceil(round(cfg.randomization.latency_s[1] / physics.timestep) / physics.substeps))
         self._target_history = np.zeros((max_lag + 1, cfg.num_envs, robot.nj))
@@ -210,6 +210,10 @@ class MimicEnv(VecEnv):
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
 
+    def reseed(self, seed: int) -> None:
+        """Restart the random streams (initial phases, randomisation, noise, pushes) from ``seed``."""
+        self.rng = self.randomizer.rng = np.random.default_rng(seed)
+
     def push(self, ids: np.ndarray, dv_world_xy: np.ndarray) -> None:
         """Push environments ``ids``: change their base's horizontal velocity by ``dv_world_xy`` [m/s],
         world frame (an impulse of total mass x dv at the base; all links move with the base)."""
@@ -266,7 +270,7 @@ class MimicEnv(VecEnv):
     def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None) -> None:
         """Reference state initialisation at random phases of the steady cycle (or at ``phases``)."""
         j = self.rng.integers(0, self.fpc, size=len(ids)) if phases is None else np.asarray(phases) % self.fpc
-        self.randomizer.resample(ids, self.physics.timestep)
+        self.randomizer.resample(ids)
         self._qpos[ids] = self._init_qpos[j]
         self._qvel[ids] = self._init_qvel[j]
         q_ref = self.cycle_q[j]

@@ -151,21 +151,19 @@ class Randomizer:
         batch: the simulations; their model fields are expanded only for the kinds switched on.
         model: the nominal model (the source of every scaled value).
         cfg: the ranges.
-        base_body: MuJoCo body id of the robot's base link.
-        actuators: actuator ids of the robot's joints, in joint order.
-        dofs: dof ids of the robot's joints, in joint order.
+        index: the scene's ids (base body, floor geom, the joints' actuators and dofs).
+        timestep: the physics step [s] (latency is a whole number of them).
         rng: the environment's generator (determinism under its seed).
     """
 
-    def __init__(self, batch: Any, model: mujoco.MjModel, cfg: RandomizationConfig, *, base_body: int,
-                 actuators: np.ndarray, dofs: np.ndarray, rng: np.random.Generator) -> None:
+    def __init__(self, batch: Any, model: mujoco.MjModel, cfg: RandomizationConfig, *, index: Any,
+                 timestep: float, rng: np.random.Generator) -> None:
         self.cfg, self.model, self.batch, self.rng = cfg, model, batch, rng
-        self.base_body, self.actuators, self.dofs = base_body, np.asarray(actuators), np.asarray(dofs)
-        n = batch.nsim
-        self.floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self.base_body, self.floor_geom = index.base_body, index.floor_geom
+        self.actuators, self.dofs = np.asarray(index.actuator), np.asarray(index.dof)
+        self.timestep = timestep
         self._fields: dict[str, np.ndarray] = {}
-        self._ids = np.zeros(0, dtype=np.int64)
-        self.latency_steps = np.zeros(n, dtype=np.int64)
+        self.latency_steps = np.zeros(batch.nsim, dtype=np.int64)
         #: the values drawn, per environment, by kind (for tests and reports)
         self.values: dict[str, np.ndarray] = {}
 
@@ -174,63 +172,61 @@ class Randomizer:
             self._fields[name] = self.batch.expand(name)
         return self._fields[name]
 
-    def _uniform(self, key: str, rng_range: tuple[float, float], shape: tuple[int, ...], *,
+    def _uniform(self, key: str, rng_range: tuple[float, float], ids: np.ndarray, cols: tuple[int, ...] = (), *,
                  identity: float | None = 1.0) -> np.ndarray | None:
-        """Draw ``shape`` values for the current ids; None if the range is the single value ``identity``."""
+        """Draw ``(len(ids), *cols)`` values and record them under ``key``; None if the range is the single
+        value ``identity`` (the kind is off)."""
         lo, hi = rng_range
         if identity is not None and lo == hi == identity:
             return None
-        v = self.rng.uniform(lo, hi, size=shape)
-        self.values.setdefault(key, np.full((self.batch.nsim, *shape[1:]), np.nan))[self._ids] = v
+        v = self.rng.uniform(lo, hi, size=(len(ids), *cols))
+        self.values.setdefault(key, np.full((self.batch.nsim, *cols), np.nan))[ids] = v
         return v
 
-    def resample(self, ids: np.ndarray, physics_timestep: float) -> None:
+    def resample(self, ids: np.ndarray) -> None:
         """Draw new values for environments ``ids`` and write them into their models."""
         cfg, m = self.cfg, self.model
         ids = np.asarray(ids, dtype=np.int64)
-        k = len(ids)
-        if k == 0 or not cfg.enabled:
+        if len(ids) == 0 or not cfg.enabled:
             return
-        self._ids = ids
         const = False
         if cfg.floor_friction is not None:
-            f = self._uniform("floor_friction", cfg.floor_friction, (k,), identity=None)
+            f = self._uniform("floor_friction", cfg.floor_friction, ids, identity=None)
             self._field("geom_friction")[ids, self.floor_geom, 0] = f
-        s = self._uniform("link_mass_scale", cfg.link_mass_scale, (k, m.nbody - 1))
+        s = self._uniform("link_mass_scale", cfg.link_mass_scale, ids, (m.nbody - 1,))
         if s is not None:
             self._field("body_mass")[ids, 1:] = m.body_mass[1:] * s
             self._field("body_inertia")[ids, 1:] = m.body_inertia[1:] * s[:, :, None]
             const = True
         if cfg.base_com_offset_m > 0:
             c = cfg.base_com_offset_m
-            off = self.rng.uniform(-c, c, size=(k, 3))
-            self.values.setdefault("base_com_offset_m", np.full((self.batch.nsim, 3), np.nan))[ids] = off
+            off = self._uniform("base_com_offset_m", (-c, c), ids, (3,), identity=None)
             self._field("body_ipos")[ids, self.base_body] = m.body_ipos[self.base_body] + off
             const = True
         a, nj = self.actuators, len(self.actuators)
-        kp = self._uniform("kp_scale", cfg.kp_scale, (k, nj))
-        kd = self._uniform("kd_scale", cfg.kd_scale, (k, nj))
+        kp = self._uniform("kp_scale", cfg.kp_scale, ids, (nj,))
+        kd = self._uniform("kd_scale", cfg.kd_scale, ids, (nj,))
         if kp is not None or kd is not None:
-            kp = np.ones((k, nj)) if kp is None else kp
-            kd = np.ones((k, nj)) if kd is None else kd
+            kp = np.ones((len(ids), nj)) if kp is None else kp
+            kd = np.ones((len(ids), nj)) if kd is None else kd
             gain, bias = self._field("actuator_gainprm"), self._field("actuator_biasprm")
             gain[np.ix_(ids, a, [0])] = (m.actuator_gainprm[a, 0] * kp)[:, :, None]
             bias[np.ix_(ids, a, [1])] = (m.actuator_biasprm[a, 1] * kp)[:, :, None]
             bias[np.ix_(ids, a, [2])] = (m.actuator_biasprm[a, 2] * kd)[:, :, None]
-        ms = self._uniform("motor_strength_scale", cfg.motor_strength_scale, (k, nj))
+        ms = self._uniform("motor_strength_scale", cfg.motor_strength_scale, ids, (nj,))
         if ms is not None:
             self._field("actuator_forcerange")[np.ix_(ids, a)] = m.actuator_forcerange[a] * ms[:, :, None]
             self._field("dof_damping")[np.ix_(ids, self.dofs)] = m.dof_damping[self.dofs] * ms
-        jf = self._uniform("joint_friction_scale", cfg.joint_friction_scale, (k, nj))
+        jf = self._uniform("joint_friction_scale", cfg.joint_friction_scale, ids, (nj,))
         if jf is not None:
             self._field("dof_frictionloss")[np.ix_(ids, self.dofs)] = m.dof_frictionloss[self.dofs] * jf
-        arm = self._uniform("armature_scale", cfg.armature_scale, (k, nj))
+        arm = self._uniform("armature_scale", cfg.armature_scale, ids, (nj,))
         if arm is not None:
             self._field("dof_armature")[np.ix_(ids, self.dofs)] = m.dof_armature[self.dofs] * arm
             const = True
         if cfg.latency_s[1] > 0:
-            lat = self._uniform("latency_s", cfg.latency_s, (k,), identity=None)
-            self.latency_steps[ids] = np.round(lat / physics_timestep).astype(np.int64)
+            lat = self._uniform("latency_s", cfg.latency_s, ids, identity=None)
+            self.latency_steps[ids] = np.round(lat / self.timestep).astype(np.int64)
         if const:
             self.batch.set_const(ids)
 

@@ -31,7 +31,7 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
     (its state is reset here). ``frame_callback(env, k)`` is called after every control step.
     """
     n_env = env.num_envs
-    env.rng = np.random.default_rng(seed)
+    env.reseed(seed)
     env.reset_envs(np.arange(n_env))
     env.pop_finished()
     env.pop_step_means()
