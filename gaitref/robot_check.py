@@ -63,14 +63,15 @@ class RobotCheckReport:
         return d
 
 
-def standing_test(robot: Any, seconds: float = STAND_S) -> StandingTest:
-    """Hold the nominal posture from rest, feet on the floor, under the scene's PD servos."""
+def standing_test(robot: Any, seconds: float = STAND_S, *, model: Any = None) -> StandingTest:
+    """Hold the nominal posture from rest, feet on the floor, under the scene's PD servos
+    (``model``: the robot's scene with the default physics, if already built)."""
     import mujoco
 
     from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 
     physics = PhysicsConfig()
-    m = build_model(robot, physics)
+    m = model if model is not None else build_model(robot, physics)
     d = mujoco.MjData(m)
     idx = SceneIndex(m, robot)
     q0 = robot.standing_configuration()
@@ -78,7 +79,7 @@ def standing_test(robot: Any, seconds: float = STAND_S) -> StandingTest:
     place_on_floor(m, d, idx)
     h0 = float(d.qpos[2])
     sole0 = d.site_xpos[idx.sole_site, :2].copy()
-    steps = int(round(seconds / physics.timestep))
+    steps = int(round(seconds / m.opt.timestep))
     fell = False
     for _ in range(steps):
         mujoco.mj_step(m, d)
@@ -163,15 +164,15 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
     if reach:
         rep.ranges = _reach(robot, rep)
     try:
-        rep.standing = standing_test(robot)
+        rep.standing = standing_test(robot, model=model)
     except GaitrefError as e:
         rep.problems.append(f"standing test: {e}")
     if rep.standing is not None and not rep.standing.stands:
         import mujoco
 
-        d = mujoco.MjData(model)
         from gaitref.scene import SceneIndex, set_state
 
+        d = mujoco.MjData(model)
         q0 = robot.standing_configuration()
         set_state(model, d, SceneIndex(model, robot), q0[:3], q0[3:7], robot.q_nominal)
         rep.suggested_leg_kp = suggested_leg_kp(robot, rep.mass_kg, float(d.subtree_com[0, 2]))

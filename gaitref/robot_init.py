@@ -19,10 +19,12 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
 
 from __future__ import annotations
 
+import functools
 import re
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -146,6 +148,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     md = mujoco.MjData(mj)
     mujoco.mj_forward(mj, md)
 
+    @functools.cache
     def lowest(link: str) -> tuple[float, np.ndarray | None]:
         """Lowest collision point of ``link``'s foot (the link, or its nearest ancestor with collision
         geometry, with the links fixed below it): (z, xy centre of the geoms within 5 mm of the bottom)."""
@@ -284,7 +287,7 @@ armature = {ARMATURE_STEP_S ** 2 * kp_leg:.3g}       # [kg m^2] kp x (5 ms)^2: s
     # standing test stands (heavy robots need more; some light-limbed ones fall with too much)
     for ratio in (0.02, kd_ratio, 1.0 / 12):
         kd_ratio = ratio
-        if _stands(_with_absolute_urdf(spec_text(nominal, kp_leg, fall, standing), spec_dir)):
+        if _stands(spec_text(nominal, kp_leg, fall, standing), spec_dir):
             notes.append(f"kd = kp x {ratio:.3g}: the first damping of kp / 50, kp x 0.13 sqrt(h / g) and kp / 12 "
                          "with which the nominal posture stands (3 s standing test)")
             break
@@ -303,18 +306,23 @@ def _with_absolute_urdf(text: str, spec_dir: Path) -> str:
     return text.replace(line, f'urdf = "{absolute}"')
 
 
-def _stands(text: str) -> bool:
+def _draft_robot(text: str, spec_dir: Path) -> Any:
+    """The :class:`gaitref.robot.Robot` of spec ``text`` (a draft; its URDF path resolved from ``spec_dir``)."""
     from gaitref.robot import Robot, load_robot_spec
-    from gaitref.robot_check import standing_test
 
     with tempfile.TemporaryDirectory() as tmp:
         draft = Path(tmp) / "draft.toml"
-        draft.write_text(text)
-        try:
-            robot = Robot(load_robot_spec(draft))
-            return standing_test(robot).stands
-        except RobotSpecError:
-            return False
+        draft.write_text(_with_absolute_urdf(text, spec_dir))
+        return Robot(load_robot_spec(draft))
+
+
+def _stands(text: str, spec_dir: Path) -> bool:
+    from gaitref.robot_check import standing_test
+
+    try:
+        return standing_test(_draft_robot(text, spec_dir)).stands
+    except RobotSpecError:
+        return False
 
 
 def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_length: float,  # noqa: ANN001
@@ -322,12 +330,8 @@ def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_len
     """Crouched posture with the soles flat under the hips, by the reference IK."""
     from gaitref.ik import IKSettings, solve_path
     from gaitref.keyframes import TaskPath
-    from gaitref.robot import Robot, load_robot_spec
 
-    with tempfile.TemporaryDirectory() as tmp:
-        draft = Path(tmp) / "draft.toml"
-        draft.write_text(_with_absolute_urdf(spec_text({}, kp_leg, 0.1, None), spec_dir))
-        robot = Robot(load_robot_spec(draft))
+    robot = _draft_robot(spec_text({}, kp_leg, 0.1, None), spec_dir)
     q_straight = robot.standing_configuration()
     soles, _ = robot.sole_poses(q_straight)
     guess = np.zeros(robot.nj)

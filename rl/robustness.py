@@ -96,10 +96,6 @@ def largest_push(p: PolicyUnderTest, direction: str, impulses_ns: Sequence[float
     return best
 
 
-def walks_under(p: PolicyUnderTest, rnd: RandomizationConfig, **kw: Any) -> WalkReport:
-    return p.evaluate(rnd, **kw)
-
-
 def stays_up(r: WalkReport) -> bool:
     """No robot fell."""
     return r.falls == 0
@@ -129,16 +125,16 @@ def contiguous_range(results: Sequence[tuple[float, WalkReport]], nominal: float
 
 def friction_sweep(p: PolicyUnderTest, frictions: Sequence[float], **kw: Any) -> list[tuple[float, WalkReport]]:
     """The walking report on each floor friction (training's floor: 1.0)."""
-    return [(f, walks_under(p, RandomizationConfig(floor_friction=(f, f)), **kw)) for f in frictions]
+    return [(f, p.evaluate(RandomizationConfig(floor_friction=(f, f)), **kw)) for f in frictions]
 
 
 def latency_sweep(p: PolicyUnderTest, latencies_s: Sequence[float], **kw: Any) -> list[tuple[float, WalkReport]]:
     """The walking report with each action latency [s] (training: 0 unless randomised)."""
-    return [(lat, walks_under(p, RandomizationConfig(latency_s=(lat, lat)), **kw)) for lat in latencies_s]
+    return [(lat, p.evaluate(RandomizationConfig(latency_s=(lat, lat)), **kw)) for lat in latencies_s]
 
 
 def noise_sweep(p: PolicyUnderTest, noise: dict[str, float], multipliers: Sequence[float],
                 **kw: Any) -> list[tuple[float, WalkReport]]:
     """The walking report with the observation noise amplitudes ``noise`` times each multiplier."""
-    return [(m, walks_under(p, RandomizationConfig(obs_noise={k: v * m for k, v in noise.items()}), **kw))
+    return [(m, p.evaluate(RandomizationConfig(obs_noise={k: v * m for k, v in noise.items()}), **kw))
             for m in multipliers]
