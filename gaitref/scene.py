@@ -113,25 +113,42 @@ def _converted_mesh(path: Path) -> Path | None:
         import trimesh
     except ImportError:
         return None
-    import hashlib
-
-    cache = _cache_dir()
-    key = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-    out = cache / f"{path.stem}-{key}.stl"
+    out = _cached_stl(path)
     if not out.is_file():
         try:
             mesh = trimesh.load(str(path), force="mesh")
         except Exception:  # noqa: BLE001 - trimesh/pycollada raise assorted errors for files they cannot read
             return None
-        cache.mkdir(parents=True, exist_ok=True)
-        from gaitref.atomic import write_bytes_atomic
-
-        write_bytes_atomic(out, trimesh.exchange.stl.export_stl(mesh))
+        _write_cached(out, trimesh.exchange.stl.export_stl(mesh))
     return out
 
 
-def _cache_dir() -> Path:
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
+def _cached_stl(path: Path) -> Path:
+    """Where gaitref's cache keeps the STL made from mesh ``path`` (named by its content's hash)."""
+    import hashlib
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
+    return cache / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}.stl"
+
+
+def _write_cached(out: Path, data: bytes) -> None:
+    from gaitref.atomic import write_bytes_atomic
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_bytes_atomic(out, data)
+
+
+def binary_stl(triangles: np.ndarray) -> bytes:
+    """Binary STL of ``triangles`` ``(n, 3, 3)`` [m] (normals from the vertex order)."""
+    import struct
+
+    tri = np.asarray(triangles, dtype=np.float32)
+    body = bytearray(b"\0" * 80 + struct.pack("<I", len(tri)))
+    for t in tri:
+        n = np.cross(t[1] - t[0], t[2] - t[0])
+        n = n / (np.linalg.norm(n) or 1.0)
+        body += struct.pack("<12fH", *n, *t.ravel(), 0)
+    return bytes(body)
 
 
 def _is_ascii_stl(path: Path) -> bool:
@@ -142,24 +159,11 @@ def _is_ascii_stl(path: Path) -> bool:
 
 def _binary_stl(path: Path) -> Path:
     """An ASCII STL rewritten as binary STL in gaitref's cache (numpy only)."""
-    import hashlib
-    import struct
-
-    data = path.read_bytes()
-    out = _cache_dir() / f"{path.stem}-{hashlib.sha256(data).hexdigest()[:16]}.stl"
+    out = _cached_stl(path)
     if not out.is_file():
-        words = data.split()
+        words = path.read_bytes().split()
         verts = [float(words[i + k]) for i, w in enumerate(words) if w == b"vertex" for k in (1, 2, 3)]
-        tri = np.array(verts, dtype=np.float32).reshape(-1, 3, 3)
-        body = bytearray(b"\0" * 80 + struct.pack("<I", len(tri)))
-        for t in tri:
-            n = np.cross(t[1] - t[0], t[2] - t[0])
-            n = n / (np.linalg.norm(n) or 1.0)
-            body += struct.pack("<12fH", *n, *t.ravel(), 0)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        from gaitref.atomic import write_bytes_atomic
-
-        write_bytes_atomic(out, bytes(body))
+        _write_cached(out, binary_stl(np.array(verts).reshape(-1, 3, 3)))
     return out
 
 

@@ -7,7 +7,6 @@ roll, pitch, knee, ankle pitch, roll, and for 7 an ankle yaw), 0.15 m thigh and 
 
 from __future__ import annotations
 
-import struct
 from pathlib import Path
 
 import numpy as np
@@ -17,14 +16,10 @@ AXES = {"yaw": "0 0 1", "roll": "1 0 0", "pitch": "0 1 0"}
 
 def write_stl(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
     """A binary STL of triangles ``faces`` (indices) over ``vertices`` [m]."""
+    from gaitref.scene import binary_stl
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    out = [b"\0" * 80, struct.pack("<I", len(faces))]
-    for f in faces:
-        a, b, c = vertices[f]
-        n = np.cross(b - a, c - a)
-        n = n / (np.linalg.norm(n) or 1.0)
-        out.append(struct.pack("<12fH", *n, *a, *b, *c, 0))
-    path.write_bytes(b"".join(out))
+    path.write_bytes(binary_stl(vertices[faces]))
 
 
 def box_mesh(half: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
