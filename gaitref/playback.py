@@ -29,11 +29,10 @@ from gaitref.rotations import quat_wxyz_to_rpy
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 from gaitref.timing import compared_frame, target_frame
 from gaitref.validate import number_problem
+from gaitref.walking import SATURATION
 
 #: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
 MAX_CHECK_S = 600.0
-#: |force| >= this fraction of the limit counts as saturated (the joint is on its torque-speed envelope).
-SATURATION = 0.999
 
 
 @dataclass

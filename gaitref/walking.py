@@ -24,6 +24,9 @@ import numpy as np
 
 from gaitref.contacts import touchdowns_and_clearance
 
+#: |force| >= this fraction of the limit counts as saturated (the joint is on its torque-speed envelope).
+SATURATION = 0.999
+
 
 @dataclass(frozen=True)
 class WalkCriterion:
@@ -120,8 +123,6 @@ class Samples:
         """Store step ``k`` of every robot: ``up`` (N,) not fallen yet; base-frame velocities (N, 3);
         contacts and sole heights (N, 2); imitated joints and their reference (N, ni) [rad]; torques,
         their limits [N m], joint speeds and no-load speeds [rad/s] (N, nj)."""
-        from gaitref.playback import SATURATION
-
         self.valid[k] = up
         self.velocity[k] = np.concatenate([v_base[:, :2], w_base[:, 2:3]], axis=1)
         self.contact[k] = contact
