@@ -431,7 +431,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
             rec = _truncate(rec, k + 1)
             break
     walk = summarize(rec, dt=physics.control_dt, target=info.target, step_period_s=info.step_period_s,
-                     swing_height_m=info.swing_height_m)
+                     swing_height_m=info.swing_height_m, mass_kg=float(m.body_mass.sum()))
     segs, t0 = [], 0
     vel = rec.velocity[:, 0]
     for seg, n in zip(schedule, steps, strict=True):

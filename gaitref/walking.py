@@ -48,6 +48,10 @@ class WalkReport:
     """Result of one deterministic evaluation (see :func:`evaluate_walking`).
 
     Velocities are means over time and the environments that did not fall, in the base frame.
+    ``mechanical_power_w`` is the mean of sum |tau_j qd_j| over the joints (positive and negative work
+    both cost a servo); ``cost_of_transport`` = power / (m g |v_xy|), dimensionless (NaN without the
+    mass or when standing); ``stance_asymmetry`` is the left/right symmetry index 2 |s_L - s_R| /
+    (s_L + s_R) of the two feet's stance-time fractions (0: symmetric), mean over robots that never fell.
     """
 
     seconds: float
@@ -65,6 +69,9 @@ class WalkReport:
     mean_abs_torque_nm: float
     peak_joint_speed_ratio: float
     walks: bool
+    mechanical_power_w: float = 0.0
+    cost_of_transport: float = float("nan")
+    stance_asymmetry: float = float("nan")
     failed_checks: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
@@ -104,6 +111,7 @@ class Samples:
         imitation_err2: ``(T, N)`` mean squared joint error to the reference over the imitated joints [rad^2].
         at_envelope: ``(T, N)`` some servo at its torque limit.
         abs_torque: ``(T, N)`` mean |torque| over the joints [N m].
+        power: ``(T, N)`` mechanical power sum |tau qd| over the joints [W].
         speed_ratio: ``(T, N)`` largest |joint speed| / no-load speed.
         valid: ``(T, N)`` the robot had not fallen by the end of the step.
     """
@@ -116,6 +124,7 @@ class Samples:
     abs_torque: np.ndarray
     speed_ratio: np.ndarray
     valid: np.ndarray
+    power: np.ndarray
 
     def record(self, k: int, *, up: np.ndarray, v_base: np.ndarray, w_base: np.ndarray, contact: np.ndarray,
                foot_z: np.ndarray, q: np.ndarray, q_ref: np.ndarray, torque: np.ndarray, torque_limit: np.ndarray,
@@ -130,6 +139,7 @@ class Samples:
         self.imitation_err2[k] = np.mean((q - q_ref) ** 2, axis=1)
         self.at_envelope[k] = np.any(np.abs(torque) >= SATURATION * torque_limit, axis=1)
         self.abs_torque[k] = np.mean(np.abs(torque), axis=1)
+        self.power[k] = np.sum(np.abs(torque * qd), axis=1)
         self.speed_ratio[k] = np.max(np.abs(qd) / v_max, axis=1)
 
     @classmethod
@@ -137,13 +147,14 @@ class Samples:
         z = np.zeros
         return cls(velocity=z((steps, n, 3)), contact=z((steps, n, 2), dtype=bool), foot_height=z((steps, n, 2)),
                    imitation_err2=z((steps, n)), at_envelope=z((steps, n), dtype=bool), abs_torque=z((steps, n)),
-                   speed_ratio=z((steps, n)), valid=z((steps, n), dtype=bool))
+                   speed_ratio=z((steps, n)), valid=z((steps, n), dtype=bool), power=z((steps, n)))
 
 
 def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s: float, swing_height_m: float,
-              criterion: WalkCriterion | None = None) -> WalkReport:
+              criterion: WalkCriterion | None = None, mass_kg: float | None = None) -> WalkReport:
     """The :class:`WalkReport` of recorded samples: velocities over the steps each robot was up, gait
-    statistics over the robots that never fell, and the verdict of ``criterion``."""
+    statistics over the robots that never fell, and the verdict of ``criterion``; ``mass_kg`` (the
+    robot's total mass) gives the cost of transport."""
     criterion = criterion or WalkCriterion()
     s = samples
     steps, n = s.valid.shape
@@ -165,6 +176,16 @@ def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s:
         peak_joint_speed_ratio=float(s.speed_ratio[valid].max()) if any_valid else 0.0,
         walks=False,
     )
+    if any_valid:
+        report.mechanical_power_w = float(s.power[valid].mean())
+        speed = float(np.hypot(achieved[0], achieved[1]))
+        if mass_kg and speed > 1e-3:
+            report.cost_of_transport = report.mechanical_power_w / (mass_kg * 9.81 * speed)
+    if ok.any() and steps:
+        stance = s.contact[:, ok].mean(axis=0)  # (n_ok, 2) stance-time fraction per foot
+        total = stance.sum(axis=1)
+        index = np.where(total > 0, 2.0 * np.abs(stance[:, 0] - stance[:, 1]) / np.maximum(total, 1e-9), 0.0)
+        report.stance_asymmetry = float(index.mean())
     report.failed_checks = judge(report, criterion)
     report.walks = not report.failed_checks
     return report

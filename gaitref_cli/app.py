@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from gaitref_cli import check_cmd, play_cmd, reference_cmds, robot_cmds, train_cmds
+from gaitref_cli import check_cmd, play_cmd, reference_cmds, robot_cmds, sweep_cmds, train_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -19,3 +19,4 @@ check_cmd.register(app)
 train_cmds.register(app)
 play_cmd.register(app)
 robot_cmds.register(app)
+sweep_cmds.register(app)

@@ -203,6 +203,8 @@ def print_walk_report(title: str, rep: Any) -> None:
         "torque-speed envelope": f"{rep.envelope_fraction * 100:.1f} % of the time at it; peak joint speed "
                                  f"{rep.peak_joint_speed_ratio * 100:.0f} % of the no-load speed",
         "mean |torque|": f"{rep.mean_abs_torque_nm:.2f} N m",
+        "mechanical power": f"{rep.mechanical_power_w:.1f} W (cost of transport {rep.cost_of_transport:.2f})",
+        "left/right stance": f"asymmetry index {rep.stance_asymmetry:.3f} (0: symmetric)",
     })
 
 

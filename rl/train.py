@@ -262,7 +262,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
           reference_path: Path | None = None,
           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None,
           notify: Callable[[str], None] | None = None, minutes: float | None = None,
-          until_walks: bool = False) -> Path:
+          until_walks: bool = False, threads: int = 0) -> Path:
     """Train for ``cfg.iterations`` iterations into ``run``; with ``resume``, continue the run there.
 
     Every ``cfg.eval_interval`` iterations (and at the end) the policy is evaluated
@@ -277,7 +277,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
     Interrupt and failure semantics (``docs/reliability.md``): a Ctrl-C (KeyboardInterrupt) saves
     the state after the last *completed* iteration and raises :class:`Interrupted`; a fresh run
     interrupted or failing before any checkpoint exists leaves no run folder behind.
-    Returns the run folder.
+    ``threads``: torch threads (0: one per CPU; MuJoCo's are ``cfg.env.threads``). Returns the run folder.
     """
     run = Path(run)
     say = notify or (lambda _text: None)
@@ -288,7 +288,7 @@ def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: 
         what = "is a file" if not run.is_dir() else "exists and is not empty"
         raise TrainingError(f"run folder {run} {what}: choose another --out or --resume it")
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(max(1, os.cpu_count() or 1))
+    torch.set_num_threads(threads or max(1, os.cpu_count() or 1))
     check_minutes(minutes)
     physics = None
     if resume:
@@ -482,6 +482,21 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         save_checkpoint(state, done_it, run)
     export_policy(runner, run, meta)
     return run
+
+
+def export_checkpoint(robot: Robot, ref: Reference, run: Path, *, threads: int = 0) -> Path:
+    """Export the newest checkpoint of ``run`` as its policy (for a run stopped between its last
+    checkpoint and its export); returns the checkpoint exported."""
+    from rl.evaluate import run_physics
+
+    saved = load_run_config(run)
+    cfg = TrainConfig.from_dict(saved["train"])
+    torch.set_num_threads(threads or max(1, os.cpu_count() or 1))
+    env = MimicEnv(robot, ref, replace(cfg.env, num_envs=1), seed=cfg.seed, physics=run_physics(saved))
+    runner = make_runner(env, cfg)
+    _, ckpt, _ = restore_latest(run, runner.alg)
+    export_policy(runner, run, policy_metadata(robot, ref, env, cfg))
+    return ckpt
 
 
 def export_policy(runner: Any, run: Path, meta: dict[str, Any]) -> None:

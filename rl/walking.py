@@ -51,4 +51,4 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
                 frame_callback(env, k)
     g = env.ref.gait
     return summarize(rec, dt=env.dt, target=env.command, step_period_s=g.step_period, swing_height_m=g.swing_height,
-                     criterion=criterion)
+                     criterion=criterion, mass_kg=float(env.model.body_mass.sum()))

@@ -1,0 +1,507 @@
+"""Sweeps: a grid of (reference, target, weighting, seed) training runs under one folder.
+
+A sweep is described by a small TOML file (``examples/paper_grid.toml`` is the paper's grid)::
+
+    robot = "mos"              # built-in name or spec path
+    preset = "default"         # training preset (rl.presets)
+    samples = 4_000_000        # budget per run, in environment steps (rounded up to whole iterations)
+    minutes = 30               # optional: also stop a run after this wall time
+    until_walks = false        # optional: stop a run at its first confirmed walk
+    seeds = [1]                # default seeds of every task
+    threads = 0                # optional: threads per run (0: all cores; with Ray: 2)
+
+    [references.vx0_4]         # made by `gaitref make` into SWEEP/references/vx0_4.npz ...
+    vx = 0.4
+    [references.mine]          # ... or an existing file
+    file = "refs/mine.npz"
+
+    [tasks."1.1"]
+    reference = "vx0_4"
+    target = [0.4, 0.0, 0.0]
+    weightings = ["ada", "dm0.2", "dm0.5", "dm0.8", "ni"]
+    seeds = [1]                # optional, overrides the top-level seeds
+
+    [[extra]]                  # more runs of a task, after the grid
+    task = "1.1"
+    weighting = "best-dm"      # a weighting, or the dm* weighting with the best Performance on the task
+    seeds = [2]
+
+Sweep folder::
+
+    SWEEP/sweep.toml                     the spec it was started from (a resume must match it)
+    SWEEP/references/<name>.npz          references the sweep made
+    SWEEP/runs/<task>_<weighting>_s<seed>/   ordinary `gaitref train` run folders, plus
+        final_eval.json                  the deterministic evaluation of the final policy (marks it done)
+
+Runs run one after another in this process (the default), or as Ray tasks on a cluster
+(:func:`run_sweep` with ``ray``; Ray is the optional ``sweep`` extra, imported only then). Either
+way a sweep resumes: finished runs are skipped, an interrupted one resumes from its newest
+checkpoint for the rest of its budget, and a run folder without a checkpoint starts over.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import json
+import math
+import os
+import re
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from gaitref.errors import GaitrefError
+from gaitref.validate import is_number
+
+#: Seconds of the deterministic evaluation of each finished run (as ``gaitref eval``'s default).
+FINAL_EVAL_SECONDS = 20.0
+FINAL_EVAL = "final_eval.json"
+REFERENCE_KEYS = ("vx", "vy", "wz", "period", "double_support", "swing_height", "body_height", "foot_spacing",
+                  "cycles")
+TOP_KEYS = ("robot", "preset", "samples", "minutes", "until_walks", "seeds", "threads", "envs", "steps",
+            "eval_interval", "save_interval", "hidden", "references", "tasks", "extra")
+TASK_KEYS = ("reference", "target", "weightings", "seeds")
+EXTRA_KEYS = ("task", "weighting", "seeds")
+BEST_DM = "best-dm"
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+class SweepError(GaitrefError):
+    """A sweep spec or folder that cannot be used."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """A reference and the target to learn from it."""
+
+    name: str
+    reference: str
+    target: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run of a sweep; ``weighting`` may be :data:`BEST_DM` until it is resolved."""
+
+    task: Task
+    weighting: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"{self.task.name}_{self.weighting}_s{self.seed}"
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed sweep file (see the module docstring)."""
+
+    robot: str
+    preset: str
+    samples: int
+    minutes: float | None
+    until_walks: bool
+    threads: int
+    envs: int | None
+    steps: int | None
+    eval_interval: int | None
+    save_interval: int | None
+    hidden: tuple[int, ...] | None
+    references: dict[str, dict[str, Any]]
+    runs: tuple[RunSpec, ...]
+    text: str  # the file as given (stored in the sweep folder)
+    base_dir: Path  # relative reference files are resolved from here
+
+
+def _unknown(where: str, d: dict[str, Any], known: tuple[str, ...]) -> list[str]:
+    return [f"{where}: unknown key {k!r} (known: {', '.join(known)})" for k in d if k not in known]
+
+
+def _int_list(where: str, v: Any) -> tuple[list[int], list[str]]:
+    if not isinstance(v, list) or not v or not all(isinstance(s, int) and not isinstance(s, bool) and 0 <= s < 2**32
+                                                   for s in v):
+        return [], [f"{where} must be a non-empty list of seeds (whole numbers >= 0), got {v!r}"]
+    return list(v), []
+
+
+def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpec:
+    """Parse and validate a sweep TOML document; every problem is listed in one :class:`SweepError`."""
+    import tomllib
+
+    from rl.presets import PRESETS
+    from rl.weights import parse_weighting
+
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SweepError(f"{what} is not valid TOML: {e}") from None
+    p = _unknown(what, raw, TOP_KEYS)
+    robot = raw.get("robot", "mos")
+    preset = raw.get("preset", "default")
+    if not isinstance(robot, str):
+        p.append(f"robot must be a name or a spec path (got {robot!r})")
+    if preset not in PRESETS:
+        p.append(f"preset must be one of {', '.join(PRESETS)} (got {preset!r})")
+    samples = raw.get("samples")
+    if not (isinstance(samples, int) and not isinstance(samples, bool) and 1 <= samples <= 10**11):
+        p.append(f"samples (the budget of each run, environment steps) must be a whole number >= 1 (got {samples!r})")
+    minutes = raw.get("minutes")
+    if minutes is not None and not (is_number(minutes) and math.isfinite(minutes) and minutes > 0):
+        p.append(f"minutes must be a number > 0 (got {minutes!r})")
+    until_walks = raw.get("until_walks", False)
+    if not isinstance(until_walks, bool):
+        p.append(f"until_walks must be true or false (got {until_walks!r})")
+    ints = {}
+    for key, lo in (("threads", 0), ("envs", 1), ("steps", 1), ("eval_interval", 1), ("save_interval", 1)):
+        v = raw.get(key)
+        if v is not None and not (isinstance(v, int) and not isinstance(v, bool) and v >= lo):
+            p.append(f"{key} must be a whole number >= {lo} (got {v!r})")
+        ints[key] = v
+    hidden = raw.get("hidden")
+    if hidden is not None and not (isinstance(hidden, list) and hidden and
+                                   all(isinstance(h, int) and not isinstance(h, bool) and h >= 1 for h in hidden)):
+        p.append(f"hidden must be a list of layer sizes >= 1 (got {hidden!r})")
+    seeds, sp = _int_list("seeds", raw.get("seeds", [1]))
+    p += sp
+
+    refs = raw.get("references", {})
+    if not isinstance(refs, dict) or not refs:
+        p.append("references: give at least one [references.<name>] table")
+        refs = {}
+    for name, r in refs.items():
+        if not _NAME.fullmatch(name):
+            p.append(f"references.{name}: a name of letters, digits, '.', '_' or '-'")
+        if not isinstance(r, dict):
+            p.append(f"references.{name} must be a table")
+            continue
+        if "file" in r:
+            p += _unknown(f"references.{name}", r, ("file",))
+            if not isinstance(r["file"], str):
+                p.append(f"references.{name}.file must be a path")
+        else:
+            p += _unknown(f"references.{name}", r, REFERENCE_KEYS)
+            p += [f"references.{name}.{k} must be a number (got {v!r})" for k, v in r.items()
+                  if k in REFERENCE_KEYS and not is_number(v)]
+
+    tasks: dict[str, Task] = {}
+    runs: list[RunSpec] = []
+    raw_tasks = raw.get("tasks", {})
+    if not isinstance(raw_tasks, dict) or not raw_tasks:
+        p.append("tasks: give at least one [tasks.<name>] table")
+        raw_tasks = {}
+    for name, t in raw_tasks.items():
+        where = f"tasks.{name}"
+        if not _NAME.fullmatch(name) or "_" in name:
+            p.append(f"{where}: a name of letters, digits, '.' or '-' (no '_': it separates run names)")
+        if not isinstance(t, dict):
+            p.append(f"{where} must be a table")
+            continue
+        p += _unknown(where, t, TASK_KEYS)
+        ref = t.get("reference")
+        if ref not in refs:
+            p.append(f"{where}.reference must name one of [references] ({', '.join(refs) or 'none'}), got {ref!r}")
+        target = t.get("target")
+        if not (isinstance(target, list) and len(target) == 3 and all(is_number(x) and math.isfinite(x)
+                                                                       for x in target)):
+            p.append(f"{where}.target must be [vx, vy, wz] (m/s, m/s, rad/s), got {target!r}")
+            target = [0.0, 0.0, 0.0]
+        task = Task(name, str(ref), tuple(float(x) for x in target))  # type: ignore[arg-type]
+        tasks[name] = task
+        ws = t.get("weightings", ["ada"])
+        if not isinstance(ws, list) or not ws or not all(isinstance(w, str) for w in ws):
+            p.append(f"{where}.weightings must be a list of names, e.g. [\"ada\", \"dm0.5\"]")
+            ws = []
+        task_seeds, sp = _int_list(f"{where}.seeds", t.get("seeds", seeds))
+        p += sp
+        for w in ws:
+            try:
+                wname = parse_weighting(w).name
+            except GaitrefError as e:
+                p.append(f"{where}: {e}")
+                continue
+            runs += [RunSpec(task, wname, s) for s in task_seeds]
+    extra = raw.get("extra", [])
+    if not isinstance(extra, list):
+        p.append("extra must be a list of [[extra]] tables")
+        extra = []
+    for i, e in enumerate(extra):
+        where = f"extra[{i}]"
+        if not isinstance(e, dict):
+            p.append(f"{where} must be a table")
+            continue
+        p += _unknown(where, e, EXTRA_KEYS)
+        task = tasks.get(e.get("task"))
+        if task is None:
+            p.append(f"{where}.task must name one of [tasks] ({', '.join(tasks) or 'none'}), got {e.get('task')!r}")
+            continue
+        w = e.get("weighting", "ada")
+        if w != BEST_DM:
+            try:
+                w = parse_weighting(str(w)).name
+            except GaitrefError as err:
+                p.append(f"{where}: {err} (or {BEST_DM})")
+                continue
+        extra_seeds, sp = _int_list(f"{where}.seeds", e.get("seeds", seeds))
+        p += sp
+        runs += [RunSpec(task, w, s) for s in extra_seeds]
+    names = [r.name for r in runs]
+    p += [f"run {n} is listed twice" for n in sorted({n for n in names if names.count(n) > 1})]
+    if p:
+        raise SweepError(f"{what}: " + "; ".join(p))
+    return SweepSpec(robot=robot, preset=preset, samples=samples, minutes=minutes, until_walks=until_walks,
+                     threads=ints["threads"] or 0, envs=ints["envs"], steps=ints["steps"],
+                     eval_interval=ints["eval_interval"], save_interval=ints["save_interval"],
+                     hidden=tuple(hidden) if hidden else None, references=refs, runs=tuple(runs), text=text,
+                     base_dir=base_dir)
+
+
+def read_sweep(path: str | Path) -> SweepSpec:
+    """Read a sweep file (see :func:`parse_sweep`)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SweepError(f"sweep file {path} does not exist") from None
+    except IsADirectoryError:
+        raise SweepError(f"sweep file {path} is a folder, not a .toml file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SweepError(f"cannot read sweep file {path}: {e}") from None
+    return parse_sweep(text, path.resolve().parent, what=f"sweep file {path}")
+
+
+def train_config(spec: SweepSpec, run: RunSpec, threads: int):  # noqa: ANN201  (rl.config.TrainConfig)
+    """The :class:`rl.config.TrainConfig` of one run: the preset, the sweep's overrides, the run's task,
+    weighting and seed, and ``iterations`` enough for the sample budget."""
+    from rl.presets import preset_config
+
+    base = preset_config(spec.preset)
+    env = replace(base.env, target=run.task.target, weighting=run.weighting, threads=threads,
+                  **({"num_envs": spec.envs} if spec.envs else {}))
+    ppo = replace(base.ppo, **({"num_steps_per_env": spec.steps} if spec.steps else {}),
+                  **({"actor_hidden": spec.hidden, "critic_hidden": spec.hidden} if spec.hidden else {}))
+    iterations = max(1, math.ceil(spec.samples / (env.num_envs * ppo.num_steps_per_env)))
+    return replace(base, env=env, ppo=ppo, iterations=iterations, seed=run.seed,
+                   eval_interval=spec.eval_interval or base.eval_interval,
+                   save_interval=spec.save_interval or min(base.save_interval, 20))
+
+
+def reference_path(spec: SweepSpec, folder: Path, name: str) -> Path:
+    """Where reference ``name`` of the sweep is read from."""
+    r = spec.references[name]
+    if "file" in r:
+        p = Path(r["file"])
+        return p if p.is_absolute() else spec.base_dir / p
+    return folder / "references" / f"{name}.npz"
+
+
+def make_references(spec: SweepSpec, folder: Path, say: Callable[[str], None]) -> None:
+    """Make every reference the sweep describes by parameters (skipping those already made); check the files."""
+    from gaitref import reference
+    from gaitref.gait import GaitParams
+    from gaitref.robot import load_robot
+
+    robot = None
+    for name, r in spec.references.items():
+        path = reference_path(spec, folder, name)
+        if "file" in r or path.exists():
+            reference.load(path)  # a clear error now, not in the middle of the sweep
+            continue
+        robot = robot or load_robot(spec.robot)
+        args = {("step_period" if k == "period" else k): v for k, v in r.items()}
+        if "cycles" in args:
+            args["cycles"] = int(args["cycles"])
+        ref = reference.make_reference(robot, GaitParams.for_robot(robot.spec.gait_defaults, **args))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        reference.save(ref, path)
+        say(f"made reference {name} ({path})")
+
+
+def open_sweep(spec: SweepSpec, folder: Path) -> None:
+    """Create the sweep folder, or check that an existing one was started from the same spec."""
+    folder = Path(folder)
+    stored = folder / "sweep.toml"
+    if stored.exists():
+        if stored.read_text() != spec.text:
+            raise SweepError(f"{folder} was started from another sweep file ({stored} differs): resume it with "
+                             "that file, or choose another --out")
+        return
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise SweepError(f"{folder} exists and is not a sweep folder (no sweep.toml): choose another --out")
+    from gaitref.atomic import check_creatable_folder, write_text_atomic
+
+    check_creatable_folder(folder, what="sweep folder")
+    (folder / "runs").mkdir(parents=True, exist_ok=True)
+    write_text_atomic(stored, spec.text)
+
+
+def run_state(run_dir: Path) -> str:
+    """``done`` (final evaluation written), ``trained`` (policy exported), ``partial`` (checkpoints), or ``new``."""
+    from rl.train import checkpoints
+
+    if (run_dir / FINAL_EVAL).exists():
+        return "done"
+    if (run_dir / "policy.json").exists():
+        return "trained"
+    if run_dir.is_dir() and checkpoints(run_dir):
+        return "partial"
+    return "new"
+
+
+def best_performance(run_dir: Path) -> float:
+    """The best mean episode Performance in a run's ``progress.csv`` (-inf if none)."""
+    from rl.curves import read_progress
+
+    try:
+        perf = read_progress(run_dir).get("performance", [])
+    except GaitrefError:
+        return -math.inf
+    return max(perf, default=-math.inf)
+
+
+def resolve(spec: SweepSpec, folder: Path, run: RunSpec) -> RunSpec:
+    """``run`` with :data:`BEST_DM` replaced by the task's dm* weighting of best Performance among the
+    sweep's finished runs of that task (an error if there is none yet)."""
+    if run.weighting != BEST_DM:
+        return run
+    best, best_w = -math.inf, None
+    for other in spec.runs:
+        if other.task == run.task and other.weighting.startswith("dm") and other.weighting != BEST_DM:
+            d = folder / "runs" / other.name
+            if run_state(d) == "done" and (perf := best_performance(d)) > best:
+                best, best_w = perf, other.weighting
+    if best_w is None:
+        raise SweepError(f"{run.name}: no finished dm* run of task {run.task.name} to pick the best weighting from")
+    return replace(run, weighting=best_w)
+
+
+def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
+            notify: Callable[[str], None] | None = None,
+            on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None) -> dict[str, Any]:
+    """Train (or resume, or finish) one run of the sweep and evaluate its final policy.
+
+    Returns the run's summary: name, state before, and the final evaluation (a WalkReport dict).
+    """
+    from gaitref import reference
+    from rl.evaluate import evaluate
+    from rl.train import checkpoints, export_checkpoint, train
+
+    say = notify or (lambda _t: None)
+    run_dir = folder / "runs" / run.name
+    before = run_state(run_dir)
+    ref_path = reference_path(spec, folder, run.task.reference)
+    ref, robot = reference.load_with_robot(ref_path, None if spec.robot in ("mos", "g1") else spec.robot)
+    cfg = train_config(spec, run, threads)
+    if before == "new":
+        if run_dir.exists():
+            shutil.rmtree(run_dir)  # a run killed before its first checkpoint: nothing to keep
+        say(f"{run.name}: training {cfg.iterations} iterations")
+        train(robot, ref, cfg, run_dir, reference_path=ref_path, on_iteration=on_iteration, notify=say,
+              minutes=spec.minutes, until_walks=spec.until_walks, threads=threads)
+    elif before == "partial":
+        last = checkpoints(run_dir)[0][0]
+        left = cfg.iterations - (last + 1)
+        walked = (run_dir / "walking.json").exists()
+        if left > 0 and not (spec.until_walks and walked):
+            say(f"{run.name}: resuming after iteration {last} for {left} more")
+            saved = json.loads((run_dir / "config.json").read_text())["train"]
+            from rl.config import TrainConfig
+
+            resumed = replace(TrainConfig.from_dict(saved), iterations=left)
+            train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,
+                  notify=say, minutes=spec.minutes, until_walks=spec.until_walks, threads=threads)
+        else:
+            export_checkpoint(robot, ref, run_dir, threads=threads)
+    if before != "done":
+        rep = evaluate(robot, ref, run_dir, FINAL_EVAL_SECONDS)
+        from gaitref.atomic import write_text_atomic
+
+        write_text_atomic(run_dir / FINAL_EVAL, json.dumps(rep.to_dict(), indent=2))
+        say(f"{run.name}: final evaluation: " + ("WALKS" if rep.walks else "does not walk: "
+                                                  + "; ".join(rep.failed_checks)))
+    final = json.loads((run_dir / FINAL_EVAL).read_text())
+    return {"name": run.name, "before": before, "final_eval": final}
+
+
+def selected(spec: SweepSpec, only: str | None) -> list[RunSpec]:
+    """The runs whose name matches the glob ``only`` (all without one); an error if none does."""
+    runs = [r for r in spec.runs if only is None or fnmatch.fnmatchcase(r.name, only)]
+    if not runs:
+        raise SweepError(f"no run of the sweep matches {only!r} (runs: {', '.join(r.name for r in spec.runs)})")
+    return runs
+
+
+def run_sweep(spec: SweepSpec, folder: str | Path, *, only: str | None = None, ray: str | None = None,
+              notify: Callable[[str], None] | None = None,
+              on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None) -> list[dict[str, Any]]:
+    """Run the sweep's runs (those matching ``only``) into ``folder``: one after another in this process,
+    or with ``ray`` (``"local"``: a Ray instance on this machine; ``"auto"`` or ``host:port``: a cluster) as
+    one Ray task per run, each with ``spec.threads`` threads (2 if 0). ``best-dm`` runs wait for their
+    task's dm* runs. Returns the summaries of the runs, in the sweep's order."""
+    folder = Path(folder)
+    say = notify or (lambda _t: None)
+    runs = selected(spec, only)
+    open_sweep(spec, folder)
+    make_references(spec, folder, say)
+    if ray is not None:
+        return _run_with_ray(spec, folder, runs, ray, say)
+    out = []
+    for i, run in enumerate(runs):
+        run = resolve(spec, folder, run)
+        state = run_state(folder / "runs" / run.name)
+        say(f"[{i + 1}/{len(runs)}] {run.name}: " + ("done, skipped" if state == "done" else state))
+        out.append(run_one(spec, folder, run, threads=spec.threads, notify=say, on_iteration=on_iteration))
+    return out
+
+
+def _ray_task(spec_text: str, base_dir: str, folder: str, run: dict[str, Any], threads: int) -> dict[str, Any]:
+    """One run on a Ray worker (the sweep folder must be on a filesystem the worker sees)."""
+    os.environ.setdefault("OMP_NUM_THREADS", str(threads))
+    spec = parse_sweep(spec_text, Path(base_dir))
+    task = next(t.task for t in spec.runs if t.task.name == run["task"])
+    return run_one(spec, Path(folder), RunSpec(task, run["weighting"], run["seed"]), threads=threads)
+
+
+def _run_with_ray(spec: SweepSpec, folder: Path, runs: list[RunSpec], address: str,
+                  say: Callable[[str], None]) -> list[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError:
+        raise SweepError("--ray needs Ray: pip install 'gaitref[sweep]'") from None
+    threads = spec.threads or 2
+    if not ray.is_initialized():
+        try:
+            if address == "local":
+                ray.init(include_dashboard=False, log_to_driver=False)
+            else:
+                ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        except (ConnectionError, RuntimeError, ValueError) as e:
+            raise SweepError(f"cannot connect to Ray at {address!r}: {str(e).splitlines()[0]}") from None
+    remote = ray.remote(num_cpus=threads)(_ray_task)
+    args = (spec.text, str(spec.base_dir), str(folder.resolve()))
+    first = [r for r in runs if r.weighting != BEST_DM]
+    futures = {r.name: remote.remote(*args, {"task": r.task.name, "weighting": r.weighting, "seed": r.seed},
+                                     threads) for r in first}
+    say(f"submitted {len(futures)} runs to Ray ({threads} CPUs each)")
+    results = dict(zip(futures, ray.get(list(futures.values())), strict=True))
+    later = [resolve(spec, folder, r) for r in runs if r.weighting == BEST_DM]
+    futures = {r.name: remote.remote(*args, {"task": r.task.name, "weighting": r.weighting, "seed": r.seed},
+                                     threads) for r in later}
+    results.update(zip(futures, ray.get(list(futures.values())), strict=True))
+    for name, res in results.items():
+        say(f"{name}: {'WALKS' if res['final_eval']['walks'] else 'does not walk'}")
+    order = [resolve(spec, folder, r).name for r in runs]
+    return [results[n] for n in order]
+
+
+def status(spec: SweepSpec, folder: Path) -> list[tuple[str, str]]:
+    """(run name, state) for every run of the sweep (``best-dm`` runs as named before they resolve)."""
+    out = []
+    for r in spec.runs:
+        try:
+            r = resolve(spec, folder, r)
+        except SweepError:
+            pass
+        out.append((r.name, run_state(folder / "runs" / r.name)))
+    return out
