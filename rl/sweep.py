@@ -381,7 +381,8 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
             on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None) -> dict[str, Any]:
     """Train (or resume, or finish) one run of the sweep and evaluate its final policy.
 
-    Returns the run's summary: name, state before, and the final evaluation (a WalkReport dict).
+    Returns the run's summary: name, state before (:func:`run_state`), the final evaluation (a
+    WalkReport dict) and the id of the process that ran it.
     """
     from gaitref import reference
     from rl.evaluate import evaluate
@@ -421,7 +422,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
         say(f"{run.name}: final evaluation: " + ("WALKS" if rep.walks else "does not walk: "
                                                   + "; ".join(rep.failed_checks)))
     final = json.loads((run_dir / FINAL_EVAL).read_text())
-    return {"name": run.name, "before": before, "final_eval": final}
+    return {"name": run.name, "before": before, "final_eval": final, "pid": os.getpid()}
 
 
 def selected(spec: SweepSpec, only: str | None) -> list[RunSpec]:

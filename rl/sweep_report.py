@@ -1,0 +1,443 @@
+"""The report of a sweep, from its run folders alone: a table, learning curves, filmstrips, the paper's claims.
+
+:func:`write_report` reads ``SWEEP/sweep.toml`` and every ``SWEEP/runs/<task>_<weighting>_s<seed>/``
+(``progress.csv``, ``walking.json``, ``final_eval.json``, the policy) and writes into an output folder:
+
+- ``reproduction.md``: one table row per run, the figures, and each of the paper's claims with a
+  verdict computed from the table (:func:`claims`);
+- ``reproduction_curves_1.png`` / ``_2.png``: Performance and Imitation vs samples for tasks 1.x and
+  2.x (2.1 = 1.2), one line per strategy (the paper's Figs. 6 and 7);
+- ``reproduction_weights.png``: mean r^P, r^I and w^P per step over training, Ada, tasks 1.1 and 2.2 (Fig. 8);
+- ``reproduction_filmstrip_ada.png`` / ``_ni.png``: rendered frames of the deterministic policies (Figs. 5, 6).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rl.curves import read_progress
+from rl.sweep import FINAL_EVAL, SweepError, read_sweep
+
+STRATEGIES = ("ada", "dm0.2", "dm0.5", "dm0.8", "ni")
+LABELS = {"ada": "Ada", "dm0.2": "DM0.2", "dm0.5": "DM0.5", "dm0.8": "DM0.8", "ni": "NI"}
+#: Tasks of the paper's two figures of curves; NI appears only once per target, so task 2.x borrows 1.x's NI.
+FIGURES = {"1": ("1.1", "1.2", "1.3"), "2": ("1.2", "2.2", "2.3")}
+NI_OF = {"1.1": "1.1", "1.2": "1.2", "1.3": "1.3", "2.2": "1.2", "2.3": "1.2"}
+FINAL_WINDOW = 10  # iterations averaged for the "final" Performance and Imitation
+
+
+@dataclass
+class RunResult:
+    """What the report needs of one finished run."""
+
+    name: str
+    task: str
+    weighting: str
+    seed: int
+    progress: dict[str, list[float]]
+    final_eval: dict[str, Any]
+    walked: dict[str, Any] | None
+    path: Path
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def samples(self) -> list[float]:
+        return self.progress["samples"]
+
+    def best(self, key: str) -> float:
+        vals = [v for v in self.progress[key] if not math.isnan(v)]
+        return max(vals) if vals else math.nan
+
+    def final(self, key: str) -> float:
+        vals = [v for v in self.progress[key][-FINAL_WINDOW:] if not math.isnan(v)]
+        return sum(vals) / len(vals) if vals else math.nan
+
+
+def parse_run_name(name: str) -> tuple[str, str, int]:
+    """``"1.1_dm0.5_s2"`` -> ``("1.1", "dm0.5", 2)``."""
+    try:
+        task, weighting, seed = name.rsplit("_", 2)
+        if not seed.startswith("s"):
+            raise ValueError
+        return task, weighting, int(seed[1:])
+    except ValueError:
+        raise SweepError(f"{name} is not a sweep run name (<task>_<weighting>_s<seed>)") from None
+
+
+def collect(sweep: Path) -> list[RunResult]:
+    """The finished runs of a sweep folder (those with a final evaluation), in name order."""
+    sweep = Path(sweep)
+    if not (sweep / "sweep.toml").is_file():
+        raise SweepError(f"{sweep} is not a sweep folder (no sweep.toml)")
+    out = []
+    for d in sorted((sweep / "runs").iterdir() if (sweep / "runs").is_dir() else []):
+        if not (d / FINAL_EVAL).is_file():
+            continue
+        task, weighting, seed = parse_run_name(d.name)
+        try:
+            final = json.loads((d / FINAL_EVAL).read_text())
+            walked = json.loads((d / "walking.json").read_text())["time_to_walk"] if (d / "walking.json").exists() \
+                else None
+        except (OSError, ValueError, KeyError) as e:
+            raise SweepError(f"{d}: damaged run files ({e})") from None
+        out.append(RunResult(d.name, task, weighting, seed, read_progress(d), final, walked, d))
+    if not out:
+        raise SweepError(f"{sweep} has no finished run yet (see gaitref sweep status {sweep})")
+    return out
+
+
+def _order(weighting: str) -> tuple[int, str]:
+    """Sort key of weightings: the paper's order, then the others by name."""
+    return (STRATEGIES.index(weighting) if weighting in STRATEGIES else len(STRATEGIES), weighting)
+
+
+def _fmt(v: float, spec: str) -> str:
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def table(results: list[RunResult]) -> str:
+    """The Markdown table: one row per run."""
+    head = ("| run | walks at (samples / wall) | Performance best / final | Imitation final | achieved vx, vy, wz "
+            "| falls | steps/s (ref) | clearance mm | double support | imitation RMS rad | mean abs torque N m "
+            "| power W (CoT) | L/R stance asymmetry |")
+    rows = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in sorted(results, key=lambda r: (r.task, _order(r.weighting), r.seed)):
+        e = r.final_eval
+        walk = (f"{r.walked['samples'] / 1e6:.2f} M / {r.walked['wall_s']:.0f} s" if r.walked else "did not walk")
+        a = e["achieved"]
+        rows.append(
+            f"| {r.name} | {walk} | {r.best('performance'):.3f} / {r.final('performance'):.3f} "
+            f"| {r.final('imitation'):.3f} | {a[0]:+.2f}, {a[1]:+.2f}, {a[2]:+.2f} | {e['falls']}/{e['envs']} "
+            f"| {e['step_frequency_hz']:.2f} ({e['reference_step_frequency_hz']:.2f}) "
+            f"| {e['swing_clearance_m'] * 1000:.0f} | {e['double_support_fraction'] * 100:.0f} % "
+            f"| {_fmt(e['imitation_rms_rad'], '.3f')} | {e['mean_abs_torque_nm']:.2f} "
+            f"| {_fmt(e.get('mechanical_power_w', math.nan), '.1f')} "
+            f"({_fmt(e.get('cost_of_transport', math.nan), '.2f')}) "
+            f"| {_fmt(e.get('stance_asymmetry', math.nan), '.3f')} |")
+    return "\n".join(rows)
+
+
+def _by(results: list[RunResult], task: str, weighting: str, seed: int | None = None) -> RunResult | None:
+    """The run of ``task`` and ``weighting`` with ``seed`` (default: its lowest seed), or None."""
+    found = [r for r in results if r.task == task and r.weighting == weighting and (seed is None or r.seed == seed)]
+    return min(found, key=lambda r: r.seed) if found else None
+
+
+def plot_curves(results: list[RunResult], tasks: tuple[str, ...], out: Path, title: str) -> Path:
+    """Performance (top) and Imitation (bottom) vs samples, one panel per task, one line per strategy."""
+    from gaitref.plotting import _pyplot, save_figure
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, len(tasks), figsize=(4.3 * len(tasks), 7), squeeze=False)
+    colors = dict(zip(STRATEGIES, ("C0", "C1", "C2", "C3", "C7"), strict=True))
+    for j, task in enumerate(tasks):
+        for w in sorted({r.weighting for r in results}, key=_order):
+            for r in results:
+                if r.weighting != w or r.task != (NI_OF.get(task, task) if w == "ni" else task):
+                    continue
+                x = [s / 1e6 for s in r.samples]
+                first = _by(results, r.task, w) is r
+                ls = "-" if first else "--"
+                label = LABELS.get(w, w) + ("" if first else f" (seed {r.seed})")
+                for i, key in enumerate(("performance", "imitation")):
+                    axes[i, j].plot(x, r.progress[key], ls, color=colors.get(w), lw=1.2, label=label)
+                if r.walked:
+                    axes[0, j].axvline(r.walked["samples"] / 1e6, color=colors.get(w, "k"), ls=":", lw=0.8)
+        axes[0, j].set_title(f"task {task}" + (" (= 2.1)" if task == "1.2" and title.endswith("2") else ""))
+        axes[0, j].axhline(0.5, color="k", ls=":", lw=0.8)
+        for i, name in enumerate(("Performance", "Imitation")):
+            axes[i, j].set_ylabel(name)
+            axes[i, j].set_xlabel("samples [millions]")
+            axes[i, j].grid(alpha=0.3)
+        axes[0, j].legend(fontsize=7)
+    fig.suptitle(title + " (dotted vertical lines: first confirmed walk)")
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def plot_weights(results: list[RunResult], out: Path, tasks: tuple[str, ...]) -> Path:
+    """Fig. 8: mean per-step r^P, r^I and w^P over training of the Ada runs of ``tasks``."""
+    from gaitref.plotting import _pyplot, save_figure
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for task in tasks:
+        r = _by(results, task, "ada")
+        if r is None:
+            continue
+        x = [s / 1e6 for s in r.samples]
+        for ax, key in zip(axes, ("performance_step", "imitation_step", "omega_mean"), strict=True):
+            ax.plot(x, r.progress[key], lw=1.2, label=f"task {task}")
+    for ax, name in zip(axes, ("(a) mean performance reward $r^P$ / dt", "(b) mean imitation reward $r^I$ / dt",
+                               "(c) mean $\\omega^P$"), strict=True):
+        ax.set_title(name)
+        ax.set_xlabel("samples [millions]")
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def filmstrip_frames(run: RunResult, *, count: int = 6, start_s: float = 2.0, every_s: float = 0.2,
+                     size_px: int = 200) -> list[Any]:
+    """``count`` rendered frames of the run's deterministic policy (one robot, from the reference state),
+    every ``every_s`` from ``start_s`` on, from the scene's tracking camera."""
+    import mujoco
+
+    from gaitref import reference
+    from gaitref.video import VideoRecorder
+    from rl.evaluate import evaluate
+
+    cfg = json.loads((run.path / "config.json").read_text())
+    ref, robot = reference.load_with_robot(cfg["reference_path"])
+    frames: list[Any] = []
+    recorder: VideoRecorder | None = None
+    first = None
+
+    def cb(env, k: int) -> None:  # noqa: ANN001
+        nonlocal recorder, first
+        if recorder is None:
+            recorder = VideoRecorder(env.model, run.path / "unused.mp4", env.dt, width=size_px, height=size_px,
+                                     fps=max(1, round(1.0 / every_s)))
+            first = int(round(start_s / env.dt))
+        if k >= first and len(recorder.frames) < count:
+            data = env.batch.get_data(0)
+            mujoco.mj_forward(env.model, data)
+            recorder(env.model, data, k - first)
+
+    evaluate(robot, ref, run.path, start_s + count * every_s + 0.1, envs=1, frame_callback=cb)
+    if recorder is not None:
+        frames = recorder.finish()
+    return frames
+
+
+def plot_filmstrip(rows: list[tuple[str, list[Any]]], out: Path, title: str) -> Path:
+    """One row of frames per (label, frames)."""
+    import numpy as np
+
+    from gaitref.plotting import _pyplot, save_figure
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(rows), 1, figsize=(12, 2.2 * len(rows)), squeeze=False)
+    for ax, (label, frames) in zip(axes[:, 0], rows, strict=True):
+        if frames:
+            gap = np.full((frames[0].shape[0], 4, 3), 255, dtype=frames[0].dtype)
+            ax.imshow(np.concatenate([x for f in frames for x in (f, gap)][:-1], axis=1))
+        ax.set_ylabel(label, rotation=0, ha="right", va="center", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One of the paper's claims and what this sweep says about it."""
+
+    text: str
+    verdict: str  # "holds", "does not hold" or "inconclusive"
+    evidence: str
+
+
+def _seed_noise(results: list[RunResult]) -> float:
+    """The largest |final Performance(seed 1) - (seed 2)| over runs that have both (0 if none)."""
+    gaps = []
+    for r in results:
+        if r.seed == 1:
+            other = _by(results, r.task, r.weighting, 2)
+            if other is not None:
+                gaps.append(abs(r.final("performance") - other.final("performance")))
+    return max(gaps, default=0.0)
+
+
+def claims(results: list[RunResult]) -> list[Claim]:
+    """The paper's claims, each judged on this sweep's seed-1 runs (seed 2 gives the noise margin)."""
+    out = []
+    noise = _seed_noise(results)
+    tasks = sorted({r.task for r in results if r.weighting == "ada" and r.seed == 1})
+    wins, losses, close, detail = 0, 0, 0, []
+    best_dm = {}
+    for t in tasks:
+        ada = _by(results, t, "ada")
+        dms = [r for w in ("dm0.2", "dm0.5", "dm0.8") if (r := _by(results, t, w))]
+        if ada is None or not dms:
+            continue
+        best = max(dms, key=lambda r: r.final("performance"))
+        best_dm[t] = best.weighting
+        diff = ada.final("performance") - best.final("performance")
+        detail.append(f"{t}: Ada {ada.final('performance'):.3f} vs {LABELS[best.weighting]} "
+                      f"{best.final('performance'):.3f}")
+        if abs(diff) <= noise:
+            close += 1
+        elif diff > 0:
+            wins += 1
+        else:
+            losses += 1
+    n = wins + losses + close
+    if n:
+        verdict = ("holds" if wins > n / 2 and losses == 0 else "does not hold" if losses > n / 2
+                   else "inconclusive")
+        out.append(Claim(
+            "AdaMimic outperforms the DeepMimic formulation (final Performance, against the best fixed weight "
+            "of each task)", verdict,
+            f"Ada ahead on {wins}, behind on {losses}, within the seed noise ({noise:.3f}) on {close} of {n} tasks; "
+            + "; ".join(detail)))
+    if len(best_dm) >= 2:
+        distinct = sorted(set(best_dm.values()))
+        out.append(Claim(
+            "The best DeepMimic weight changes with the reference and target (Ada needs no such tuning)",
+            "holds" if len(distinct) > 1 else "does not hold",
+            "best fixed weight per task: " + ", ".join(f"{t} {LABELS[w]}" for t, w in best_dm.items())))
+    ni_detail, unreasonable, ni_n = [], 0, 0
+    for t in ("1.1", "1.2", "1.3"):
+        ni, ada = _by(results, t, "ni"), _by(results, t, "ada")
+        if ni is None or ada is None:
+            continue
+        ni_n += 1
+        e, ea = ni.final_eval, ada.final_eval
+        f_ref = e["reference_step_frequency_hz"]
+        off = (e["falls"] > 0 or abs(e["step_frequency_hz"] - f_ref) > 0.3 * f_ref
+               or e["swing_clearance_m"] < 0.5 * e["reference_swing_height_m"])
+        unreasonable += off
+        ni_detail.append(f"{t}: NI {e['step_frequency_hz']:.1f} steps/s, {e['swing_clearance_m'] * 1000:.0f} mm, "
+                         f"imitation RMS {e['imitation_rms_rad']:.2f} rad, {e['falls']} falls (Ada "
+                         f"{ea['step_frequency_hz']:.1f}, {ea['swing_clearance_m'] * 1000:.0f} mm, "
+                         f"{ea['imitation_rms_rad']:.2f} rad)")
+    if ni_n:
+        out.append(Claim(
+            "Without imitation (NI) the robot does not learn a reasonable gait (step rhythm or clearance far "
+            "from the reference's, or falls)",
+            "holds" if unreasonable == ni_n else "does not hold" if unreasonable == 0 else "inconclusive",
+            f"{unreasonable} of {ni_n} NI policies step off the reference's rhythm/clearance or fall; "
+            + "; ".join(ni_detail)))
+    fig8 = []
+    for t in ("1.1", "2.2"):
+        r = _by(results, t, "ada")
+        if r is None:
+            continue
+        w, im = r.progress["omega_mean"], r.progress["imitation_step"]
+        k = max(1, len(w) // 10)
+        early, late = sum(w[:k]) / k, sum(w[-k:]) / k
+        peak = max(im)
+        fig8.append((t, early < late, im[-1] < 0.9 * peak, early, late, peak, sum(im[-k:]) / k))
+    if fig8:
+        ok = all(a and b for _, a, b, *_ in fig8)
+        out.append(Claim(
+            "Imitation is encouraged first (low w^P); as the performance reward grows, w^P rises and the "
+            "imitation reward slowly decreases (Fig. 8)",
+            "holds" if ok else "does not hold" if not any(a for _, a, *_ in fig8) else "inconclusive",
+            "; ".join(f"{t}: mean w^P {e:.2f} in the first tenth -> {la:.2f} in the last; r^I peak {p:.3f} -> "
+                      f"{f:.3f}" for t, _, _, e, la, p, f in fig8)))
+    hi = [r for r in results if r.final("performance") > 0.5]
+    if hi:
+        from gaitref.walking import WalkCriterion
+
+        c = WalkCriterion()
+        on = [r for r in hi if all(abs(a - t) <= tol for a, t, tol in zip(
+            r.final_eval["achieved"], r.final_eval["target"],
+            (c.velocity_tol(r.final_eval["target"][0]), c.velocity_tol(r.final_eval["target"][1]), c.yaw_rate_tol),
+            strict=True))]
+        out.append(Claim(
+            "A Performance above 0.5 means the robot is going to achieve the target",
+            "holds" if len(on) == len(hi) else "does not hold" if len(on) < len(hi) / 2 else "inconclusive",
+            f"{len(on)} of {len(hi)} runs with final Performance > 0.5 track the target within the walking "
+            f"criterion's velocity tolerances in their final evaluation ({', '.join(r.name for r in hi)})"))
+    return out
+
+
+def write_report(sweep: str | Path, out: str | Path, *, filmstrips: bool = True) -> list[Path]:
+    """Write ``reproduction.md`` and its figures for the sweep folder into ``out``; returns the files written."""
+    sweep, out = Path(sweep), Path(out)
+    results = collect(sweep)
+    spec = read_sweep(sweep / "sweep.toml")
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    tasks_all = sorted({r.task for r in results})
+    groups = [(key, tuple(t for t in tasks if t in tasks_all)) for key, tasks in FIGURES.items()]
+    covered = {t for _, tasks in groups for t in tasks}
+    groups.append(("other", tuple(t for t in tasks_all if t not in covered)))
+    for key, tasks in groups:
+        if tasks:
+            written.append(plot_curves(results, tasks, out / f"reproduction_curves_{key}.png",
+                                       f"Learning curves, tasks {key + '.x' if key in FIGURES else ', '.join(tasks)}"))
+    ada_tasks = [t for t in tasks_all if _by(results, t, "ada")]
+    if ada_tasks:
+        fig8 = tuple(t for t in ("1.1", "2.2") if t in ada_tasks) or tuple(ada_tasks)
+        written.append(plot_weights(results, out / "reproduction_weights.png", fig8))
+    if filmstrips:
+        for w in ("ada", "ni"):
+            rows = [(f"task {t}", filmstrip_frames(r)) for t in tasks_all if (r := _by(results, t, w))]
+            if rows:
+                written.append(plot_filmstrip(rows, out / f"reproduction_filmstrip_{w}.png",
+                                              f"{LABELS[w]} gaits, deterministic policy, every 0.2 s"))
+    md = markdown(spec, results, [p.name for p in written], sweep)
+    from gaitref.atomic import write_text_atomic
+
+    written.append(write_text_atomic(out / "reproduction.md", md))
+    return written
+
+
+def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Path) -> str:
+    """The text of ``reproduction.md``."""
+    per_it = results[0].samples[0] if results[0].samples else 0
+    wall = [r.progress["wall_s"][-1] for r in results]
+    lines = [
+        "# Reproducing the paper's experiments",
+        "",
+        "Generated by `gaitref sweep report SWEEP` from the run folders of a sweep of "
+        "`examples/paper_grid.toml` (`gaitref sweep run examples/paper_grid.toml --out SWEEP`); do not edit by hand.",
+        "",
+        f"Setting: robot {spec.robot}, `{spec.preset}` preset, {spec.samples:,} samples per run "
+        f"({int(per_it):,} per iteration), {'stopped at the first walk' if spec.until_walks else 'no early stop'}; "
+        f"{len(results)} of the sweep's {len(spec.runs)} runs finished; wall time per run "
+        f"{min(wall) / 60:.1f}-{max(wall) / 60:.1f} min (mean {sum(wall) / len(wall) / 60:.1f}), "
+        f"{sum(wall) / 3600:.2f} h in all. Final evaluation of each policy: deterministic, 16 robots for 20 s "
+        "from the reference state at random phases (`gaitref eval`'s). *Performance* and *Imitation* are the "
+        "paper's curves: mean episode sums of r^P and r^I; final = mean of the last "
+        f"{FINAL_WINDOW} iterations.",
+        "",
+        "## Runs",
+        "",
+        table(results),
+        "",
+        "## The paper's claims",
+        "",
+    ]
+    for c in claims(results):
+        lines += [f"- **{c.text}**: **{c.verdict}**. {c.evidence}.", ""]
+    lines += [
+        "## Differences from the paper's setting",
+        "",
+        f"- **Budget.** The paper trains 1000 iterations of 4096 robots x 96 steps (393 M samples) per run on a "
+        f"GPU; here each run has {spec.samples / 1e6:.1f} M samples ({spec.samples / 393.216e6 * 100:.1f} % of that) "
+        "on a 2-core CPU, so the claims are judged early in learning, where the paper's curves are still rising.",
+        "- **Simulator and model.** MuJoCo (`mujoco.batch`, 5 ms physics, 4 solver iterations) instead of Isaac "
+        "Gym; MOS modelled from published specs (gaitref's model 0.3: the legs collide with each other, servo "
+        "torque-speed envelopes), not the authors' URDF.",
+        f"- **Training settings.** The `{spec.preset}` preset (`docs/training.md` lists its differences from "
+        "the paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
+        "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6.",
+        "- **Walks.** Time-to-walk uses gaitref's walking criterion (`docs/training.md`): velocity within "
+        "tolerance, no falls, the reference's step rhythm and clearance; the paper judges by Performance > 0.5.",
+        "",
+        "## Figures",
+        "",
+    ]
+    captions = {
+        "reproduction_curves_1.png": "Tasks 1.1-1.3 (same reference, different targets), like the paper's Fig. 6.",
+        "reproduction_curves_2.png": "Tasks 2.1-2.3 (different references, same target), like the paper's Fig. 7.",
+        "reproduction_curves_other.png": "The sweep's other tasks.",
+        "reproduction_weights.png": "Mean per-step r^P, r^I and w^P of Ada on tasks 1.1 and 2.2, like Fig. 8.",
+        "reproduction_filmstrip_ada.png": "Ada gaits (Fig. 6 of the paper's snapshots).",
+        "reproduction_filmstrip_ni.png": "NI gaits (the paper's Fig. 5).",
+    }
+    for f in figures:
+        lines += [f"![{f}]({f})", "", captions.get(f, ""), ""]
+    return "\n".join(lines).rstrip() + "\n"
+

@@ -1,0 +1,237 @@
+"""Sweeps (rl.sweep, rl.sweep_report, `gaitref sweep`): the spec, the runner, resuming, Ray, the report."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rl.sweep import BEST_DM, SweepError, parse_sweep, read_sweep, run_state, run_sweep, train_config
+
+TINY = """
+robot = "mos"
+samples = 192
+envs = 16
+steps = 4
+hidden = [8, 8]
+eval_interval = 1
+save_interval = 1
+[references.r]
+vx = 0.4
+cycles = 3
+[tasks.t]
+reference = "r"
+target = [0.4, 0.0, 0.0]
+weightings = {weightings}
+"""
+
+
+def tiny(weightings: str = '["ada", "dm0.5"]', extra: str = "") -> str:
+    return TINY.replace("{weightings}", weightings) + extra
+
+
+def write_spec(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "sweep.toml"
+    p.write_text(text)
+    return p
+
+
+def rows(run: Path) -> list[dict[str, str]]:
+    return list(csv.DictReader((run / "progress.csv").open()))
+
+
+def test_the_paper_grid_is_23_runs_plus_4_second_seeds():
+    spec = read_sweep(Path(__file__).parents[1] / "examples" / "paper_grid.toml")
+    first = [r for r in spec.runs if r.seed == 1]
+    assert len(first) == 23
+    by_task = {t: sorted(r.weighting for r in first if r.task.name == t) for t in ("1.1", "1.2", "1.3", "2.2", "2.3")}
+    assert by_task["1.1"] == by_task["1.2"] == by_task["1.3"] == ["ada", "dm0.2", "dm0.5", "dm0.8", "ni"]
+    assert by_task["2.2"] == by_task["2.3"] == ["ada", "dm0.2", "dm0.5", "dm0.8"]
+    targets = {r.task.name: r.task.target for r in first}
+    assert targets == {"1.1": (0.4, 0, 0), "1.2": (0.6, 0, 0), "1.3": (0.5, 0.2, -1.0), "2.2": (0.6, 0, 0),
+                       "2.3": (0.6, 0, 0)}
+    refs = {r.task.name: spec.references[r.task.reference]["vx"] for r in first}
+    assert refs == {"1.1": 0.4, "1.2": 0.4, "1.3": 0.4, "2.2": 0.15, "2.3": -0.4}
+    second = [(r.task.name, r.weighting) for r in spec.runs if r.seed == 2]
+    assert sorted(second) == [("1.1", "ada"), ("1.1", BEST_DM), ("2.3", "ada"), ("2.3", BEST_DM)]
+    cfg = train_config(spec, first[0], threads=0)
+    assert cfg.iterations * cfg.env.num_envs * cfg.ppo.num_steps_per_env >= spec.samples  # the budget, in samples
+    assert (cfg.iterations - 1) * cfg.env.num_envs * cfg.ppo.num_steps_per_env < spec.samples
+    assert cfg.preset == "default" and cfg.env.weighting == "ada"
+
+
+@pytest.mark.parametrize(("text", "match"), [
+    (tiny().replace("samples = 192", "samples = 0"), "samples"),
+    (tiny() + "\nbogus = 1\n", "unknown key 'bogus'"),
+    (tiny('["ada", "dm7"]'), "unknown weighting 'dm7'"),
+    (tiny().replace('reference = "r"', 'reference = "nope"'), "must name one of"),
+    (tiny().replace("target = [0.4, 0.0, 0.0]", "target = [0.4]"), "target must be"),
+    (tiny().replace("vx = 0.4", "vx = 'fast'"), "must be a number"),
+    (tiny('["ada", "ada"]'), "listed twice"),
+    (tiny(extra='\n[[extra]]\ntask = "zz"\n'), "extra\\[0\\].task"),
+    ("robot = [", "not valid TOML"),
+])
+def test_bad_sweep_files_are_one_error_naming_the_problem(tmp_path, text, match):
+    with pytest.raises(SweepError, match=match):
+        parse_sweep(text, tmp_path)
+
+
+def test_all_problems_of_a_sweep_file_at_once(tmp_path):
+    text = tiny('["ada", "dm7"]').replace("samples = 192", "samples = -1") + "\nbogus = 1\n"
+    with pytest.raises(SweepError) as e:
+        parse_sweep(text, tmp_path)
+    assert "samples" in str(e.value) and "dm7" in str(e.value) and "bogus" in str(e.value)
+
+
+def test_sweep_runs_every_run_skips_finished_ones_and_picks_the_best_dm(tmp_path):
+    extra = '\n[[extra]]\ntask = "t"\nweighting = "best-dm"\nseeds = [2]\n'
+    spec = parse_sweep(tiny('["ada", "dm0.2", "dm0.5"]', extra), tmp_path)
+    out = tmp_path / "sw"
+    results = run_sweep(spec, out)
+    best = max(("dm0.2", "dm0.5"), key=lambda w: max(float(r["performance"]) for r in rows(out / "runs" /
+                                                                                         f"t_{w}_s1")))
+    assert [r["name"] for r in results] == ["t_ada_s1", "t_dm0.2_s1", "t_dm0.5_s1", f"t_{best}_s2"]
+    for r in results:
+        run = out / "runs" / r["name"]
+        assert run_state(run) == "done"
+        assert [int(x["iteration"]) for x in rows(run)] == [0, 1, 2]  # 192 samples = 3 iterations of 16 x 4
+        cfg = json.loads((run / "config.json").read_text())["train"]
+        assert cfg["env"]["weighting"] == r["name"].split("_")[1] and cfg["seed"] == int(r["name"][-1])
+        ev = json.loads((run / "final_eval.json").read_text())
+        assert ev["seconds"] == 20.0 and ev["envs"] == 16 and "mechanical_power_w" in ev
+    assert (out / "sweep.toml").read_text() == spec.text
+    stamps = {p: p.stat().st_mtime_ns for p in out.rglob("progress.csv")}
+    again = run_sweep(spec, out)  # everything done: nothing retrained
+    assert [r["before"] for r in again] == ["done"] * 4
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("progress.csv")} == stamps
+
+
+def test_an_interrupted_sweep_resumes_the_interrupted_run_for_the_rest_of_its_budget(tmp_path):
+    from rl.train import Interrupted
+
+    spec = parse_sweep(tiny('["ada"]').replace("samples = 192", "samples = 320"), tmp_path)  # 5 iterations
+    out = tmp_path / "sw"
+
+    def ctrl_c(row, done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted):
+        run_sweep(spec, out, on_iteration=ctrl_c)
+    run = out / "runs" / "t_ada_s1"
+    assert run_state(run) == "partial"
+    assert [int(x["iteration"]) for x in rows(run)] == [0, 1]
+    (res,) = run_sweep(spec, out)
+    assert res["before"] == "partial" and run_state(run) == "done"
+    assert [int(x["iteration"]) for x in rows(run)] == [0, 1, 2, 3, 4]
+
+
+def test_a_run_folder_without_checkpoint_starts_over_and_a_trained_run_is_only_evaluated(tmp_path):
+    spec = parse_sweep(tiny('["ada", "dm0.5"]'), tmp_path)
+    out = tmp_path / "sw"
+    run_sweep(spec, out, only="t_ada_*")
+    ada = out / "runs" / "t_ada_s1"
+    (ada / "final_eval.json").unlink()  # stopped after its export, before the evaluation
+    junk = out / "runs" / "t_dm0.5_s1"
+    junk.mkdir()
+    (junk / "progress.csv").write_text("garbage")  # killed before its first checkpoint
+    assert run_state(ada) == "trained" and run_state(junk) == "new"
+    stamp = (ada / "progress.csv").stat().st_mtime_ns
+    before = [r["before"] for r in run_sweep(spec, out)]
+    assert before == ["trained", "new"]
+    assert (ada / "progress.csv").stat().st_mtime_ns == stamp and (ada / "final_eval.json").exists()
+    assert [int(x["iteration"]) for x in rows(junk)] == [0, 1, 2]
+
+
+def test_a_sweep_folder_is_only_resumed_with_its_own_spec(tmp_path):
+    out = tmp_path / "sw"
+    spec = parse_sweep(tiny('["ada"]'), tmp_path)
+    run_sweep(spec, out)
+    other = parse_sweep(tiny('["ada"]').replace("vx = 0.4", "vx = 0.3"), tmp_path)
+    with pytest.raises(SweepError, match="another sweep file"):
+        run_sweep(other, out)
+    with pytest.raises(SweepError, match="no run of the sweep matches"):
+        run_sweep(spec, out, only="x*")
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "file").write_text("x")
+    with pytest.raises(SweepError, match="not a sweep folder"):
+        run_sweep(spec, tmp_path / "full")
+
+
+def test_cli_sweep_run_status_report_and_errors(tmp_path, cli):
+    spec = write_spec(tmp_path, tiny('["ada", "ni"]'))
+    out = tmp_path / "sw"
+    code, text, err = cli(["sweep", "run", spec, "--out", out])
+    assert code == 0, err
+    assert "2 runs finished" in text
+    code, text, _ = cli(["sweep", "status", out])
+    assert code == 0 and "t_ada_s1  done" in text and "t_ni_s1   done" in text
+    rep = tmp_path / "report"
+    res = subprocess.run([sys.executable, "-m", "gaitref_cli.main", "sweep", "report", str(out), "--out", str(rep)],
+                         capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})  # GL before MuJoCo
+    assert res.returncode == 0, res.stderr
+    md = (rep / "reproduction.md").read_text()
+    assert "| t_ada_s1 | did not walk |" in md and "| t_ni_s1 |" in md
+    assert "192 samples per run" in md and "2 of the sweep's 2 runs finished" in md
+    for f in ("reproduction_curves_other.png", "reproduction_weights.png", "reproduction_filmstrip_ada.png",
+              "reproduction_filmstrip_ni.png"):
+        assert (rep / f).stat().st_size > 5_000, f
+        assert f"]({f})" in md
+    for argv, match in ((["sweep", "run", tmp_path / "none.toml", "--out", out], "does not exist"),
+                        (["sweep", "status", rep], "not a sweep folder"),
+                        (["sweep", "report", rep, "--out", rep], "not a sweep folder")):
+        code, _, err = cli(argv)
+        assert code == 2 and match in err and len(err.strip().splitlines()) == 1
+
+
+def test_report_claims_are_judged_from_the_runs():
+    from rl.sweep_report import RunResult, claims
+
+    def run(task, w, seed, perf, *, step_hz=3.3, clearance=0.03, falls=0, vx=0.4):
+        n, h = 20, 10
+        prog = {"samples": [float(i) for i in range(n)], "performance": [perf] * n, "imitation": [0.3] * n,
+                "omega_mean": [0.2] * h + [0.9] * h, "imitation_step": [0.5] * h + [0.3] * h,
+                "performance_step": [0.5] * n, "wall_s": [1.0] * n}
+        ev = {"achieved": [vx, 0.0, 0.0], "target": [0.4, 0.0, 0.0], "falls": falls, "envs": 16,
+              "step_frequency_hz": step_hz, "reference_step_frequency_hz": 3.33, "swing_clearance_m": clearance,
+              "reference_swing_height_m": 0.04, "imitation_rms_rad": 0.1}
+        return RunResult(f"{task}_{w}_s{seed}", task, w, seed, prog, ev, None, Path("."))
+
+    results = [run("1.1", "ada", 1, 0.7), run("1.1", "dm0.2", 1, 0.3), run("1.1", "dm0.5", 1, 0.5),
+               run("1.1", "dm0.8", 1, 0.4), run("1.1", "ni", 1, 0.6, step_hz=12.0, clearance=0.005),
+               run("2.2", "ada", 1, 0.6), run("2.2", "dm0.2", 1, 0.2), run("2.2", "dm0.5", 1, 0.3),
+               run("2.2", "dm0.8", 1, 0.55, vx=0.1)]
+    def verdict(found, start):
+        (v,) = [c.verdict for c in found if c.text.startswith(start)]
+        return v
+
+    found = claims(results)
+    assert verdict(found, "AdaMimic outperforms the DeepMimic formulation") == "holds"
+    assert verdict(found, "The best DeepMimic weight changes") == "holds"
+    assert verdict(found, "Without imitation (NI)") == "holds"
+    assert verdict(found, "Imitation is encouraged first") == "holds"
+    assert verdict(found, "A Performance above 0.5") == "inconclusive"  # dm0.8 on 2.2: Performance 0.55 at vx 0.1
+    # a second seed of Ada far from the first makes the comparison fall within the noise
+    noisy = [*results, run("1.1", "ada", 2, 0.1), run("2.2", "ada", 2, 0.0)]
+    assert verdict(claims(noisy), "AdaMimic outperforms") == "inconclusive"
+    worse = [run(r.task, r.weighting, 1, 0.0) if r.weighting == "ada" else r for r in results]
+    assert verdict(claims(worse), "AdaMimic outperforms") == "does not hold"
+
+
+def test_ray_distributes_two_tiny_runs_on_a_local_instance(tmp_path):
+    ray = pytest.importorskip("ray")
+    spec = parse_sweep(tiny('["ada", "dm0.5"]').replace('hidden = [8, 8]', 'hidden = [8, 8]\nthreads = 1'), tmp_path)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        results = run_sweep(spec, tmp_path / "sw", ray="local")
+        pids = {r["name"]: r.get("pid") for r in results}
+    finally:
+        ray.shutdown()
+    assert [r["name"] for r in results] == ["t_ada_s1", "t_dm0.5_s1"]
+    assert all(run_state(tmp_path / "sw" / "runs" / n) == "done" for n in pids)
+    assert all(p is not None and p != os.getpid() for p in pids.values())  # each ran in a Ray worker
