@@ -1,4 +1,4 @@
-"""Figures: a reference like the paper's Fig. 4, and (later) check and learning-curve panels."""
+"""Figures: a reference like the paper's Fig. 4, a gait library's grid, and check panels."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from gaitref.keyframes import APEX, BODY, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from gaitref.library import GaitLibrary
     from gaitref.reference import Reference
 
 COLORS = {BODY: "tab:red", LEFT: "tab:blue", RIGHT: "tab:green"}
@@ -119,4 +120,37 @@ def plot_check(ref: Reference, runs: dict[str, object], fall_height: float, out:
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
+    return save_figure(fig, out)
+
+
+def plot_library(lib: GaitLibrary, out: str | Path) -> Path:
+    """The grid of a gait library: one vx-vy panel per yaw rate, reachable points (dots) and the
+    points IK could not reach (crosses), with the largest all-reachable box outlined."""
+    plt = _pyplot()
+    wz = lib.axes["wz"]
+    cols = min(len(wz), 5)
+    rows = -(-len(wz) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), squeeze=False, sharex=True, sharey=True)
+    box = lib.reachable_box()
+    vx, vy = np.meshgrid(lib.axes["vx"], lib.axes["vy"], indexing="ij")
+    for k, ax in enumerate(axes.ravel()):
+        if k >= len(wz):
+            ax.axis("off")
+            continue
+        ok = lib.reachable[:, :, k]
+        ax.scatter(vx[ok], vy[ok], s=14, color="C2", label="reachable")
+        ax.scatter(vx[~ok], vy[~ok], s=18, marker="x", color="C3", label="IK cannot reach")
+        if box is not None and box["wz"][0] <= wz[k] <= box["wz"][1]:
+            (x0, x1), (y0, y1) = box["vx"], box["vy"]
+            ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", color="k", lw=0.8))
+        ax.set_title(f"wz = {wz[k]:+g} rad/s", fontsize=9)
+        ax.grid(alpha=0.3)
+        if k % cols == 0:
+            ax.set_ylabel("vy [m/s]")
+        if k >= (rows - 1) * cols:
+            ax.set_xlabel("vx [m/s]")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"gait library of {lib.meta['robot']['name']}: {int(lib.reachable.sum())} of {lib.reachable.size} "
+                 "points reachable (dashed: the largest all-reachable box)")
+    fig.tight_layout()
     return save_figure(fig, out)

@@ -22,9 +22,15 @@ def print_summary(title: str, rows: dict[str, str]) -> None:
 
 def make(
     out: Annotated[Path, typer.Option("--out", "-o", help="Reference file to write (.npz); written atomically.")],
-    vx: Annotated[float, typer.Option(help="Commanded forward velocity [m/s].")] = 0.0,
-    vy: Annotated[float, typer.Option(help="Commanded lateral (leftward) velocity [m/s].")] = 0.0,
-    wz: Annotated[float, typer.Option(help="Commanded yaw rate [rad/s], positive to the left.")] = 0.0,
+    vx: Annotated[float | None, typer.Option(help="Commanded forward velocity [m/s]. Default 0.")] = None,
+    vy: Annotated[float | None, typer.Option(help="Commanded lateral (leftward) velocity [m/s]. Default 0.")] = None,
+    wz: Annotated[float | None, typer.Option(help="Commanded yaw rate [rad/s], positive to the left. Default 0.")
+                  ] = None,
+    grid: Annotated[
+        str | None, typer.Option(help="Make a gait library instead: the steady cycle at every point of a command "
+                                      "grid, e.g. 'vx=-0.4:0.6:0.1,vy=-0.2:0.2:0.1,wz=-1:1:0.25' (start:stop:step "
+                                      "or one value per axis; axes left out are 0), built on all cores.")
+    ] = None,
     robot: RobotOpt = "mos",
     period: Annotated[
         float | None, typer.Option(help="Step period [s] (a cycle is two steps). Default: robot's.")
@@ -37,13 +43,34 @@ def make(
     foot_spacing: Annotated[float | None, typer.Option(help="Lateral sole spacing [m]. Default: robot's.")] = None,
     cycles: Annotated[int, typer.Option(help="Gait cycles (two steps each); the first step is a half step.")] = 10,
 ) -> None:
-    """Make a casual gait reference: keyframes, quintic Bezier splines, Pinocchio IK."""
+    """Make a casual gait reference: keyframes, quintic Bezier splines, Pinocchio IK (or a library with --grid)."""
     from gaitref import reference
     from gaitref.atomic import check_writable
+    from gaitref.errors import GaitrefError
     from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
 
     check_writable(out, (".npz",))
+    if grid is not None:
+        if any(v is not None for v in (vx, vy, wz)):
+            raise GaitrefError("--grid gives the commands: leave out --vx, --vy and --wz")
+        from gaitref import library
+
+        axes = library.parse_grid(grid)
+        r = load_robot(robot)
+        shape = {k: v for k, v in {"step_period": period, "double_support": double_support,
+                                   "swing_height": swing_height, "body_height": body_height,
+                                   "foot_spacing": foot_spacing}.items() if v is not None}
+        lib = library.build_library(r, axes, gait=shape)
+        library.save(lib, out)
+        print_summary(f"wrote {out}", lib.summary())
+        missed = lib.meta["unreachable"]
+        for u in missed[:10]:
+            print(f"  unreachable ({', '.join(f'{c:+g}' for c in u['command'])}): {u['why']}")
+        if len(missed) > 10:
+            print(f"  ... and {len(missed) - 10} more unreachable points (gaitref info {out} lists them all)")
+        return
+    vx, vy, wz = vx or 0.0, vy or 0.0, wz or 0.0
     r = load_robot(robot)
     params = GaitParams.for_robot(
         r.spec.gait_defaults, vx=vx, vy=vy, wz=wz, step_period=period, double_support=double_support,
@@ -63,23 +90,36 @@ def make(
     print_summary(f"wrote {out}", ref.summary())
 
 
-def info(path: Annotated[Path, typer.Argument(help="Reference file (.npz).")]) -> None:
-    """Print the summary of an existing reference file (validates it first)."""
-    from gaitref import reference
+def info(path: Annotated[Path, typer.Argument(help="Reference or gait library file (.npz).")]) -> None:
+    """Print the summary of an existing reference or gait library file (validates it first)."""
+    from gaitref import library, reference
 
+    if library.is_library(path):
+        lib = library.load(path)
+        print_summary(str(path), lib.summary())
+        for u in lib.meta["unreachable"]:
+            print(f"  unreachable ({', '.join(f'{c:+g}' for c in u['command'])}): {u['why']}")
+        return
     ref = reference.load(path)
     print_summary(str(path), ref.summary())
 
 
 def plot(
-    path: Annotated[Path, typer.Argument(help="Reference file (.npz).")],
+    path: Annotated[Path, typer.Argument(help="Reference or gait library file (.npz).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write (.png, .pdf or .svg).")],
 ) -> None:
-    """Plot a reference: body and feet in the sagittal x-z plane with their critical frames, and joint angles."""
+    """Plot a reference (body and feet in the sagittal x-z plane with their critical frames, and joint angles),
+    or a gait library (its reachable grid points, one panel per yaw rate)."""
     from gaitref import plotting, reference
     from gaitref.atomic import FIGURE_SUFFIXES, check_writable
 
     check_writable(out, FIGURE_SUFFIXES)
+    from gaitref import library
+
+    if library.is_library(path):
+        plotting.plot_library(library.load(path), out)
+        print(f"wrote {out}")
+        return
     ref = reference.load(path)
     plotting.plot_reference(ref, out)
     print(f"wrote {out}")
