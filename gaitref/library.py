@@ -217,44 +217,77 @@ class GaitLibrary:
         box nearest the origin); ``None`` if no point is."""
         return _largest_box(self.reachable, self.axes)
 
-    def weights(self, command: tuple[float, float, float]) -> list[tuple[tuple[int, int, int], float]]:
-        """The grid points and multilinear weights of ``command`` (weights > 0, summing to 1)."""
-        per_axis = []
-        for a, v in zip(AXES, command, strict=True):
-            vals = self.axes[a]
-            tol = 1e-9 * max(1.0, abs(v))
-            if not vals[0] - tol <= v <= vals[-1] + tol:
-                raise LibraryError(f"{a} = {v:+g} {UNITS[a]} is outside the library's {a} range "
-                                   f"[{vals[0]:+g}, {vals[-1]:+g}]")
-            if len(vals) == 1:
-                per_axis.append([(0, 1.0)])
-                continue
-            i = int(np.clip(np.searchsorted(vals, v, side="right") - 1, 0, len(vals) - 2))
-            t = float(np.clip((v - vals[i]) / (vals[i + 1] - vals[i]), 0.0, 1.0))
-            per_axis.append([(k, w) for k, w in ((i, 1.0 - t), (i + 1, t)) if w > 1e-12])
-        out = []
-        for ix, wx in per_axis[0]:
-            for iy, wy in per_axis[1]:
-                for iz, wz in per_axis[2]:
-                    out.append(((ix, iy, iz), wx * wy * wz))
-        return out
-
     def at(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> GaitCycle:
         """The cycle for a command inside the grid: the neighbouring grid cycles blended at equal phase.
 
         Raises LibraryError if the command is outside the grid or a neighbour is unreachable.
         """
         command = (float(vx), float(vy), float(wz))
-        pts = self.weights(command)
-        missing = [p for p, _ in pts if not self.reachable[p]]
-        if missing:
-            box = self.reachable_box()
-            where = ", ".join(f"{a} {v:+g}" for a, v in zip(AXES, (self.axes[a][i] for a, i in
-                                                                   zip(AXES, missing[0], strict=True)), strict=True))
-            raise LibraryError(f"command ({vx:+g}, {vy:+g}, {wz:+g}) needs grid point ({where}), which IK could not "
-                               f"reach; reachable box: {format_box(box)}")
-        blended = {name: sum(w * arr[p] for p, w in pts) for name, arr in self.cycles.items()}
-        return GaitCycle(command=command, contact=self.contact.copy(), **blended)
+        blended = self.blend(np.array([command]))
+        return GaitCycle(command=command, contact=self.contact.copy(), **{k: v[0] for k, v in blended.items()})
+
+    def blend(self, commands: np.ndarray, names: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+        """:meth:`at` for ``(M, 3)`` commands at once: name -> ``(M, F, ...)`` arrays of :data:`CYCLE_FIELDS`
+        (or of ``names``)."""
+        commands = np.atleast_2d(np.asarray(commands, dtype=float))
+        lo_idx, frac = [], []
+        for k, a in enumerate(AXES):
+            vals, v = self.axes[a], commands[:, k]
+            tol = 1e-9 * np.maximum(1.0, np.abs(v))
+            out = (v < vals[0] - tol) | (v > vals[-1] + tol) | ~np.isfinite(v)
+            if out.any():
+                bad = float(v[np.argmax(out)])
+                raise LibraryError(f"{a} = {bad:+g} {UNITS[a]} is outside the library's {a} range "
+                                   f"[{vals[0]:+g}, {vals[-1]:+g}]")
+            if len(vals) == 1:
+                lo_idx.append(np.zeros(len(v), dtype=int))
+                frac.append(np.zeros(len(v)))
+                continue
+            i = np.clip(np.searchsorted(vals, v, side="right") - 1, 0, len(vals) - 2)
+            lo_idx.append(i)
+            frac.append(np.clip((v - vals[i]) / (vals[i + 1] - vals[i]), 0.0, 1.0))
+        corners = []
+        for bits in np.ndindex(2, 2, 2):
+            idx, w = [], np.ones(len(commands))
+            for k, b in enumerate(bits):
+                if len(self.axes[AXES[k]]) == 1 and b:
+                    w = np.zeros(len(commands))
+                    idx.append(lo_idx[k])
+                    continue
+                idx.append(lo_idx[k] + b)
+                w = w * (frac[k] if b else 1.0 - frac[k])
+            corners.append((tuple(idx), w))
+        for idx, w in corners:
+            missing = (w > 1e-12) & ~self.reachable[idx]
+            if missing.any():
+                m = int(np.argmax(missing))
+                where = ", ".join(f"{a} {self.axes[a][i[m]]:+g}" for a, i in zip(AXES, idx, strict=True))
+                cmd = ", ".join(f"{c:+g}" for c in commands[m])
+                raise LibraryError(f"command ({cmd}) needs grid point ({where}), which IK could not reach; "
+                                   f"reachable box: {format_box(self.reachable_box())}")
+        out = {}
+        for name in names or tuple(self.cycles):
+            arr = self.cycles[name]
+            acc = None
+            for idx, w in corners:
+                term = arr[idx] * w.reshape((-1,) + (1,) * (arr.ndim - 3))
+                acc = term if acc is None else acc + term
+            out[name] = acc
+        return out
+
+    def weights(self, command: tuple[float, float, float]) -> list[tuple[tuple[int, int, int], float]]:
+        """The grid points and multilinear weights of ``command`` (weights > 0, summing to 1)."""
+        per_axis = []
+        for a, v in zip(AXES, command, strict=True):
+            vals = self.axes[a]
+            if len(vals) == 1:
+                per_axis.append([(0, 1.0)])
+                continue
+            i = int(np.clip(np.searchsorted(vals, v, side="right") - 1, 0, len(vals) - 2))
+            t = float(np.clip((v - vals[i]) / (vals[i + 1] - vals[i]), 0.0, 1.0))
+            per_axis.append([(k, w) for k, w in ((i, 1.0 - t), (i + 1, t)) if w > 1e-12])
+        return [((ix, iy, iz), wx * wy * wz) for ix, wx in per_axis[0] for iy, wy in per_axis[1]
+                for iz, wz in per_axis[2]]
 
     def summary(self) -> dict[str, str]:
         """The figures ``gaitref make --grid`` and ``gaitref info`` print."""
@@ -480,3 +513,24 @@ def load(path: str | Path) -> GaitLibrary:
         raise LibraryError(f"{path}: {problem}")
     return GaitLibrary(axes={a: data[f"axis_{a}"] for a in AXES}, reachable=data["reachable"],
                        cycles={k: data[k] for k in CYCLE_FIELDS}, contact=data["contact"], meta=meta)
+
+
+def load_with_robot(path: str | Path, robot: str | Path | None = None) -> tuple[Any, Robot]:
+    """A reference or a gait library (whichever ``path`` is) and its robot: ``robot`` (name or spec path),
+    else the built-in robot the file names; the robot model must be the one the file was made for."""
+    from gaitref import reference
+    from gaitref.robot import BUILTIN_ROBOTS, load_robot
+
+    if not is_library(path):
+        return reference.load_with_robot(path, robot)
+    lib = load(path)
+    name = robot if robot is not None else lib.meta["robot"]["name"]
+    if robot is None and name not in BUILTIN_ROBOTS:
+        raise LibraryError(f"{path}: made for robot {name!r}, which is not built in: pass --robot path/to/spec.toml")
+    r = load_robot(name)
+    if lib.meta["robot"]["model_hash"] != r.model_hash:
+        raise LibraryError(f"{path}: made for another model of {lib.meta['robot']['name']} (model hash differs): "
+                           "re-create it with gaitref make --grid")
+    if lib.joint_names != r.joint_names:
+        raise LibraryError(f"{path}: its joints are not the robot's")
+    return lib, r

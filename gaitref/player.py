@@ -141,6 +141,9 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
     wrong = [f"{n} ({s}, expected {sizes[n]})" for n, s in terms if s != sizes[n]]
     if wrong:
         raise PlayerError(f"{where}: observation term sizes do not match {nj} joints: {', '.join(wrong)}")
+    if "library" in meta:
+        raise PlayerError(f"{where}: a command-box policy (trained on a gait library): this player plays "
+                          "single-reference policies only, for now")
     cycle = _array(meta, "reference_cycle_joint_pos", (None, nj), where)
     if len(cycle) < 1:
         raise PlayerError(f"{where}: 'reference_cycle_joint_pos' is empty")

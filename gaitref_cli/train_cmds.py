@@ -51,8 +51,15 @@ def _given(**values: Any) -> dict[str, Any]:
 
 
 def train(
-    ref_path: Annotated[Path, typer.Argument(metavar="REF", help="Reference file (.npz) to imitate.")],
-    target: Annotated[str, typer.Option(help="Target walk vx,vy,wz [m/s, m/s, rad/s], e.g. 0.6,0,0.")] = "0.4,0,0",
+    ref_path: Annotated[Path, typer.Argument(metavar="REF", help="Reference file (.npz) to imitate, or a gait "
+                                                                   "library (gaitref make --grid) with --commands.")],
+    target: Annotated[str, typer.Option(help="Target walk vx,vy,wz [m/s, m/s, rad/s], e.g. 0.6,0,0 (with "
+                                             "--commands: the command of the periodic evaluation).")] = "0.4,0,0",
+    commands: Annotated[
+        str | None, typer.Option(help="With a gait library: train one policy for a box of commands, e.g. "
+                                      "'vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8' (lo:hi per axis; axes left out are "
+                                      "0); each robot draws a new command every few seconds, some of them zero.")
+    ] = None,
     weights: Annotated[
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")
     ] = "ada",
@@ -101,7 +108,6 @@ def train(
     robot: Annotated[str | None, typer.Option(help="Robot spec, if the reference's robot is not built in.")] = None,
 ) -> None:
     """Learn a walking policy with PPO (rsl-rl) in MuJoCo, weighting imitation of REF by AdaMimic."""
-    from gaitref import reference
     from gaitref.atomic import check_creatable_folder
     from rl.config import TrainConfig
     from rl.presets import preset_config
@@ -117,21 +123,44 @@ def train(
         if randomization is not None:
             base = replace(base, env=replace(base.env, randomization=_read_randomization(randomization)))
         dims = _parse_hidden(hidden) if hidden is not None else None
+        from gaitref.library import is_library
+
+        if ref_path.is_file() and is_library(ref_path) != (commands is not None):
+            raise GaitrefError(f"{ref_path} is a gait library: pass --commands (the box of commands to learn)"
+                               if commands is None else
+                               "--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a "
+                               "reference")
+        box = None
+        if commands is not None:
+            from rl.commands import parse_box
+
+            box = parse_box(commands)
         cfg = replace(
             base,
-            env=replace(base.env, target=_parse_target(target), weighting=weights, **_given(num_envs=envs)),
+            env=replace(base.env, target=_parse_target(target), weighting=weights, commands=box,
+                        **_given(num_envs=envs)),
             ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
                                            mixed_precision=bf16, entropy_coef=entropy_coef,
                                            symmetry=symmetry)),
             iterations=iterations, **_given(save_interval=save_interval, seed=seed, eval_interval=eval_interval),
         )
-        tgt = "_".join(f"{x:g}" for x in cfg.env.target)
+        tgt = "box" if box is not None else "_".join(f"{x:g}" for x in cfg.env.target)
         run = out or Path("runs") / f"{ref_path.stem}_{parse_weighting(weights).name}_{tgt}"
         if run.exists() and (not run.is_dir() or any(run.iterdir())):
             raise GaitrefError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
         check_creatable_folder(run, what="run folder")
     check_minutes(minutes)
-    ref, r = reference.load_with_robot(ref_path, robot)
+    from gaitref import library
+
+    ref, r = library.load_with_robot(ref_path, robot)
+    if isinstance(ref, library.GaitLibrary) != (cfg.env.commands is not None):
+        raise GaitrefError(f"{ref_path} is a gait library: pass --commands (the box of commands to learn)"
+                           if isinstance(ref, library.GaitLibrary) else
+                           "--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a reference")
+    if isinstance(ref, library.GaitLibrary):
+        from rl.commands import check_box
+
+        check_box(cfg.env.commands, ref)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
         raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
     _run_training(r, ref, cfg, run, resume is not None, ref_path, minutes, until_walks)
@@ -168,7 +197,9 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
 
     stops = [f"{cfg.iterations} iterations"] + ([f"{minutes:g} minutes"] if minutes else []) + (
         ["the first confirmed walk"] if until_walks else [])
-    print(f"training ({cfg.preset} preset, {cfg.env.weighting}, target {cfg.env.target}) with "
+    what = (f"commands in {cfg.env.commands}, evaluated at {cfg.env.target}" if cfg.env.commands is not None
+            else f"target {cfg.env.target}")
+    print(f"training ({cfg.preset} preset, {cfg.env.weighting}, {what}) with "
           f"{cfg.env.num_envs} envs x {cfg.ppo.num_steps_per_env} steps per iteration into {run}; stops after "
           f"{' or '.join(stops)}", flush=True)
     with progress:  # Ctrl-C: rl.train.Interrupted, which main() reports with exit code 130
@@ -223,11 +254,20 @@ def evaluate(
         Path | None, typer.Option(help="With --video: also write the frame at mid-video as a picture (.png).")
     ] = None,
     json_out: Annotated[Path | None, typer.Option("--json", help="Write the figures to this JSON file.")] = None,
+    schedule: Annotated[
+        Path | None, typer.Option(help="Command-box runs: a TOML schedule of [[segment]] seconds and command "
+                                       "(examples/schedule.toml). Default for a command-box run: 60 s visiting "
+                                       "its box (forward, turns, sideways, backward, stop).")
+    ] = None,
+    plot: Annotated[Path | None, typer.Option(help="Command-box runs: figure of commanded vs achieved velocity "
+                                                   "over the schedule (.png).")] = None,
+    map_out: Annotated[Path | None, typer.Option("--map", help="Command-box runs: figure of the tracking error "
+                                                                "over a 5 x 3 x 5 grid of the box (.png).")] = None,
 ) -> None:
-    """Run a trained policy deterministically on its target: does it walk? Velocity, falls, gait statistics."""
+    """Run a trained policy deterministically on its target: does it walk? Velocity, falls, gait statistics.
+    A command-box run is also run through a command schedule (tracking per segment)."""
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    from gaitref import reference
     from gaitref.atomic import check_writable
     from rl.evaluate import check_seconds
     from rl.evaluate import evaluate as run_eval
@@ -243,12 +283,15 @@ def evaluate(
     if path is None or not path.is_file():
         raise GaitrefError(f"pass --ref: the reference this run was trained on ({saved or 'not recorded'}) "
                            "is not found")
-    for o, suffixes in ((video, (".mp4",)), (json_out, None), (frame, (".png",))):
+    for o, suffixes in ((video, (".mp4",)), (json_out, None), (frame, (".png",)), (plot, (".png",)),
+                        (map_out, (".png",))):
         if o is not None:
             check_writable(o, suffixes)
     if (side_by_side or frame is not None) and video is None:
         raise GaitrefError("--side-by-side and --frame go with --video")
-    ref, r = reference.load_with_robot(path)
+    from gaitref import library
+
+    ref, r = library.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
     recorder = None
@@ -266,12 +309,24 @@ def evaluate(
             mujoco.mj_forward(env.model, data)
             recorder(env.model, data, k)
 
+    boxed = cfg["train"]["env"].get("commands") is not None
+    if not boxed and (schedule is not None or plot is not None or map_out is not None):
+        raise GaitrefError(f"--schedule, --plot and --map are for command-box runs; {run} learned one target "
+                           "(gaitref play --schedule plays any schedule with it)")
+    segments = None
+    if schedule is not None:
+        from gaitref.player import read_schedule
+
+        segments = read_schedule(schedule)
     rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=cb)
-    print_walk_report(f"eval {run}", rep)
+    print_walk_report(f"eval {run}" + (" at its target" if boxed else ""), rep)
+    result: dict[str, Any] = rep.to_dict()
+    if boxed:
+        result = {"target": result, **_eval_box(r, ref, run, segments, envs, plot, map_out)}
     if json_out is not None:
         from gaitref.atomic import write_text_atomic
 
-        write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
+        write_text_atomic(json_out, json.dumps(result, indent=2))
     if recorder is not None:
         from gaitref.video import side_by_side as join
         from gaitref.video import write_video
@@ -295,6 +350,32 @@ def evaluate(
             with atomic_output(frame) as tmp:
                 imageio.imwrite(tmp, frames[len(frames) // 2], format="png")
             print(f"wrote {frame}")
+
+
+def _eval_box(r: Any, lib: Any, run: Path, segments: list | None, envs: int, plot: Path | None,
+              map_out: Path | None) -> dict[str, Any]:
+    """Schedule (and map) evaluation of a command-box run: prints the table, writes the figures."""
+    from rl.command_eval import plot_map, plot_schedule
+    from rl.evaluate import evaluate_box
+
+    sched, grid = evaluate_box(r, lib, run, segments, envs=envs, map_counts=(5, 3, 5) if map_out else None)
+    e = sched.mean_abs_error
+    print(("TRACKS" if sched.tracks else "DOES NOT TRACK") + (f": {'; '.join(sched.failed_checks)}"
+                                                              if sched.failed_checks else " the schedule"))
+    print(f"schedule: {sched.seconds:.0f} s, {sched.envs} robots, {sched.falls} falls; mean |error| vx {e[0]:.3f} "
+          f"m/s, vy {e[1]:.3f} m/s, wz {e[2]:.3f} rad/s; {sched.step_frequency_hz:.2f} steps/s (reference "
+          f"{sched.reference_step_frequency_hz:.2f}), clearance {sched.swing_clearance_m * 1000:.0f} mm")
+    for s in sched.segments:
+        c, a = s.command, s.achieved
+        print(f"  {s.start_s:5.1f} s  command ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f})  achieved "
+              f"({a[0]:+.2f}, {a[1]:+.2f}, {a[2]:+.2f})")
+    if plot is not None:
+        print(f"wrote {plot_schedule(sched, plot)}")
+    out = {"schedule": {k: v for k, v in sched.to_dict().items() if not k.startswith("trace_")}}
+    if grid is not None:
+        print(f"wrote {plot_map(grid, map_out)}")
+        out["map"] = grid.to_dict()
+    return out
 
 
 def plot_run(

@@ -75,6 +75,11 @@ class EnvConfig:
             posture) or ``"reference"`` (the reference's joint positions at the current phase, so the
             policy learns a residual on top of the casual reference).
         randomization: domain randomisation (physics, latency, noise, pushes); default: none.
+        commands: with a gait library: the box of commands ((lo, hi) of vx [m/s], vy [m/s], wz [rad/s])
+            each environment samples from (:mod:`rl.commands`); ``target`` is then the command of the
+            periodic walking evaluation. None: one reference, one command (``target``).
+        command_resample_s: with ``commands``: each environment draws a new command this often [s].
+        zero_command_fraction: with ``commands``: share of draws that are (0, 0, 0).
     """
 
     num_envs: int = 2048
@@ -88,6 +93,9 @@ class EnvConfig:
     random_initial_episode_length: bool = False
     action_offset: str = "nominal"
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
+    command_resample_s: float = 4.0
+    zero_command_fraction: float = 0.1
 
     def __post_init__(self) -> None:
         target = self.target
@@ -115,6 +123,19 @@ class EnvConfig:
             raise ConfigError(f"action_offset must be one of {', '.join(ACTION_OFFSETS)} (got {self.action_offset!r})")
         if not isinstance(self.randomization, RandomizationConfig):
             raise ConfigError("randomization must be a RandomizationConfig")
+        c = self.commands
+        if c is not None:
+            if not (isinstance(c, tuple) and len(c) == 3 and all(
+                    isinstance(b, tuple) and len(b) == 2 and all(is_number(x) for x in b) and b[0] <= b[1] for b in c)):
+                raise ConfigError(f"commands must be three (lo, hi) ranges of vx, vy, wz (got {c!r})")
+            for (lo, hi), name, v in zip(c, ("vx", "vy", "wz"), target, strict=True):
+                if not lo - 1e-9 <= v <= hi + 1e-9:
+                    raise ConfigError(f"--target {name} {v:+g} is outside the command box [{lo:+g}, {hi:+g}]: the "
+                                      "periodic evaluation runs at the target")
+        _raise_first(
+            number_problem("command_resample_s", self.command_resample_s, 0.0, 3600.0, lo_open=True, why="s"),
+            number_problem("zero_command_fraction", self.zero_command_fraction, 0.0, 1.0),
+        )
 
 
 @dataclass(frozen=True)
@@ -211,6 +232,8 @@ class TrainConfig:
         ppo = dict(d.get("ppo", {}))
         if isinstance(env.get("target"), list):
             env["target"] = tuple(env["target"])
+        if isinstance(env.get("commands"), list):
+            env["commands"] = tuple(tuple(b) if isinstance(b, list) else b for b in env["commands"])
         if "rewards" in env:
             env["rewards"] = RewardConfig.from_dict(env["rewards"])
         if "randomization" in env:

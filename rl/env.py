@@ -29,12 +29,14 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from gaitref.errors import ConfigError, GaitrefError
+from gaitref.library import GaitLibrary
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 from gaitref.timing import compared_frame, target_frame
 from rl import rewards as R
+from rl.commands import CommandBox
 from rl.config import EnvConfig
 from rl.randomization import Randomizer
 from rl.weights import parse_weighting
@@ -64,7 +66,7 @@ ACTOR_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("base_ang_vel", lambda e: 3, lambda e: e._qvel[:, 3:6]),
     ObsTerm("projected_gravity", lambda e: 3, lambda e: quat_rotate_inverse(
         e._qpos[:, 3:7], np.broadcast_to([0.0, 0.0, -1.0], (e.num_envs, 3)))),
-    ObsTerm("command", lambda e: 3, lambda e: np.broadcast_to(e.command, (e.num_envs, 3))),
+    ObsTerm("command", lambda e: 3, lambda e: e.env_commands()),
     ObsTerm("joint_pos", _nj, lambda e: e._qpos[:, e.index.qpos] - e.q_nominal),
     ObsTerm("joint_vel", _nj, lambda e: e._qvel[:, e.index.dof]),
     ObsTerm("last_action", _nj, lambda e: e.last_action),
@@ -76,7 +78,7 @@ CRITIC_TERMS: tuple[ObsTerm, ...] = (
     *ACTOR_TERMS,
     ObsTerm("base_lin_vel", lambda e: 3, lambda e: quat_rotate_inverse(e._qpos[:, 3:7], e._qvel[:, :3])),
     ObsTerm("base_height", lambda e: 1, lambda e: e._qpos[:, 2:3]),
-    ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.cycle_q[e.phase_index()][:, e.imitated]),
+    ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.ref_q(e.phase_index())[:, e.imitated]),
 )
 
 
@@ -92,10 +94,15 @@ class ObsLayout:
 
 
 class MimicEnv(VecEnv):
-    """AdaMimic walking environment on a reference (see the module docstring)."""
+    """AdaMimic walking environment on a reference, or on a gait library and a command box (see the
+    module docstring)."""
 
-    def __init__(self, robot: Robot, ref: Reference, cfg: EnvConfig, *, seed: int = 0,
+    def __init__(self, robot: Robot, ref: Reference | GaitLibrary, cfg: EnvConfig, *, seed: int = 0,
                  physics: PhysicsConfig | None = None, device: str = "cpu") -> None:
+        self.library = ref if isinstance(ref, GaitLibrary) else None
+        if (self.library is None) != (cfg.commands is None):
+            raise ConfigError("a command box (--commands) goes with a gait library (gaitref make --grid), and a "
+                              "library with a command box")
         if tuple(ref.joint_names) != robot.joint_names:
             raise GaitrefError("reference joint names do not match the robot")
         physics = physics or PhysicsConfig()
@@ -131,13 +138,33 @@ class MimicEnv(VecEnv):
         max_lag = int(np.ceil(round(cfg.randomization.latency_s[1] / physics.timestep) / physics.substeps))
         self._target_history = np.zeros((max_lag + 1, cfg.num_envs, robot.nj))
 
-        start, stop = ref.meta["steady_cycle"]
-        self.cycle_q = ref.joint_pos[start:stop]  # (fpc, nj)
-        self.cycle_foot_z = ref.foot_pos[start:stop, :, 2]  # (fpc, 2)
-        self.cycle_contact = ref.contact[start:stop]  # (fpc, 2)
-        self.fpc = stop - start
-        self.imitated = ref.imitated_index
-        self._init_qpos, self._init_qvel = self._reference_states(start, stop)
+        self.box: CommandBox | None = None
+        if self.library is None:
+            start, stop = ref.meta["steady_cycle"]
+            self.cycle_q = ref.joint_pos[start:stop]  # (fpc, nj)
+            self.cycle_foot_z = ref.foot_pos[start:stop, :, 2]  # (fpc, 2)
+            self.cycle_contact = ref.contact[start:stop]  # (fpc, 2)
+            self.fpc = stop - start
+            self.imitated = ref.imitated_index
+            self.step_period_s, self.swing_height_m = ref.gait.step_period, ref.gait.swing_height
+            self._init_qpos, self._init_qvel = self._reference_states(start, stop)
+        else:  # per-environment cycles of the commands (rl.commands)
+            lib = self.library
+            self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction)
+            self.fpc = lib.frames
+            self.cycle_contact = lib.contact
+            self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])
+            self.step_period_s, self.swing_height_m = lib.meta["gait"]["step_period"], lib.meta["gait"]["swing_height"]
+            n, fpc, nj = cfg.num_envs, self.fpc, robot.nj
+            self.commands = np.zeros((n, 3))
+            self._cycles = {"joint_pos": np.zeros((n, fpc, nj)), "joint_vel": np.zeros((n, fpc, nj)),
+                            "foot_z": np.zeros((n, fpc, 2)), "base_z": np.zeros((n, fpc)),
+                            "base_lin_vel": np.zeros((n, fpc, 3)), "base_ang_vel": np.zeros((n, fpc, 3))}
+            self._cmd_steps = np.zeros(n, dtype=np.int64)
+            self._resample_steps = max(1, int(round(cfg.command_resample_s / self.dt)))
+            self._held = False
+            self._scratch = mujoco.MjData(self.model)
+        self._all = np.arange(cfg.num_envs)
         self.q_nominal = robot.q_nominal
         lo, hi = self.model.actuator_ctrlrange[self.index.actuator].T
         self._ctrl_lo, self._ctrl_hi = lo, hi
@@ -201,6 +228,11 @@ class MimicEnv(VecEnv):
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         done = fell | timeout
+        if self.box is not None and not self._held:  # new commands for the environments whose time is up
+            self._cmd_steps += 1
+            due = np.flatnonzero((self._cmd_steps >= self._resample_steps) & ~done)
+            if len(due):
+                self.set_commands(due, self.box.sample(self.rng, len(due)))
         if done.any():
             ids = np.flatnonzero(done)
             self._finish(ids, fell[ids])
@@ -267,13 +299,72 @@ class MimicEnv(VecEnv):
             qvel.append(d.qvel.copy())
         return np.array(qpos), np.array(qvel)
 
+    def env_commands(self) -> np.ndarray:
+        """``(N, 3)`` command of each environment (vx [m/s], vy [m/s], wz [rad/s])."""
+        if self.box is None:
+            return np.broadcast_to(self.command, (self.num_envs, 3))
+        return self.commands
+
+    def set_commands(self, ids: np.ndarray, commands: np.ndarray) -> None:
+        """Give environments ``ids`` the ``(len(ids), 3)`` commands and their library cycles (command box only)."""
+        if self.box is None:
+            raise GaitrefError("set_commands needs a command box (a gait library)")
+        ids = np.asarray(ids)
+        self.commands[ids] = commands
+        cyc = self.box.cycles(self.commands[ids])
+        for name, arr in self._cycles.items():
+            arr[ids] = getattr(cyc, name)
+        self._cmd_steps[ids] = 0
+
+    def hold_commands(self, command: np.ndarray | None) -> None:
+        """Hold every environment at ``command`` ((3,) or (N, 3)) from now on, through resets (evaluations);
+        ``None`` resumes sampling. With one reference, ``command`` (3,) replaces the target."""
+        if self.box is None:
+            if command is not None:
+                self.command = np.asarray(command, dtype=float).reshape(3)
+                self._obs = self._observe()
+            return
+        self._held = command is not None
+        if command is not None:
+            c = np.broadcast_to(np.asarray(command, dtype=float), (self.num_envs, 3))
+            self.set_commands(self._all, c)
+            self.command = c[0].copy()
+            self._obs = self._observe()  # the observation shows the new command at once
+
+    def ref_q(self, frames: np.ndarray) -> np.ndarray:
+        """``(N, nj)`` reference joint positions of each environment at its cycle frame ``frames`` (N,)."""
+        if self.box is None:
+            return self.cycle_q[frames]
+        return self._cycles["joint_pos"][self._all, frames]
+
+    def _box_states(self, ids: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """qpos/qvel of environments ``ids`` at frames ``j`` of their own cycles, heading 0, feet on the floor."""
+        m, d, c = self.model, self._scratch, self._cycles
+        qpos, qvel = np.empty((len(ids), m.nq)), np.empty((len(ids), m.nv))
+        for k, (e, f) in enumerate(zip(ids, j, strict=True)):
+            set_state(m, d, self.index, np.array([0.0, 0.0, c["base_z"][e, f]]), np.array([0, 0, 0, 1.0]),
+                      c["joint_pos"][e, f], c["base_lin_vel"][e, f], c["base_ang_vel"][e, f], c["joint_vel"][e, f])
+            place_on_floor(m, d, self.index)
+            qpos[k], qvel[k] = d.qpos, d.qvel
+        return qpos, qvel
+
     def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None) -> None:
-        """Reference state initialisation at random phases of the steady cycle (or at ``phases``)."""
+        """Reference state initialisation at random phases of the steady cycle (or at ``phases``); with a
+        command box, a new command first (unless commands are held)."""
         j = self.rng.integers(0, self.fpc, size=len(ids)) if phases is None else np.asarray(phases) % self.fpc
         self.randomizer.resample(ids)
-        self._qpos[ids] = self._init_qpos[j]
-        self._qvel[ids] = self._init_qvel[j]
-        q_ref = self.cycle_q[j]
+        if self.box is None:
+            self._qpos[ids] = self._init_qpos[j]
+            self._qvel[ids] = self._init_qvel[j]
+            q_ref = self.cycle_q[j]
+            qd0 = self._init_qvel[j][:, self.index.dof]
+        else:
+            if not self._held:
+                self.set_commands(ids, self.box.sample(self.rng, len(ids)))
+            qpos, qvel = self._box_states(np.asarray(ids), j)
+            self._qpos[ids], self._qvel[ids] = qpos, qvel
+            q_ref = self._cycles["joint_pos"][ids, j]
+            qd0 = qvel[:, self.index.dof]
         self._ctrl[np.ix_(ids, self.index.actuator)] = q_ref
         self._target_history[:, ids] = q_ref
         self.phase0[ids] = j
@@ -282,7 +373,7 @@ class MimicEnv(VecEnv):
         a = (q_ref - self.action_offset()[ids]) / self.cfg.action_scale
         self.last_action[ids] = a
         self.action[ids] = a
-        self.qd_prev[ids] = self._init_qvel[j][:, self.index.dof]
+        self.qd_prev[ids] = qd0
         for v in self._sums.values():
             v[ids] = 0.0
 
@@ -290,7 +381,7 @@ class MimicEnv(VecEnv):
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, or the reference frame
         held during this step (:func:`gaitref.timing.target_frame`)."""
         if self.cfg.action_offset == "reference":
-            return self.cycle_q[target_frame(self.phase0 + self.ep_len) % self.fpc]
+            return self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
         return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))
 
     def phase_index(self) -> np.ndarray:
@@ -312,12 +403,15 @@ class MimicEnv(VecEnv):
         q = qpos[:, idx.qpos]
         qd = qvel[:, idx.dof]
         ref_idx = compared_frame(self.phase0 + self.ep_len) % self.fpc  # the frame this step ends on
+        foot_z_ref = (self.cycle_foot_z[ref_idx] if self.box is None
+                      else self._cycles["foot_z"][self._all, ref_idx])
         return R.StepQuantities(
-            dt=self.dt, q=q[:, self.imitated], q_ref=self.cycle_q[ref_idx][:, self.imitated],
-            v_base=quat_rotate_inverse(quat, qvel[:, :3]), w_base=qvel[:, 3:6], command=self.command,
+            dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_idx)[:, self.imitated],
+            v_base=quat_rotate_inverse(quat, qvel[:, :3]), w_base=qvel[:, 3:6],
+            command=self.command if self.box is None else self.commands,
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
-            qd=qd, foot_z=self.foot_heights(), foot_z_ref=self.cycle_foot_z[ref_idx],
+            qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
             contact=self.foot_contacts(), contact_ref=self.cycle_contact[ref_idx],
         )
 

@@ -68,3 +68,37 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, 
     env = MimicEnv(robot, ref, env_cfg, seed=cfg.seed, physics=run_physics(saved))
     policy = load_policy(run, env, cfg)
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)
+
+
+def _box_env(robot: Robot, lib: Any, run: Path, envs: int, seconds: float) -> tuple[MimicEnv, Any]:
+    from rl.train import load_run_config
+
+    saved = load_run_config(Path(run))
+    cfg = TrainConfig.from_dict(saved["train"])
+    if cfg.env.commands is None:
+        raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
+                           "--schedule / --map (or gaitref play --schedule)")
+    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
+                      randomization=RandomizationConfig())
+    env = MimicEnv(robot, lib, env_cfg, seed=cfg.seed, physics=run_physics(saved))
+    return env, load_policy(run, env, cfg)
+
+
+def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = 16,
+                 map_counts: tuple[int, int, int] | None = None, map_robots: int = 4) -> tuple[Any, Any]:
+    """A command-box run over a schedule (default: :func:`rl.command_eval.default_schedule` of its box) and,
+    with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None)."""
+    from rl.command_eval import command_grid, default_schedule, evaluate_map, evaluate_schedule
+    from rl.train import load_run_config
+
+    box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
+    schedule = schedule or default_schedule(box or ((0, 0),) * 3)
+    total = sum(s.seconds for s in schedule)
+    env, policy = _box_env(robot, lib, run, envs, total)
+    rep = evaluate_schedule(env, policy, schedule)
+    grid_rep = None
+    if map_counts is not None:
+        commands = command_grid(box, map_counts)
+        env, policy = _box_env(robot, lib, run, len(commands) * map_robots, 6.0)
+        grid_rep = evaluate_map(env, policy, commands)
+    return rep, grid_rep

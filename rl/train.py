@@ -37,6 +37,7 @@ import torch
 
 from gaitref.atomic import atomic_output, check_creatable_folder, write_text_atomic
 from gaitref.errors import GaitrefError
+from gaitref.library import GaitLibrary
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import TrainConfig
@@ -215,22 +216,33 @@ def make_runner(env: MimicEnv, cfg: TrainConfig):
         return OnPolicyRunner(env, cfg.rsl_rl_dict(), log_dir=None, device="cpu")
 
 
-def policy_metadata(robot: Robot, ref: Reference, env: MimicEnv, cfg: TrainConfig) -> dict[str, Any]:
-    return {
-        "robot": robot.name, "model_hash": robot.model_hash, "reference_hash": ref.meta["content_hash"],
+def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, cfg: TrainConfig) -> dict[str, Any]:
+    """``policy.json``: what a controller needs to run the policy without gaitref's training code."""
+    meta = {
+        "robot": robot.name, "model_hash": robot.model_hash, "reference_hash": ref.meta.get("content_hash"),
         "joint_names": list(robot.joint_names), "q_nominal": robot.q_nominal.tolist(),
         "action_scale": cfg.env.action_scale, "action_offset": cfg.env.action_offset,
         "action": ("joint target = q_nominal + action_scale * action [rad]" if cfg.env.action_offset == "nominal"
                    else "joint target = reference_cycle_joint_pos[i] + action_scale * action [rad], i = the frame "
                         "of the current phase"),
         "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
-        "reference_cycle_joint_pos": env.cycle_q.tolist(),
         "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,
         "reference_cycle_frames": env.fpc,
-        "gait": {"step_period_s": ref.gait.step_period, "swing_height_m": ref.gait.swing_height},
+        "gait": {"step_period_s": env.step_period_s, "swing_height_m": env.swing_height_m},
         "imitated_joints": [int(i) for i in env.imitated],
+    }
+    if env.library is not None:  # the offsets depend on the command: the controller needs the library
+        meta["library"] = {"content_hash": ref.meta.get("content_hash"),
+                           "commands": [list(b) for b in cfg.env.commands]}
+        if cfg.env.action_offset == "reference":
+            meta["action"] = ("joint target = the gait library's joint_pos blended at the command (gaitref.library."
+                              "GaitLibrary.at), frame i + action_scale * action [rad]")
+        return meta
+    return {
+        **meta,
+        "reference_cycle_joint_pos": env.cycle_q.tolist(),
         # training's reference state initialisation, per cycle frame (base-heading frame velocities)
         "reference_cycle_state": {
             "base_height_m": env._init_qpos[:, 2].tolist(),
@@ -258,7 +270,7 @@ def _remove_new_run(run: Path) -> None:
         shutil.rmtree(run, ignore_errors=True)
 
 
-def train(robot: Robot, ref: Reference, cfg: TrainConfig, run: Path, *, resume: bool = False,
+def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Path, *, resume: bool = False,
           reference_path: Path | None = None,
           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None,
           notify: Callable[[str], None] | None = None, minutes: float | None = None,

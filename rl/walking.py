@@ -28,9 +28,12 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
     ``seconds``, from the reference state at random phases; measure velocity, falls and gait.
 
     ``env`` should have an episode longer than ``seconds`` (no time-outs) and its own simulations
-    (its state is reset here). ``frame_callback(env, k)`` is called after every control step.
+    (its state is reset here); with a command box every robot holds ``env.command`` (the run's
+    target). ``frame_callback(env, k)`` is called after every control step.
     """
     n_env = env.num_envs
+    if env.box is not None:
+        env.hold_commands(env.command)
     env.reseed(seed)
     env.reset_envs(np.arange(n_env))
     env.pop_finished()
@@ -49,6 +52,6 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
                        q=s.q, q_ref=s.q_ref, torque=s.torque, torque_limit=limit, qd=s.qd, v_max=env.robot.v_max)
             if frame_callback is not None:
                 frame_callback(env, k)
-    g = env.ref.gait
-    return summarize(rec, dt=env.dt, target=env.command, step_period_s=g.step_period, swing_height_m=g.swing_height,
+    return summarize(rec, dt=env.dt, target=env.command, step_period_s=env.step_period_s,
+                     swing_height_m=env.swing_height_m,
                      criterion=criterion, mass_kg=float(env.model.body_mass.sum()))

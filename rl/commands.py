@@ -1,0 +1,116 @@
+"""Commands for training one policy on a box of (vx, vy, wz): sampling, and each command's reference cycle.
+
+:class:`CommandBox` draws a command per environment, uniformly in the box, with a share of zero
+commands (stand and step in place), and turns commands into the per-environment reference cycle
+that the environment imitates: the gait library's multilinear blend at equal phase
+(:meth:`gaitref.library.GaitLibrary.blend`), with the base velocities expressed in each frame's
+heading frame, as the reference state initialisation needs them.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitref.errors import ConfigError
+from gaitref.library import AXES, UNITS, GaitLibrary, format_box
+from gaitref.rotations import rot_z
+
+#: A command box: (lo, hi) per axis vx [m/s], vy [m/s], wz [rad/s].
+Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+
+
+def parse_box(text: str) -> Box:
+    """``"vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8"`` -> ((lo, hi) per axis); axes left out are (0, 0);
+    ``axis=value`` fixes one."""
+    out: dict[str, tuple[float, float]] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        m = re.fullmatch(r"(vx|vy|wz)=([^=]+)", part)
+        if not m:
+            raise ConfigError(f"--commands: {part!r} is not axis=lo:hi or axis=value (axes vx, vy, wz)")
+        axis, spec = m.groups()
+        try:
+            nums = [float(x) for x in spec.split(":")]
+        except ValueError:
+            raise ConfigError(f"--commands: {part!r}: not numbers") from None
+        if len(nums) == 1:
+            nums = nums * 2
+        if len(nums) != 2 or not all(math.isfinite(x) for x in nums) or nums[0] > nums[1]:
+            raise ConfigError(f"--commands: {part!r} must be lo:hi with lo <= hi, or one value")
+        if axis in out:
+            raise ConfigError(f"--commands: axis {axis} given twice")
+        out[axis] = (nums[0], nums[1])
+    if not out:
+        raise ConfigError("--commands: give at least one axis, e.g. vx=-0.3:0.5")
+    return tuple(out.get(a, (0.0, 0.0)) for a in AXES)  # type: ignore[return-value]
+
+
+def check_box(box: Box, lib: GaitLibrary) -> None:
+    """A ConfigError unless every command of ``box`` has reachable library neighbours."""
+    corners = np.array(np.meshgrid(*[list(b) for b in box], indexing="ij")).reshape(3, -1).T
+    probe = np.vstack([corners, np.array(np.meshgrid(*[np.linspace(lo, hi, 5) for lo, hi in box],
+                                                     indexing="ij")).reshape(3, -1).T])
+    for k, a in enumerate(AXES):
+        vals = lib.axes[a]
+        lo, hi = box[k]
+        if lo < vals[0] - 1e-9 or hi > vals[-1] + 1e-9:
+            raise ConfigError(f"--commands {a} in [{lo:+g}, {hi:+g}] {UNITS[a]} exceeds the library's {a} range "
+                              f"[{vals[0]:+g}, {vals[-1]:+g}]; reachable box: {format_box(lib.reachable_box())}")
+    ok = np.ones(len(probe), dtype=bool)
+    for i, c in enumerate(probe):
+        try:
+            lib.blend(c[None], names=("joint_pos",))
+        except Exception:  # noqa: BLE001 - LibraryError: a neighbour is unreachable
+            ok[i] = False
+    if not ok.all():
+        c = probe[np.argmax(~ok)]
+        raise ConfigError(f"--commands reaches ({', '.join(f'{x:+g}' for x in c)}), where the library has no "
+                          f"reachable reference; reachable box: {format_box(lib.reachable_box())}")
+
+
+@dataclass(frozen=True)
+class ReferenceCycles:
+    """Per-environment reference cycles of ``F`` frames for ``M`` commands.
+
+    Attributes: joint_pos, joint_vel ``(M, F, nj)``; foot_z ``(M, F, 2)`` sole heights [m];
+    base_z ``(M, F)`` [m]; base_lin_vel, base_ang_vel ``(M, F, 3)`` in each frame's heading frame.
+    """
+
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    foot_z: np.ndarray
+    base_z: np.ndarray
+    base_lin_vel: np.ndarray
+    base_ang_vel: np.ndarray
+
+
+class CommandBox:
+    """Command sampling in a box and the library's cycle for each command (see the module docstring)."""
+
+    def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float) -> None:
+        check_box(box, lib)
+        self.lib, self.box, self.zero_fraction = lib, box, zero_fraction
+        self._lo = np.array([b[0] for b in box])
+        self._hi = np.array([b[1] for b in box])
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``(n, 3)`` commands: uniform in the box; a ``zero_fraction`` share are (0, 0, 0) when the box holds it."""
+        c = self._lo + (self._hi - self._lo) * rng.random((n, 3))
+        if np.all(self._lo <= 0) and np.all(self._hi >= 0):
+            c[rng.random(n) < self.zero_fraction] = 0.0
+        return c
+
+    def cycles(self, commands: np.ndarray) -> ReferenceCycles:
+        """The reference cycle of each command (library blend), velocities in each frame's heading frame."""
+        b = self.lib.blend(commands, names=("joint_pos", "joint_vel", "foot_pos", "base_pos", "base_yaw",
+                                            "base_lin_vel", "base_ang_vel"))
+        R = rot_z(-b["base_yaw"])  # (M, F, 3, 3): cycle-start frame -> each frame's heading
+        return ReferenceCycles(
+            joint_pos=b["joint_pos"], joint_vel=b["joint_vel"], foot_z=b["foot_pos"][..., 2],
+            base_z=b["base_pos"][..., 2],
+            base_lin_vel=np.einsum("mfij,mfj->mfi", R, b["base_lin_vel"]),
+            base_ang_vel=np.einsum("mfij,mfj->mfi", R, b["base_ang_vel"]),
+        )

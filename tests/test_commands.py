@@ -1,0 +1,178 @@
+"""Command-box training (rl.commands, the env on a gait library, rl.command_eval, `train --commands`)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from gaitref import library as L
+from gaitref.errors import ConfigError
+from rl.commands import CommandBox, check_box, parse_box
+from rl.config import EnvConfig
+from rl.env import MimicEnv
+
+BOX = ((-0.2, 0.2), (-0.1, 0.1), (-0.5, 0.5))
+
+
+@pytest.fixture(scope="module")
+def lib(mos):
+    return L.build_library(mos, L.parse_grid("vx=-0.2:0.6:0.2,vy=-0.1:0.1:0.1,wz=-0.5:0.5:0.5"), workers=1)
+
+
+@pytest.fixture(scope="module")
+def lib_file(lib, tmp_path_factory):
+    return L.save(lib, tmp_path_factory.mktemp("lib") / "lib.npz")
+
+
+def box_env(mos, lib, n=24, **kw) -> MimicEnv:
+    cfg = EnvConfig(num_envs=n, commands=BOX, target=(0.1, 0.0, 0.0), action_offset="reference", **kw)
+    return MimicEnv(mos, lib, cfg, seed=3)
+
+
+def test_parse_box():
+    assert parse_box("vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8") == ((-0.3, 0.5), (-0.15, 0.15), (-0.8, 0.8))
+    assert parse_box("vx=0.2") == ((0.2, 0.2), (0.0, 0.0), (0.0, 0.0))
+    for bad, match in (("", "at least one"), ("vx=1:0", "lo <= hi"), ("vz=0:1", "axis=lo:hi"), ("vx=a", "numbers"),
+                       ("vx=0:1,vx=0:2", "twice")):
+        with pytest.raises(ConfigError, match=match):
+            parse_box(bad)
+
+
+def test_a_box_beyond_the_reachable_library_is_refused(lib):
+    check_box(BOX, lib)
+    with pytest.raises(ConfigError, match="exceeds the library's wz range"):
+        check_box(((0, 0.2), (0, 0), (-1.0, 0.0)), lib)
+    with pytest.raises(ConfigError, match="no reachable reference; reachable box: vx in"):
+        check_box(((0.0, 0.55), (0, 0), (0, 0)), lib)  # vx 0.6 is out of MOS's reach
+
+
+def test_sampling_stays_in_the_box_with_a_share_of_zero_commands(lib):
+    box = CommandBox(lib, BOX, zero_fraction=0.25)
+    c = box.sample(np.random.default_rng(0), 4000)
+    lo, hi = np.array([b[0] for b in BOX]), np.array([b[1] for b in BOX])
+    assert np.all(c >= lo) and np.all(c <= hi)
+    zero = np.all(c == 0, axis=1).mean()
+    assert 0.2 < zero < 0.3
+    assert np.std(c[~np.all(c == 0, axis=1)], axis=0) == pytest.approx((hi - lo) / np.sqrt(12), rel=0.1)
+
+
+def test_cycles_are_the_library_blend_with_heading_frame_velocities(lib):
+    box = CommandBox(lib, BOX, zero_fraction=0.0)
+    cmds = np.array([[0.2, 0.0, 0.0], [0.1, 0.05, -0.3]])
+    cyc = box.cycles(cmds)
+    np.testing.assert_array_equal(cyc.joint_pos[0], lib.cycles["joint_pos"][2, 1, 1])
+    np.testing.assert_allclose(cyc.joint_pos[1], lib.at(0.1, 0.05, -0.3).joint_pos)
+    np.testing.assert_allclose(cyc.base_lin_vel[0], lib.cycles["base_lin_vel"][2, 1, 1], atol=1e-12)  # no yaw
+    # turning: the heading-frame forward velocity stays near the commanded vx all cycle long
+    assert np.mean(cyc.base_lin_vel[1, :, 0]) == pytest.approx(0.1, abs=0.02)
+    assert cyc.base_z.shape == (2, lib.frames) and cyc.foot_z.shape == (2, lib.frames, 2)
+
+
+def test_each_environment_imitates_the_cycle_of_its_own_command(mos, lib):
+    env = box_env(mos, lib)
+    cmds = env.commands.copy()
+    assert len({tuple(c) for c in cmds}) > 10  # drawn per environment
+    frames = env.phase_index()
+    want = np.array([lib.at(*c).joint_pos[f] for c, f in zip(cmds, frames, strict=True)])
+    np.testing.assert_allclose(env.ref_q(frames), want, atol=1e-12)
+    # reference state initialisation: each robot starts in its own cycle's joint positions
+    np.testing.assert_allclose(env._qpos[:, env.index.qpos], want, atol=1e-12)
+    obs = env.get_observations()["policy"].numpy()
+    sl = slice(6, 9)  # base_ang_vel (3), projected_gravity (3), then the command
+    assert [n for n, _ in env.layout.actor][:3] == ["base_ang_vel", "projected_gravity", "command"]
+    np.testing.assert_allclose(obs[:, sl], cmds, atol=1e-6)
+
+
+def test_commands_are_redrawn_every_few_seconds_and_held_for_evaluations(mos, lib):
+    env = box_env(mos, lib, command_resample_s=0.1)  # 5 control steps
+    first = env.commands.copy()
+    zero = torch.zeros(env.num_envs, mos.nj)
+    for _ in range(4):
+        env.step(zero)
+    survived = env.ep_len == 4
+    np.testing.assert_array_equal(env.commands[survived], first[survived])
+    env.step(zero)
+    changed = np.any(env.commands != first, axis=1)
+    assert changed[env.ep_len == 5].all()
+    env.hold_commands(np.array([0.1, 0.0, 0.2]))
+    for _ in range(30):  # through resets too
+        env.step(zero)
+    assert np.all(env.commands == [0.1, 0.0, 0.2]) and env.command.tolist() == [0.1, 0.0, 0.2]
+    np.testing.assert_allclose(env.ref_q(env.phase_index()),
+                               lib.at(0.1, 0.0, 0.2).joint_pos[env.phase_index()], atol=1e-12)
+    s = env.quantities()
+    assert s.command.shape == (env.num_envs, 3)
+
+
+def test_a_library_needs_a_box_and_a_box_needs_a_library(mos, lib, mos_ref_04):
+    with pytest.raises(ConfigError, match="command box"):
+        MimicEnv(mos, lib, EnvConfig(num_envs=4), seed=0)
+    with pytest.raises(ConfigError, match="command box"):
+        MimicEnv(mos, mos_ref_04, EnvConfig(num_envs=4, commands=BOX, target=(0.1, 0, 0)), seed=0)
+    with pytest.raises(ConfigError, match="outside the command box"):
+        EnvConfig(commands=BOX, target=(0.4, 0, 0))
+
+
+def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
+    from gaitref.player import Segment
+    from rl.command_eval import command_grid, evaluate_map, evaluate_schedule
+
+    env = box_env(mos, lib, n=4)
+    env = MimicEnv(mos, lib, replace(env.cfg, episode_s=3.0), seed=0)
+
+    def policy(obs):
+        return torch.zeros(obs["policy"].shape[0], mos.nj)  # play the reference
+
+    sched = [Segment(0.6, (0.0, 0.0, 0.0)), Segment(0.8, (0.2, 0.0, 0.0)), Segment(0.6, (0.0, 0.1, -0.5))]
+    rep = evaluate_schedule(env, policy, sched)
+    assert [s.command for s in rep.segments] == [[0, 0, 0], [0.2, 0, 0], [0, 0.1, -0.5]]
+    assert [s.start_s for s in rep.segments] == pytest.approx([0.0, 0.6, 1.4])
+    assert len(rep.trace_time_s) == 100 and rep.trace_command[40] == [0.2, 0.0, 0.0]
+    assert 0 <= rep.falls <= 4 and rep.tracks is (not rep.failed_checks)
+    grid = command_grid(BOX, (3, 1, 2))
+    assert grid.shape == (6, 3) and set(grid[:, 1]) == {-0.1}
+    menv = MimicEnv(mos, lib, replace(env.cfg, num_envs=12, episode_s=3.0), seed=0)
+    m = evaluate_map(menv, policy, grid, seconds=1.0, settle_s=0.5)
+    assert m.robots_per_point == 2 and len(m.achieved) == 6 and all(0 <= f <= 2 for f in m.falls)
+    np.testing.assert_array_equal(menv.commands, np.repeat(grid, 2, axis=0))
+
+
+def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_04, cli):
+    from gaitref import reference
+
+    run = tmp_path / "run"
+    tiny = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--iterations", "2"]
+    code, out, err = cli(["train", lib_file, "--commands", "vx=-0.2:0.2,wz=-0.5:0.5", "--target", "0.1,0,0",
+                          "--out", run, *tiny])
+    assert code == 0, err
+    cfg = json.loads((run / "config.json").read_text())["train"]
+    assert cfg["env"]["commands"] == [[-0.2, 0.2], [0.0, 0.0], [-0.5, 0.5]]
+    meta = json.loads((run / "policy.json").read_text())
+    assert meta["library"]["commands"][0] == [-0.2, 0.2] and "reference_cycle_joint_pos" not in meta
+    sched = tmp_path / "s.toml"
+    sched.write_text("[[segment]]\nseconds = 0.5\ncommand = [0.1, 0, 0]\n[[segment]]\nseconds = 0.5\n"
+                     "command = [0, 0, 0.3]\n")
+    code, out, err = cli(["eval", run, "--seconds", "0.5", "--schedule", sched, "--plot", tmp_path / "s.png",
+                          "--json", tmp_path / "e.json"])
+    assert code == 0, err
+    assert "TRACK" in out and "command (+0.10, +0.00, +0.00)" in out
+    rep = json.loads((tmp_path / "e.json").read_text())
+    assert len(rep["schedule"]["segments"]) == 2 and rep["target"]["target"] == [0.1, 0.0, 0.0]
+    assert (tmp_path / "s.png").stat().st_size > 10_000
+    code, _, err = cli(["play", run, "--seconds", "0.5", "--no-viewer"])
+    assert code == 2 and "command-box policy" in err
+    ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
+    for argv, match in (
+        (["train", lib_file, "--out", tmp_path / "a", *tiny], "pass --commands"),
+        (["train", ref, "--commands", "vx=0:0.2", "--out", tmp_path / "b", *tiny], "needs a gait library"),
+        (["train", lib_file, "--commands", "vx=0:0.58", "--target", "0.1,0,0", "--out", tmp_path / "c", *tiny],
+         "reachable box"),
+        (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.4,0,0", "--out", tmp_path / "d", *tiny],
+         "outside the command box"),
+    ):
+        code, _, err = cli(argv)
+        assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
