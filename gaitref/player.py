@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -60,6 +60,9 @@ class PolicyInfo:
         imitated: indices of the imitated joints.
         initial_state: per cycle frame: base height [m], base-frame linear and angular velocity, joint
             velocities (training's reference state initialisation), or None (start at rest).
+        library: for a command-box policy, the gait library it was trained on (``library.npz`` beside
+            ``policy.json``): the reference cycle then depends on the command; ``cycle_q`` and
+            ``initial_state`` are those of ``target``.
     """
 
     robot: str
@@ -76,6 +79,15 @@ class PolicyInfo:
     swing_height_m: float
     imitated: np.ndarray
     initial_state: dict[str, np.ndarray] | None = None
+    library: Any = None
+
+    def at_command(self, command: np.ndarray) -> PolicyInfo:
+        """This info with the reference cycle and initial states of ``command`` (a command-box policy's
+        library blend); itself for a single-reference policy."""
+        if self.library is None:
+            return self
+        q, init = _library_cycle(self.library, command)
+        return replace(self, cycle_q=q, initial_state=init)
 
     @property
     def nj(self) -> int:
@@ -141,10 +153,24 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
     wrong = [f"{n} ({s}, expected {sizes[n]})" for n, s in terms if s != sizes[n]]
     if wrong:
         raise PlayerError(f"{where}: observation term sizes do not match {nj} joints: {', '.join(wrong)}")
-    if "library" in meta:
-        raise PlayerError(f"{where}: a command-box policy (trained on a gait library): this player plays "
-                          "single-reference policies only, for now")
-    cycle = _array(meta, "reference_cycle_joint_pos", (None, nj), where)
+    target = _array(meta, "target", (3,), where)
+    lib = init = None
+    if "library" in meta:  # a command-box policy: its reference comes from the library beside it
+        from gaitref import library
+
+        lib_path = path.parent / "library.npz"
+        try:
+            lib = library.load(lib_path)
+        except library.LibraryError as e:
+            raise PlayerError(f"{where}: a command-box policy needs its gait library beside it: {e}") from None
+        want = meta["library"].get("content_hash") if isinstance(meta["library"], dict) else None
+        if lib.meta.get("content_hash") != want:
+            raise PlayerError(f"{lib_path} is not the library this policy was trained on (content hash differs)")
+        if lib.joint_names != tuple(names):
+            raise PlayerError(f"{lib_path}: its joints are not the policy's")
+        cycle, init = _library_cycle(lib, target)
+    else:
+        cycle = _array(meta, "reference_cycle_joint_pos", (None, nj), where)
     if len(cycle) < 1:
         raise PlayerError(f"{where}: 'reference_cycle_joint_pos' is empty")
     gait = meta.get("gait", {})
@@ -153,8 +179,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
     imitated = np.asarray(meta.get("imitated_joints", list(range(nj))), dtype=int)
     if imitated.ndim != 1 or np.any(imitated < 0) or np.any(imitated >= nj):
         raise PlayerError(f"{where}: 'imitated_joints' must be joint indices")
-    init = None
-    if isinstance(meta.get("reference_cycle_state"), dict):
+    if lib is None and isinstance(meta.get("reference_cycle_state"), dict):
         s, f = meta["reference_cycle_state"], len(cycle)
         init = {k: _array(s, k, shape, f"{where} reference_cycle_state") for k, shape in
                 (("base_height_m", (f,)), ("base_lin_vel", (f, 3)), ("base_ang_vel", (f, 3)), ("joint_vel", (f, nj)))}
@@ -162,9 +187,20 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         robot=meta["robot"], model_hash=meta["model_hash"], joint_names=tuple(names),
         q_nominal=_array(meta, "q_nominal", (nj,), where), action_scale=float(scale), action_offset=offset,
         cycle_q=cycle, control_dt=1.0 / float(rate), actor_terms=terms,
-        target=_array(meta, "target", (3,), where), step_period_s=float(step_period), swing_height_m=float(swing),
-        imitated=imitated, initial_state=init,
+        target=target, step_period_s=float(step_period), swing_height_m=float(swing),
+        imitated=imitated, initial_state=init, library=lib,
     )
+
+
+def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Joint positions ``(F, nj)`` and initial states of a library's cycle at ``command`` (velocities in
+    each frame's heading frame, as training's reference state initialisation)."""
+    from gaitref.rotations import rot_z
+
+    c = lib.at(*np.asarray(command, dtype=float))
+    R = rot_z(-c.base_yaw)  # (F, 3, 3)
+    return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "base_lin_vel": np.einsum("fij,fj->fi", R, c.base_lin_vel),
+                         "base_ang_vel": np.einsum("fij,fj->fi", R, c.base_ang_vel), "joint_vel": c.joint_vel}
 
 
 def policy_files(path: str | Path) -> tuple[Path, Path]:
@@ -238,6 +274,7 @@ class PolicyController:
 
     def reset(self, phase: int = 0) -> None:
         """Start over at ``phase`` (a frame of the reference cycle), with a zero-residual last action."""
+        self._cycle, self._command = self.info.cycle_q, tuple(self.info.target)
         self.frame = int(phase) % len(self.info.cycle_q)
         # as training's resets: the action that would have held the reference's posture
         self.last_action = (self.info.cycle_q[self.frame] - self.offset()) / self.info.action_scale
@@ -245,7 +282,17 @@ class PolicyController:
     def offset(self) -> np.ndarray:
         """Joint targets of a zero action at the current frame [rad]."""
         info = self.info
-        return info.cycle_q[self.frame] if info.action_offset == "reference" else info.q_nominal
+        return self._cycle[self.frame] if info.action_offset == "reference" else info.q_nominal
+
+    def reference_q(self) -> np.ndarray:
+        """The reference's joint positions at the current frame (of the current command's cycle) [rad]."""
+        return self._cycle[self.frame]
+
+    def _follow(self, command: np.ndarray) -> None:
+        """A command-box policy's reference cycle is its library's blend at the command."""
+        key = tuple(float(c) for c in command)
+        if self.info.library is not None and key != self._command:
+            self._cycle, self._command = self.info.library.at(*key).joint_pos, key
 
     def observation(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
         """The actor's observation ``(1, d)`` float32, in ``policy.json``'s order."""
@@ -266,6 +313,7 @@ class PolicyController:
 
     def step(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
         """Joint targets [rad] for this control period; advances the phase by one frame."""
+        self._follow(np.asarray(command, dtype=float))
         a = self.actions(self.observation(sensors, np.asarray(command, dtype=float)))
         if not np.all(np.isfinite(a)):
             raise PlayerError("the policy output NaN or infinity")
@@ -397,6 +445,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     m = build_model(robot, physics)
     d = mujoco.MjData(m)
     idx = SceneIndex(m, robot)
+    info = info.at_command(np.array(schedule[0].command)) if schedule else info  # start in the first command's cycle
     ctrl = PolicyController(onnx_path, info, phase)
     start_state(m, d, idx, info, ctrl.frame, start)
     substeps = physics.substeps
@@ -425,7 +474,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
         rec.record(k, up=up.copy(), v_base=v_base, w_base=d.qvel[3:6][None],
                    contact=idx.foot_forces(d.sensordata[None]) > idx.contact_force_threshold,
                    foot_z=d.site_xpos[idx.sole_site, 2][None],
-                   q=q[:, info.imitated], q_ref=info.cycle_q[ctrl.frame][None, info.imitated],
+                   q=q[:, info.imitated], q_ref=ctrl.reference_q()[None, info.imitated],
                    torque=d.actuator_force[idx.actuator][None], torque_limit=limit, qd=d.qvel[idx.dof][None],
                    v_max=robot.v_max)
         if frame_callback is not None:

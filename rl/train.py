@@ -13,6 +13,7 @@ Run folder layout::
     RUN/tb/                  TensorBoard event files
     RUN/checkpoints/model_<it>.pt
     RUN/policy.pt, RUN/policy.onnx, RUN/policy.json   the exported policy and its metadata
+    RUN/library.npz          a command-box run's gait library (the player needs it beside policy.json)
 """
 
 from __future__ import annotations
@@ -337,6 +338,10 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
         write_text_atomic(run / "config.json", json.dumps(
             {"train": cfg.to_dict(), "physics": asdict(env.physics), "reference_path": ref_file, **meta}, indent=2))
+        if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and the player)
+            from gaitref import library
+
+            library.save(ref, run / "library.npz")
         start_it = 0
     stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked)
     try:

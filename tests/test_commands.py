@@ -163,8 +163,14 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     rep = json.loads((tmp_path / "e.json").read_text())
     assert len(rep["schedule"]["segments"]) == 2 and rep["target"]["target"] == [0.1, 0.0, 0.0]
     assert (tmp_path / "s.png").stat().st_size > 10_000
+    assert (run / "library.npz").is_file()  # the player needs it beside policy.json
+    code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
+    assert code == 0, err
+    played = json.loads((tmp_path / "p.json").read_text())
+    assert [s["command"] for s in played["segments"]] == [[0.1, 0.0, 0.0], [0.0, 0.0, 0.3]]
+    (run / "library.npz").unlink()
     code, _, err = cli(["play", run, "--seconds", "0.5", "--no-viewer"])
-    assert code == 2 and "command-box policy" in err
+    assert code == 2 and "needs its gait library beside it" in err
     ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
     for argv, match in (
         (["train", lib_file, "--out", tmp_path / "a", *tiny], "pass --commands"),
