@@ -25,6 +25,7 @@ import time
 import zipfile
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, fields, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -215,7 +216,22 @@ class GaitLibrary:
     def reachable_box(self) -> dict[str, tuple[float, float]] | None:
         """The largest axis-aligned box of grid points that are all reachable (by point count, ties to the
         box nearest the origin); ``None`` if no point is."""
+        return self._box
+
+    @cached_property
+    def _box(self) -> dict[str, tuple[float, float]] | None:
         return _largest_box(self.reachable, self.axes)
+
+    def reference_commands(self, commands: np.ndarray) -> np.ndarray:
+        """The commands whose cycles to imitate for ``(M, 3)`` commands: each clipped into the reachable
+        box, so a command beyond what IK reaches imitates the nearest casual reference on the box's edge
+        (AdaMimic trades imitation for the commanded velocity where they disagree)."""
+        box = self.reachable_box()
+        if box is None:
+            raise LibraryError("no grid point of the library is reachable")
+        lo = np.array([box[a][0] for a in AXES])
+        hi = np.array([box[a][1] for a in AXES])
+        return np.clip(np.asarray(commands, dtype=float), lo, hi)
 
     def at(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> GaitCycle:
         """The cycle for a command inside the grid: the neighbouring grid cycles blended at equal phase.

@@ -197,7 +197,7 @@ def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str,
     each frame's heading frame, as training's reference state initialisation)."""
     from gaitref.rotations import rot_z
 
-    c = lib.at(*np.asarray(command, dtype=float))
+    c = lib.at(*lib.reference_commands(np.asarray(command, dtype=float)[None])[0])
     R = rot_z(-c.base_yaw)  # (F, 3, 3)
     return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "base_lin_vel": np.einsum("fij,fj->fi", R, c.base_lin_vel),
                          "base_ang_vel": np.einsum("fij,fj->fi", R, c.base_ang_vel), "joint_vel": c.joint_vel}
@@ -292,7 +292,8 @@ class PolicyController:
         """A command-box policy's reference cycle is its library's blend at the command."""
         key = tuple(float(c) for c in command)
         if self.info.library is not None and key != self._command:
-            self._cycle, self._command = self.info.library.at(*key).joint_pos, key
+            lib = self.info.library
+            self._cycle, self._command = lib.at(*lib.reference_commands(np.array([key]))[0]).joint_pos, key
 
     def observation(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
         """The actor's observation ``(1, d)`` float32, in ``policy.json``'s order."""

@@ -160,7 +160,9 @@ def train(
     if isinstance(ref, library.GaitLibrary):
         from rl.commands import check_box
 
-        check_box(cfg.env.commands, ref)
+        note = check_box(cfg.env.commands, ref)
+        if note:
+            print(f"gaitref: note: {note}", file=sys.stderr)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
         raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
     _run_training(r, ref, cfg, run, resume is not None, ref_path, minutes, until_walks)

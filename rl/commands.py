@@ -3,8 +3,9 @@
 :class:`CommandBox` draws a command per environment, uniformly in the box, with a share of zero
 commands (stand and step in place), and turns commands into the per-environment reference cycle
 that the environment imitates: the gait library's multilinear blend at equal phase
-(:meth:`gaitref.library.GaitLibrary.blend`), with the base velocities expressed in each frame's
-heading frame, as the reference state initialisation needs them.
+(:meth:`gaitref.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
+reachable reference, :meth:`~gaitref.library.GaitLibrary.reference_commands`), with the base
+velocities expressed in each frame's heading frame, as the reference state initialisation needs them.
 """
 
 from __future__ import annotations
@@ -48,27 +49,25 @@ def parse_box(text: str) -> Box:
     return tuple(out.get(a, (0.0, 0.0)) for a in AXES)  # type: ignore[return-value]
 
 
-def check_box(box: Box, lib: GaitLibrary) -> None:
-    """A ConfigError unless every command of ``box`` has reachable library neighbours."""
-    corners = np.array(np.meshgrid(*[list(b) for b in box], indexing="ij")).reshape(3, -1).T
-    probe = np.vstack([corners, np.array(np.meshgrid(*[np.linspace(lo, hi, 5) for lo, hi in box],
-                                                     indexing="ij")).reshape(3, -1).T])
+def check_box(box: Box, lib: GaitLibrary) -> str | None:
+    """A ConfigError unless ``box`` lies inside the library's grid; returns a note when part of it lies
+    beyond the reachable box (those commands imitate the nearest reachable reference,
+    :meth:`gaitref.library.GaitLibrary.reference_commands`), else None."""
     for k, a in enumerate(AXES):
         vals = lib.axes[a]
         lo, hi = box[k]
         if lo < vals[0] - 1e-9 or hi > vals[-1] + 1e-9:
             raise ConfigError(f"--commands {a} in [{lo:+g}, {hi:+g}] {UNITS[a]} exceeds the library's {a} range "
                               f"[{vals[0]:+g}, {vals[-1]:+g}]; reachable box: {format_box(lib.reachable_box())}")
-    ok = np.ones(len(probe), dtype=bool)
-    for i, c in enumerate(probe):
-        try:
-            lib.blend(c[None], names=("joint_pos",))
-        except Exception:  # noqa: BLE001 - LibraryError: a neighbour is unreachable
-            ok[i] = False
-    if not ok.all():
-        c = probe[np.argmax(~ok)]
-        raise ConfigError(f"--commands reaches ({', '.join(f'{x:+g}' for x in c)}), where the library has no "
-                          f"reachable reference; reachable box: {format_box(lib.reachable_box())}")
+    reach = lib.reachable_box()
+    if reach is None:
+        raise ConfigError("the library has no reachable grid point")
+    beyond = [f"{a} in [{lo:+g}, {hi:+g}]" for (lo, hi), a in zip(box, AXES, strict=True)
+              if lo < reach[a][0] - 1e-9 or hi > reach[a][1] + 1e-9]
+    if not beyond:
+        return None
+    return (f"the command box leaves the library's reachable box ({format_box(reach)}) for {', '.join(beyond)}: "
+            "commands there imitate the nearest reachable casual reference on the box's edge")
 
 
 @dataclass(frozen=True)
@@ -105,8 +104,8 @@ class CommandBox:
 
     def cycles(self, commands: np.ndarray) -> ReferenceCycles:
         """The reference cycle of each command (library blend), velocities in each frame's heading frame."""
-        b = self.lib.blend(commands, names=("joint_pos", "joint_vel", "foot_pos", "base_pos", "base_yaw",
-                                            "base_lin_vel", "base_ang_vel"))
+        names = ("joint_pos", "joint_vel", "foot_pos", "base_pos", "base_yaw", "base_lin_vel", "base_ang_vel")
+        b = self.lib.blend(self.lib.reference_commands(commands), names=names)
         R = rot_z(-b["base_yaw"])  # (M, F, 3, 3): cycle-start frame -> each frame's heading
         return ReferenceCycles(
             joint_pos=b["joint_pos"], joint_vel=b["joint_vel"], foot_z=b["foot_pos"][..., 2],

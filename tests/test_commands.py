@@ -42,12 +42,15 @@ def test_parse_box():
             parse_box(bad)
 
 
-def test_a_box_beyond_the_reachable_library_is_refused(lib):
-    check_box(BOX, lib)
+def test_beyond_the_reachable_box_commands_imitate_its_edge_and_beyond_the_grid_is_refused(lib):
+    assert check_box(BOX, lib) is None
     with pytest.raises(ConfigError, match="exceeds the library's wz range"):
         check_box(((0, 0.2), (0, 0), (-1.0, 0.0)), lib)
-    with pytest.raises(ConfigError, match="no reachable reference; reachable box: vx in"):
-        check_box(((0.0, 0.55), (0, 0), (0, 0)), lib)  # vx 0.6 is out of MOS's reach
+    note = check_box(((0.0, 0.55), (0, 0), (0, 0)), lib)  # vx 0.6 is out of MOS's reach: the box ends at 0.4
+    assert "vx in [+0, +0.55]" in note and "reachable box (vx in [-0.2, +0.4]" in note
+    np.testing.assert_array_equal(lib.reference_commands(np.array([[0.55, 0.05, -0.6]])), [[0.4, 0.05, -0.5]])
+    box = CommandBox(lib, ((0.0, 0.55), (0, 0), (0, 0)), zero_fraction=0.0)
+    np.testing.assert_array_equal(box.cycles(np.array([[0.5, 0, 0]])).joint_pos[0], lib.at(0.4).joint_pos)
 
 
 def test_sampling_stays_in_the_box_with_a_share_of_zero_commands(lib):
@@ -175,8 +178,8 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     for argv, match in (
         (["train", lib_file, "--out", tmp_path / "a", *tiny], "pass --commands"),
         (["train", ref, "--commands", "vx=0:0.2", "--out", tmp_path / "b", *tiny], "needs a gait library"),
-        (["train", lib_file, "--commands", "vx=0:0.58", "--target", "0.1,0,0", "--out", tmp_path / "c", *tiny],
-         "reachable box"),
+        (["train", lib_file, "--commands", "vx=0:0.7", "--target", "0.1,0,0", "--out", tmp_path / "c", *tiny],
+         "exceeds the library's vx range"),
         (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.4,0,0", "--out", tmp_path / "d", *tiny],
          "outside the command box"),
     ):
