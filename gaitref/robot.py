@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import fnmatch
 import hashlib
+import math
 import os
 import sys
 import tempfile
@@ -41,7 +42,7 @@ BUILTIN_ROBOTS = ("mos", "g1")
 ERD_PREFIX = "example-robot-data:"
 
 _SPEC_KEYS = {
-    "name", "urdf", "base_link", "fall_height", "feet", "legs", "imitation", "nominal",
+    "name", "urdf", "base_link", "base_rpy", "fall_height", "feet", "legs", "imitation", "nominal",
     "actuators", "gait", "frames",
 }
 _GAIT_KEYS = {"step_period", "double_support", "swing_height", "body_height", "foot_spacing"}
@@ -105,6 +106,9 @@ class RobotSpec:
     actuators: tuple[ActuatorGroup, ...]
     gait_defaults: dict[str, float]
     extra_frames: tuple[ExtraFrame, ...] = field(default=())
+    #: Orientation (roll, pitch, yaw [rad], URDF convention) of the URDF's base link in gaitref's base frame
+    #: (x forward, y left, z up): e.g. (0, 0, pi) for a URDF whose base x axis points backwards.
+    base_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def example_robot_data_dir() -> Path:
@@ -209,6 +213,12 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         "base_link": _string(raw, "base_link", "", problems),
         "fall_height": _number(raw, "fall_height", "", problems, 0.0, lo_open=True),
     }
+    base_rpy = raw.get("base_rpy", [0.0, 0.0, 0.0])
+    if (not isinstance(base_rpy, list) or len(base_rpy) != 3
+            or any(number_problem("x", x, -2 * math.pi, 2 * math.pi) for x in base_rpy)):
+        problems.append(f"base_rpy must be three angles roll, pitch, yaw in [-2 pi, 2 pi] rad (got {base_rpy!r})")
+        base_rpy = [0.0, 0.0, 0.0]
+    out["base_rpy"] = tuple(float(x) for x in base_rpy)
     feet = _table(raw, "feet", problems)
     if feet:
         p = unknown_keys_problem("[feet]", feet, {"left", "right"})
@@ -308,6 +318,7 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
         fall_height=v["fall_height"], left_sole=v["left_sole"], right_sole=v["right_sole"],
         left_leg=v["left_leg"], right_leg=v["right_leg"], imitated=v["imitated"], nominal=v["nominal"],
         actuators=v["actuators"], gait_defaults=v["gait_defaults"], extra_frames=v["extra_frames"],
+        base_rpy=v["base_rpy"],
     )
 
 
@@ -342,7 +353,13 @@ class Robot:
         self.spec = spec
         try:
             with _captured_stderr():  # urdfdom prints its parse errors itself
-                model = pin.buildModelFromUrdf(str(spec.urdf_path), pin.JointModelFreeFlyer())
+                if any(spec.base_rpy):  # the base link re-expressed in gaitref's base frame (x forward, z up)
+                    from gaitref.urdf_base import reoriented_urdf_text
+
+                    model = pin.buildModelFromXML(reoriented_urdf_text(spec.urdf_path, spec.base_link, spec.base_rpy),
+                                                  pin.JointModelFreeFlyer())
+                else:
+                    model = pin.buildModelFromUrdf(str(spec.urdf_path), pin.JointModelFreeFlyer())
         except (RuntimeError, ValueError) as e:
             raise RobotSpecError(f"Pinocchio cannot load {spec.urdf_path}: {' '.join(str(e).split())}") from e
         for fr in spec.extra_frames:
@@ -353,6 +370,9 @@ class Robot:
                 raise RobotSpecError(f"{spec.spec_path}: frame parent {fr.parent!r} is not a link of the URDF")
             parent = model.frames[model.getFrameId(fr.parent)]
             placement = parent.placement * pin.SE3(pin.rpy.rpyToMatrix(*fr.rpy), np.array(fr.xyz))
+            if fr.parent == spec.base_link and any(spec.base_rpy):  # given in the URDF's own base frame
+                placement = parent.placement * pin.SE3(pin.rpy.rpyToMatrix(*spec.base_rpy), np.zeros(3)) * pin.SE3(
+                    pin.rpy.rpyToMatrix(*fr.rpy), np.array(fr.xyz))
             model.addFrame(pin.Frame(fr.name, parent.parentJoint, model.getFrameId(fr.parent),
                                      placement, pin.FrameType.OP_FRAME))
         self.model = model

@@ -6,8 +6,9 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
 - the base is the URDF's root link; the feet are the lowest leaf link on each side (+y left),
   the legs the moving joints from the root down to them, hip first;
 - sole frames at the lowest collision point of each foot, centred on the foot's bottom;
-- the layout is checked: feet below the base, the left foot at +y; a base whose axes do not point
-  forward / up is reported (gaitref has no base rotation yet);
+- the layout is checked: feet below the base, the left foot at +y; a base whose x axis points
+  backwards (the leg at +y named right) gets ``base_rpy = [0, 0, pi]``, and sole frames are turned
+  where the foot links are, so that they point forward;
 - a nominal posture from IK: the feet flat under the hips with the hips 4 % of the leg length lower
   than with straight legs; its standing height, and a fall height at 60 % of it;
 - armature kp x (5 ms)^2 per group, so that the PD stays stable at the physics step on light links;
@@ -29,6 +30,8 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import RobotSpecError
+from gaitref.urdf_base import matrix_rpy as _matrix_rpy
+from gaitref.urdf_base import rpy_matrix as _rpy_matrix
 
 #: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
 CROUCH = 0.02
@@ -94,6 +97,19 @@ def _chain(joints: dict[str, dict], root_link: str, link: str) -> list[str]:
             chain.append(name)
         link = j["parent"]
     return chain[::-1]
+
+
+def _named_side(name: str) -> str | None:
+    """``"left"`` / ``"right"`` if a link name says which side it is on (``left_foot``, ``leg_left_6``,
+    ``l_ankle``, ``LAnkle``), else None."""
+    spaced = re.sub(r"([A-Z])([A-Z][a-z])", r"\1_\2", re.sub(r"([a-z0-9])([A-Z])", r"\1_\2", name))
+    tokens = re.split(r"[^a-z0-9]+", spaced.lower())
+    left, right = {"left", "l"} & set(tokens), {"right", "r"} & set(tokens)
+    if left and not right:
+        return "left"
+    if right and not left:
+        return "right"
+    return None
 
 
 def _toml_list(names: list[str]) -> str:
@@ -178,19 +194,22 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
             raise RobotSpecError(f"{urdf_path}: no {side} leg found (a leaf link at {'+' if sign > 0 else '-'}y "
                                  "with at least 3 joints from the root)")
         feet[side] = min(cands, key=lambda n: lowest(n)[0])
+    base_rpy = (0.0, 0.0, 0.0)
+    # the leg at +y named right: the base's x axis points backwards; turn gaitref's base frame by pi
+    if _named_side(feet["left"]) == "right" and _named_side(feet["right"]) != "right":
+        feet = {"left": feet["right"], "right": feet["left"]}
+        base_rpy = (0.0, 0.0, float(np.pi))
+        notes.append("the leg at +y of the URDF's base frame is named right: its x axis points backwards; the spec "
+                     "turns gaitref's base frame by pi (base_rpy) so that forward is forward")
+    R_bg = _rpy_matrix(base_rpy).T  # gaitref's base frame in the URDF's base frame
     legs = {s: _chain(joints, base, f) for s, f in feet.items()}
     # a foot link is often a fixed child (a sole link) of the last moving link: walk up to a body with geometry
     if len(legs["left"]) != len(legs["right"]):
         raise RobotSpecError(f"{urdf_path}: the legs have {len(legs['left'])} and {len(legs['right'])} joints")
     if not 5 <= len(legs["left"]) <= 7:
         notes.append(f"legs of {len(legs['left'])} joints: gaitref's IK is tested with 5 to 7")
-    left_named = any(k in feet["left"].lower() for k in ("left", "l_", "_l"))
-    right_named = any(k in feet["left"].lower() for k in ("right", "r_", "_r"))
-    if right_named and not left_named:
-        notes.append("the leg at +y is named right: the base's x axis points backwards; gaitref has no base "
-                     "rotation yet, so walking forward will be walking backward")
     base_z = float(pos[base][2])
-    soles = {}
+    soles, sole_rpy = {}, {}
     for side, foot in feet.items():
         z, xy = lowest(foot)
         if z >= base_z:
@@ -201,6 +220,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
             notes.append(f"{foot} has no collision geometry: its sole frame is at the link's origin height")
         T = data.oMf[model.getFrameId(foot)]
         soles[side] = T.rotation.T @ (world - T.translation)
+        sole_rpy[side] = _matrix_rpy(T.rotation.T @ R_bg)  # the sole frame points forward, flat
     leg_length = float(np.mean([pos[base][2] - lowest(f)[0] for f in feet.values()]))
 
     name = name or re.sub(r"[^a-z0-9_]+", "_", (root.get("name") or urdf_path.stem).lower()).strip("_") or "robot"
@@ -233,6 +253,8 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         frames = "\n".join(
             f"[frames.{sole_names[s]}]        # the lowest collision point of the foot, mid-bottom\n"
             f'parent = "{feet[s]}"\nxyz = [{soles[s][0]:.4f}, {soles[s][1]:.4f}, {soles[s][2]:.4f}]\n'
+            + (f"rpy = [{', '.join(f'{x:.6f}' for x in sole_rpy[s])}]   # turned so that the sole's x points "
+               "forward\n" if max(abs(x) for x in sole_rpy[s]) > 1e-6 else "")
             for s in ("left", "right"))
         nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
         group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
@@ -240,12 +262,14 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
                        f'armature = {ARMATURE_STEP_S ** 2 * kp_leg / 2:.3g}\n'
                        + limits(others, kp_leg / 2) if others else "")
         stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
+        turned = (f"\nbase_rpy = [0.0, 0.0, {base_rpy[2]!r}]   # the URDF's base x axis points backwards"
+                  if any(base_rpy) else "")
         return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
 # Check every line against the robot, then run `gaitref robot check` on this file.
 # Lengths [m], angles [rad], gains [N m/rad] and [N m s/rad].
 name = "{name}"
 urdf = "{urdf_ref}"
-base_link = "{base}"               # the URDF's root link
+base_link = "{base}"               # the URDF's root link{turned}
 fall_height = {fall:.4f}           # [m] base height below which the robot has fallen ({stand})
 
 [feet]

@@ -195,13 +195,15 @@ def _inertia_problem(inertial: ET.Element | None) -> str | None:
 def prepare_urdf(robot: Robot) -> tuple[str, list[str]]:
     """The URDF text MuJoCo compiles for ``robot``, and notes on what was changed (:func:`prepare_urdf_file`)."""
     return prepare_urdf_file(robot.spec.urdf_path, robot.spec.package_dirs, robot.spec.base_link,
-                             _REPAIR_RADIUS * float(robot.standing_configuration()[2]))
+                             _REPAIR_RADIUS * float(robot.standing_configuration()[2]), base_rpy=robot.spec.base_rpy)
 
 
 def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link: str | None,
-                      repair_radius_m: float) -> tuple[str, list[str]]:
+                      repair_radius_m: float, *, base_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                      ) -> tuple[str, list[str]]:
     """The URDF text MuJoCo compiles, and notes on what was changed to make it compile.
 
+    - with a ``base_rpy``, the base link is re-expressed in gaitref's base frame (:mod:`gaitref.urdf_base`);
     - visuals are removed (the scene collides and renders with the collision geometry);
     - every collision mesh is resolved by its own path (:func:`resolve_mesh`), formats MuJoCo cannot
       read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
@@ -214,6 +216,10 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
         root = ET.fromstring(Path(urdf_path).read_text())
     except (OSError, ET.ParseError) as e:
         raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
+    if any(base_rpy) and base_link is not None:
+        from gaitref.urdf_base import reorient_base
+
+        reorient_base(root, base_link, base_rpy)
     notes: list[str] = []
     missing, unreadable, converted, rewritten = [], [], [], []
     for link in root.iter("link"):
@@ -327,8 +333,17 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
         if body is not None:
             body.add_site(name=f"{side}_sole", pos=[0, 0, 0], size=[0.005, 0.005, 0.005])
         elif frame in extra:
-            spec.body(extra[frame].parent).add_site(name=f"{side}_sole", pos=list(extra[frame].xyz),
-                                                    size=[0.005, 0.005, 0.005])
+            from gaitref.urdf_base import rpy_matrix
+
+            fr = extra[frame]
+            R, pos = rpy_matrix(fr.rpy), np.array(fr.xyz)
+            if fr.parent == robot.spec.base_link and any(robot.spec.base_rpy):  # given in the URDF's base frame
+                R_gb = rpy_matrix(robot.spec.base_rpy)
+                R, pos = R_gb @ R, R_gb @ pos
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, R.ravel())
+            spec.body(fr.parent).add_site(name=f"{side}_sole", pos=pos.tolist(), quat=quat.tolist(),
+                                          size=[0.005, 0.005, 0.005])
         else:
             raise RobotSpecError(f"sole frame {frame!r} is neither a link nor an extra frame")
 

@@ -40,7 +40,8 @@ def _inertial(mass: float | None, inertia: float | None) -> str:
 
 def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = None, shank_mesh: str | None = None,
                 bad_inertia: dict[str, tuple[float | None, float | None]] | None = None, gait: bool = True,
-                sole_rpy: tuple[float, float, float] | None = None, foot_rpy: str = "0 0 0") -> Path:
+                sole_rpy: tuple[float, float, float] | None = None, foot_rpy: str = "0 0 0",
+                backwards: bool = False, base_rpy: bool = True) -> Path:
     """Write the biped into ``folder``; returns the spec path.
 
     Args:
@@ -51,7 +52,11 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
         gait: write a complete [gait] table.
         sole_rpy: write the sole frames with this rpy.
         foot_rpy: rpy of the foot's collision geometry.
+        backwards: the same robot with the URDF's base frame turned by pi about z (its x axis points
+            backwards, the left leg at -y, joint axes in the turned frames), written by hand; with
+            ``base_rpy`` the spec says so (``base_rpy = [0, 0, pi]``).
     """
+    flip = -1.0 if backwards else 1.0
     folder.mkdir(parents=True, exist_ok=True)
     bad = bad_inertia or {}
     names = {5: ["hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"],
@@ -60,11 +65,12 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
     links = ['<link name="pelvis">' + _inertial(2.0, 0.01)
              + '<collision><geometry><box size="0.1 0.15 0.08"/></geometry></collision></link>']
     joints = []
-    for side, y in (("left", 0.05), ("right", -0.05)):
+    for side, y in (("left", 0.05 * flip), ("right", -0.05 * flip)):
         parent = "pelvis"
         for k, j in enumerate(names):
             child = f"{side}_{j}_link"
-            axis = AXES["pitch"] if j in ("knee", "ankle_pitch", "hip_pitch") else AXES[j.split("_")[-1]]
+            kind = "pitch" if j in ("knee", "ankle_pitch", "hip_pitch") else j.split("_")[-1]
+            axis = AXES[kind] if not backwards or kind == "yaw" else {"roll": "-1 0 0", "pitch": "0 -1 0"}[kind]
             xyz = f"0 {y} -0.05" if k == 0 else ("0 0 -0.15" if j in ("knee", "ankle_pitch") else "0 0 0")
             joints.append(f'<joint name="{side}_{j}" type="revolute"><parent link="{parent}"/>'
                           f'<child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/>'
@@ -79,8 +85,8 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
                 geom = f'<collision><origin xyz="0 0 -0.075"/><geometry>{shape}</geometry></collision>'
             elif k == len(names) - 1:  # the foot
                 shape = f'<mesh filename="{foot_mesh}"/>' if foot_mesh else '<box size="0.12 0.06 0.02"/>'
-                geom = (f'<collision><origin xyz="0.01 0 -0.03" rpy="{foot_rpy}"/><geometry>{shape}</geometry>'
-                        '</collision>')
+                geom = (f'<collision><origin xyz="{0.01 * flip:g} 0 -0.03" rpy="{foot_rpy}"/><geometry>{shape}'
+                        '</geometry></collision>')
             mass, inertia = bad.get(child, (0.3, 1e-4))
             links.append(f'<link name="{child}">{_inertial(mass, inertia)}{geom}</link>')
             parent = child
@@ -93,11 +99,15 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)
             (folder / rel).write_text("<COLLADA/>")  # not a mesh MuJoCo (or trimesh) can read
     foot = f"{names[-1]}_link"
+    if backwards and sole_rpy is None:
+        sole_rpy = (0.0, 0.0, 3.141592653589793)  # the foot links are turned like the base: the soles point forward
     rpy = f"\nrpy = {list(sole_rpy)}" if sole_rpy is not None else ""
     legs = {s: [f"{s}_{j}" for j in names] for s in ("left", "right")}
+    sole_x = f"{0.01 * flip:g}"
+    turned = "\nbase_rpy = [0.0, 0.0, 3.141592653589793]" if backwards and base_rpy else ""
     text = f'''name = "biped"
 urdf = "biped.urdf"
-base_link = "pelvis"
+base_link = "pelvis"{turned}
 fall_height = 0.2
 
 [feet]
@@ -106,11 +116,11 @@ right = "right_sole"
 
 [frames.left_sole]
 parent = "left_{foot}"
-xyz = [0.01, 0.0, -0.04]{rpy}
+xyz = [{sole_x}, 0.0, -0.04]{rpy}
 
 [frames.right_sole]
 parent = "right_{foot}"
-xyz = [0.01, 0.0, -0.04]{rpy}
+xyz = [{sole_x}, 0.0, -0.04]{rpy}
 
 [legs]
 left = {legs["left"]}

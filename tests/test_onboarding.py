@@ -180,3 +180,77 @@ def test_a_fixed_link_with_a_singular_inertia_is_repaired_too(tmp_path):
     robot = load_robot(spec)
     build_model(robot)
     assert any("head" in n for n in model_notes(robot))
+
+
+def test_a_base_whose_x_axis_points_backwards_is_turned_by_base_rpy(tmp_path):
+    """A URDF base frame with x backwards made IK miss by hundreds of mm: base_rpy turns it, and the robot
+    then makes the same reference as the one whose base points forward."""
+    from gaitref.errors import IKError, RobotSpecError
+
+    fwd = load_robot(write_biped(tmp_path / "fwd"))
+    turned = load_robot(write_biped(tmp_path / "turned", backwards=True))
+    assert turned.spec.base_rpy[2] == pytest.approx(math.pi)
+    p = GaitParams.for_robot(fwd.spec.gait_defaults, vx=0.2, cycles=2)
+    ref_fwd, ref_turned = make_reference(fwd, p), make_reference(turned, p)
+    np.testing.assert_allclose(ref_turned.joint_pos, ref_fwd.joint_pos, atol=1e-9)
+    np.testing.assert_allclose(turned.standing_configuration(), fwd.standing_configuration(), atol=1e-9)
+    bare = load_robot(write_biped(tmp_path / "bare", backwards=True, base_rpy=False))
+    with pytest.raises(IKError, match=r"misses by [0-9]{2,}\.[0-9] mm"):
+        make_reference(bare, p)
+    spec = tmp_path / "turned" / "biped.toml"
+    spec.write_text(spec.read_text().replace("base_rpy = [0.0, 0.0, 3.141592653589793]", 'base_rpy = [0, "pi", 0]'))
+    with pytest.raises(RobotSpecError, match="base_rpy must be three angles"):
+        load_robot(spec)
+
+
+def test_the_turned_base_stands_and_faces_forward_in_mujoco(tmp_path):
+    from gaitref.playback import play
+
+    fwd = load_robot(write_biped(tmp_path / "fwd"))
+    turned = load_robot(write_biped(tmp_path / "turned", backwards=True))
+    p = GaitParams.for_robot(fwd.spec.gait_defaults, vx=0.2, cycles=2)
+    runs = [play(r, make_reference(r, p), 1.0, hold_first=True) for r in (fwd, turned)]
+    for tr in runs:
+        assert tr.fall_index is None and abs(tr.base_rpy[-1, 2]) < 0.05  # stands, facing +x (not pi)
+    np.testing.assert_allclose(runs[1].base_pos, runs[0].base_pos, atol=0.01)  # contacts differ in round-off only
+    m = build_model(turned)
+    d = mujoco.MjData(m)
+    idx = SceneIndex(m, turned)
+    q = turned.standing_configuration()
+    set_state(m, d, idx, q[:3], q[3:7], q[7:])
+    place_on_floor(m, d, idx)
+    mujoco.mj_forward(m, d)
+    for s in idx.sole_site:  # the sole sites point forward and up, as the Pinocchio sole frames do
+        np.testing.assert_allclose(d.site_xmat[s].reshape(3, 3), np.eye(3), atol=1e-6)
+
+
+def test_base_rpy_re_expresses_the_base_links_origins_and_base_frames(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    from gaitref.urdf_base import matrix_rpy, reorient_base, rpy_matrix
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        rpy = tuple(rng.uniform(-3, 3, 3))
+        np.testing.assert_allclose(rpy_matrix(matrix_rpy(rpy_matrix(rpy))), rpy_matrix(rpy), atol=1e-12)
+        np.testing.assert_allclose(rpy_matrix(rpy), pin.rpy.rpyToMatrix(*rpy), atol=1e-12)
+    root = ET.fromstring('<robot name="r"><link name="b"><inertial><origin xyz="0.1 0 0"/></inertial></link>'
+                         '<link name="c"/><joint name="j" type="revolute"><parent link="b"/><child link="c"/>'
+                         '<origin xyz="0.1 0.2 0.3" rpy="0.1 0.2 0.3"/><axis xyz="0 1 0"/></joint></robot>')
+    R_gb = (0.0, 0.0, math.pi / 2)
+    reorient_base(root, "b", R_gb)
+    o = root.find("joint/origin")
+    got = pin.SE3(rpy_matrix(tuple(float(x) for x in o.get("rpy").split())), np.array(o.get("xyz").split(), float))
+    want = pin.SE3(rpy_matrix(R_gb), np.zeros(3)) * pin.SE3(rpy_matrix((0.1, 0.2, 0.3)), np.array([0.1, 0.2, 0.3]))
+    np.testing.assert_allclose(got.homogeneous, want.homogeneous, atol=1e-9)
+    np.testing.assert_allclose(np.array(root.find("link/inertial/origin").get("xyz").split(), float),
+                               [0.0, 0.1, 0.0], atol=1e-12)
+    # an extra frame on the base is given in the URDF's own base frame
+    spec = write_biped(tmp_path, backwards=True)
+    spec.write_text(spec.read_text() + '\n[frames.marker]\nparent = "pelvis"\nxyz = [0.05, 0.02, 0.0]\n')
+    r = load_robot(spec)
+    data = r.model.createData()
+    pin.framesForwardKinematics(r.model, data, pin.neutral(r.model))
+    np.testing.assert_allclose(data.oMf[r.model.getFrameId("marker")].translation, [-0.05, -0.02, 0.0], atol=1e-12)

@@ -9,7 +9,8 @@ from gaitref.robot import ROBOTS_DIR, example_robot_data_dir, load_robot
 from gaitref.robot_check import check_robot
 
 
-@pytest.mark.parametrize("kw", [{}, {"leg_joints": 5}, {"leg_joints": 7}, {"foot_mesh": "meshes/foot.stl"}])
+@pytest.mark.parametrize("kw", [{}, {"leg_joints": 5}, {"leg_joints": 7}, {"foot_mesh": "meshes/foot.stl"},
+                                {"backwards": True}])
 def test_init_then_check_is_ready_on_the_synthetic_biped(cli, tmp_path, kw):
     write_biped(tmp_path, **kw)
     out = tmp_path / "init.toml"
@@ -20,6 +21,8 @@ def test_init_then_check_is_ready_on_the_synthetic_biped(cli, tmp_path, kw):
     assert robot.leg_index.shape == (2, n)
     assert robot.spec.left_leg[0].startswith("left_") and robot.spec.right_leg[-1].startswith("right_")
     assert robot.q_nominal[robot.joint_names.index("left_knee")] > 0.1  # crouched, the way the knee bends
+    # a URDF base whose x axis points backwards is turned (the leg at +y is named right)
+    assert robot.spec.base_rpy == ((0.0, 0.0, pytest.approx(3.141592653589793)) if kw.get("backwards") else (0, 0, 0))
     rep = check_robot(out, reach=False)
     assert rep.ready, (rep.verdict, rep.problems)
 
