@@ -16,7 +16,6 @@ velocities in the same frame. Format (``docs/reference_format.md``, "Gait librar
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -35,6 +34,7 @@ from gaitref._version import __version__
 from gaitref.atomic import atomic_output, check_writable
 from gaitref.errors import GaitParamError, GaitrefError, IKError
 from gaitref.gait import GaitParams
+from gaitref.reference import content_hash
 from gaitref.robot import Robot
 
 LIBRARY_KIND = "gaitref-library"
@@ -422,16 +422,6 @@ def build_library(robot: Robot, axes: dict[str, np.ndarray], *, gait: dict[str, 
                        contact=first["contact"].copy(), meta=meta)
 
 
-def _content_hash(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str:
-    h = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
-        h.update(a.tobytes())
-    h.update(json.dumps({k: v for k, v in meta.items() if k != "content_hash"}, sort_keys=True).encode())
-    return "sha256:" + h.hexdigest()
-
-
 def _arrays(lib: GaitLibrary) -> dict[str, np.ndarray]:
     return {**{f"axis_{a}": lib.axes[a] for a in AXES}, "reachable": lib.reachable, "contact": lib.contact,
             "joint_names": np.array(lib.meta["joint_names"]), **lib.cycles}
@@ -441,7 +431,7 @@ def save(lib: GaitLibrary, path: str | Path) -> Path:
     """Write ``lib`` to ``path`` (.npz) atomically, with a content hash."""
     path = check_writable(path, (".npz",))
     arrays = _arrays(lib)
-    meta = {**lib.meta, "content_hash": _content_hash(arrays, lib.meta)}
+    meta = {**lib.meta, "content_hash": content_hash(arrays, lib.meta)}
     problem = _problem(arrays, meta)
     if problem:
         raise LibraryError(f"refusing to write {path}: {problem}")
@@ -493,7 +483,7 @@ def _problem(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str | None:
             return f"array {name!r} has dtype {a.dtype} shape {a.shape}, expected float of shape {w}"
         if not np.all(np.isfinite(a)):
             return f"array {name!r} contains NaN or infinite values"
-    if "content_hash" in meta and meta["content_hash"] != _content_hash(arrays, meta):
+    if "content_hash" in meta and meta["content_hash"] != content_hash(arrays, meta):
         return "content hash mismatch: the file was modified or is corrupt"
     return None
 

@@ -110,7 +110,8 @@ class Reference:
         }
 
 
-def _content_hash(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str:
+def content_hash(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str:
+    """SHA-256 over every array (name, dtype, shape, bytes) and the metadata without ``content_hash``."""
     h = hashlib.sha256()
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -243,7 +244,7 @@ def make_reference(robot: Robot, params: GaitParams) -> Reference:
         "keyframe_columns": list(KEYFRAME_COLUMNS),
         "ik": _ik_stats(robot, q, qd, sol.residual, sol.iterations),
     }
-    meta["content_hash"] = _content_hash(arrays, meta)
+    meta["content_hash"] = content_hash(arrays, meta)
     return Reference(arrays=arrays, meta=meta)
 
 
@@ -361,7 +362,7 @@ def validate(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> str | None:
         return "time must hold at least two strictly increasing samples"
     if np.any((arrays["phase"] < 0) | (arrays["phase"] >= 1)):
         return "phase must lie in [0, 1)"
-    if _content_hash(arrays, meta) != meta["content_hash"]:
+    if content_hash(arrays, meta) != meta["content_hash"]:
         return "content hash mismatch: the file was modified or is corrupt"
     return None
 

@@ -82,7 +82,7 @@ def rewrite(src: Path, dest: Path, *, meta_edit=None, arrays_edit=None, rehash: 
     if meta_edit:
         meta_edit(meta)
     if rehash:
-        meta["content_hash"] = reference._content_hash(data, meta)
+        meta["content_hash"] = reference.content_hash(data, meta)
     np.savez(dest, meta=np.array(json.dumps(meta)), **data)
     return dest
 

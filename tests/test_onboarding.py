@@ -8,6 +8,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from scenes import standing
 from synthetic_biped import write_biped
 
 from gaitref.gait import GaitParams
@@ -213,13 +214,7 @@ def test_the_turned_base_stands_and_faces_forward_in_mujoco(tmp_path):
     for tr in runs:
         assert tr.fall_index is None and abs(tr.base_rpy[-1, 2]) < 0.05  # stands, facing +x (not pi)
     np.testing.assert_allclose(runs[1].base_pos, runs[0].base_pos, atol=0.01)  # contacts differ in round-off only
-    m = build_model(turned)
-    d = mujoco.MjData(m)
-    idx = SceneIndex(m, turned)
-    q = turned.standing_configuration()
-    set_state(m, d, idx, q[:3], q[3:7], q[7:])
-    place_on_floor(m, d, idx)
-    mujoco.mj_forward(m, d)
+    _, d, idx = standing(turned)
     for s in idx.sole_site:  # the sole sites point forward and up, as the Pinocchio sole frames do
         np.testing.assert_allclose(d.site_xmat[s].reshape(3, 3), np.eye(3), atol=1e-6)
 

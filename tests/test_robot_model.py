@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from scenes import standing
 
 from gaitref.errors import RobotSpecError
 from gaitref.robot import ROBOTS_DIR, load_robot, load_robot_spec
@@ -90,12 +91,7 @@ def test_joint_ranges_match_between_engines(mos):
 def test_standing_still_for_ten_seconds_without_warnings(name):
     """PD at the nominal posture holds the robot up for 10 s and MuJoCo raises no warning."""
     r = load_robot(name)
-    m = build_model(r)
-    d = mujoco.MjData(m)
-    idx = SceneIndex(m, r)
-    q = r.standing_configuration()
-    set_state(m, d, idx, q[:3], q[3:7], q[7:])
-    place_on_floor(m, d, idx)
+    m, d, idx = standing(r)
     h0 = d.qpos[2]
     mujoco.mj_step(m, d, nstep=int(10.0 / m.opt.timestep))
     assert d.qpos[2] > 0.95 * h0
@@ -105,12 +101,8 @@ def test_standing_still_for_ten_seconds_without_warnings(name):
 def test_sole_frames_agree_between_engines(g1):
     """Pinocchio's sole frames and MuJoCo's sole sites coincide in the nominal posture."""
     for r in (load_robot("mos"), g1):
-        m = build_model(r)
-        d = mujoco.MjData(m)
-        idx = SceneIndex(m, r)
-        q = r.standing_configuration()
-        set_state(m, d, idx, q[:3], q[3:7], q[7:])
-        pos, _ = r.sole_poses(q)
+        _, d, idx = standing(r, on_floor=False)
+        pos, _ = r.sole_poses(r.standing_configuration())
         np.testing.assert_allclose(d.site_xpos[idx.sole_site], pos, atol=1e-9)
 
 
