@@ -42,8 +42,15 @@ def run(
             print(f"  it {int(row['iteration'])} ({done}/{total}, {row['wall_s']:.0f} s, {int(row['samples'])} "
                   f"samples): Performance {row['performance']:.3f}, Imitation {row['imitation']:.3f}{walk}", flush=True)
 
-    results = run_sweep(s, out, only=only, ray=ray, on_iteration=on_iteration if ray is None else None,
-                        notify=lambda text: print(f"gaitref: {text}", flush=True))
+    from rl.train import Interrupted
+
+    try:
+        results = run_sweep(s, out, only=only, ray=ray, on_iteration=on_iteration if ray is None else None,
+                            notify=lambda text: print(f"gaitref: {text}", flush=True))
+    except Interrupted as e:
+        saved = f"the interrupted run is saved in {e.checkpoint.parent.parent}; " if e.checkpoint else ""
+        raise Interrupted(f"interrupted; {saved}run `gaitref sweep run {spec} --out {out}` again to resume the sweep "
+                          "(finished runs are skipped)", e.checkpoint) from None
     walked = sum(r["final_eval"]["walks"] for r in results)
     print(f"{len(results)} runs finished in {out}; {walked} walk at the end. "
           f"Next: gaitref sweep report {out} --out <folder>")

@@ -481,15 +481,27 @@ def _run_with_ray(spec: SweepSpec, folder: Path, runs: list[RunSpec], address: s
             raise SweepError(f"cannot connect to Ray at {address!r}: {str(e).splitlines()[0]}") from None
     remote = ray.remote(num_cpus=threads)(_ray_task)
     args = (spec.text, str(spec.base_dir), str(folder.resolve()))
-    first = [r for r in runs if r.weighting != BEST_DM]
-    futures = {r.name: remote.remote(*args, {"task": r.task.name, "weighting": r.weighting, "seed": r.seed},
-                                     threads) for r in first}
-    say(f"submitted {len(futures)} runs to Ray ({threads} CPUs each)")
-    results = dict(zip(futures, ray.get(list(futures.values())), strict=True))
-    later = [resolve(spec, folder, r) for r in runs if r.weighting == BEST_DM]
-    futures = {r.name: remote.remote(*args, {"task": r.task.name, "weighting": r.weighting, "seed": r.seed},
-                                     threads) for r in later}
-    results.update(zip(futures, ray.get(list(futures.values())), strict=True))
+
+    def submit(batch: list[RunSpec]) -> dict[str, Any]:
+        if not batch:
+            return {}
+        futures = {r.name: remote.remote(*args, {"task": r.task.name, "weighting": r.weighting, "seed": r.seed},
+                                         threads) for r in batch}
+        say(f"submitted {len(futures)} runs to Ray ({threads} CPUs each)")
+        out, failed = {}, []
+        for name, f in futures.items():  # wait for all, then report every failure at once
+            try:
+                out[name] = ray.get(f)
+            except Exception as e:  # noqa: BLE001 - a run failed in its worker (RayTaskError wraps the cause)
+                cause = getattr(e, "cause", None) or e
+                failed.append(f"{name}: {' '.join(str(cause).split())[:300]}")
+        if failed:
+            raise SweepError(f"{len(failed)} of {len(futures)} Ray runs failed (the others are saved; run the "
+                             f"sweep again to retry): " + "; ".join(failed))
+        return out
+
+    results = submit([r for r in runs if r.weighting != BEST_DM])
+    results.update(submit([resolve(spec, folder, r) for r in runs if r.weighting == BEST_DM]))
     for name, res in results.items():
         say(f"{name}: {'WALKS' if res['final_eval']['walks'] else 'does not walk'}")
     order = [resolve(spec, folder, r).name for r in runs]
