@@ -119,8 +119,32 @@ def _converted_mesh(path: Path) -> Path | None:
             mesh = trimesh.load(str(path), force="mesh")
         except Exception:  # noqa: BLE001 - trimesh/pycollada raise assorted errors for files they cannot read
             return None
+        if path.suffix.lower() == ".dae":
+            mesh.apply_transform(_collada_to_z_up(path))
         _write_cached(out, trimesh.exchange.stl.export_stl(mesh))
     return out
+
+
+def _collada_to_z_up(path: Path) -> np.ndarray:
+    """The 4x4 transform that puts a COLLADA file's geometry in metres, z up, as URDF tools read it
+    (assimp applies ``<unit meter>`` and ``<up_axis>``; trimesh keeps the raw coordinates): Y_UP maps
+    (x, y, z) to (x, -z, y), X_UP maps it to (-y, x, z)."""
+    import re
+
+    head = path.read_text(errors="replace")[:20_000]  # <asset> comes first
+    T = np.eye(4)
+    m = re.search(r"<unit\b[^>]*\bmeter=\"([0-9.eE+-]+)\"", head)
+    if m:
+        try:
+            T[:3, :3] *= float(m.group(1))
+        except ValueError:
+            pass
+    up = re.search(r"<up_axis>\s*([XYZ])_UP\s*</up_axis>", head)
+    axis = up.group(1) if up else "Y"  # COLLADA's default is Y_UP
+    R = {"X": np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), "Y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+         "Z": np.eye(3)}[axis]
+    T[:3, :3] = R @ T[:3, :3]
+    return T
 
 
 def _cached_stl(path: Path) -> Path:
@@ -128,7 +152,8 @@ def _cached_stl(path: Path) -> Path:
     import hashlib
 
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
-    return cache / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}.stl"
+    # "-z": converted to metres and z up (_collada_to_z_up); files made before that are not reused
+    return cache / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}-z.stl"
 
 
 def _write_cached(out: Path, data: bytes) -> None:

@@ -249,3 +249,24 @@ def test_base_rpy_re_expresses_the_base_links_origins_and_base_frames(tmp_path):
     data = r.model.createData()
     pin.framesForwardKinematics(r.model, data, pin.neutral(r.model))
     np.testing.assert_allclose(data.oMf[r.model.getFrameId("marker")].translation, [-0.05, -0.02, 0.0], atol=1e-12)
+
+
+def test_collada_meshes_are_read_in_metres_and_z_up(tmp_path, monkeypatch):
+    """trimesh keeps a COLLADA file's raw coordinates; URDF tools (assimp) apply <unit> and <up_axis>: an iCub
+    foot came out turned 90 degrees (long sideways) and the robot tipped over."""
+    trimesh = pytest.importorskip("trimesh")
+    pytest.importorskip("collada")
+    from gaitref.scene import _converted_mesh
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    text = trimesh.exchange.dae.export_collada(trimesh.creation.box(extents=(0.1, 0.02, 0.3)))
+    text = text.decode() if isinstance(text, bytes) else text
+    assert "<up_axis>Y_UP</up_axis>" in text
+    for up, unit, want in (("Y_UP", 1.0, (0.1, 0.3, 0.02)), ("Z_UP", 1.0, (0.1, 0.02, 0.3)),
+                           ("Y_UP", 0.5, (0.05, 0.15, 0.01))):
+        t = text.replace("<up_axis>Y_UP</up_axis>", f"<up_axis>{up}</up_axis>")
+        if unit != 1.0:
+            t = t.replace("<up_axis>", f'<unit meter="{unit}" name="half"/><up_axis>', 1)
+        path = tmp_path / f"{up}_{unit}.dae"
+        path.write_text(t)
+        np.testing.assert_allclose(trimesh.load(_converted_mesh(path)).extents, want, atol=1e-9)
