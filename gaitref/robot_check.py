@@ -115,6 +115,56 @@ def suggested_leg_kp(robot: Any, mass_kg: float, com_height_m: float) -> float:
     return float(2.0 * n_pitch * mass_kg * 9.81 * com_height_m / 2.0)
 
 
+#: Collision geometry this far below the soles, standing, is a problem (it is in the floor from the start) [m].
+BELOW_FEET_M = 0.005
+_GEOM_KINDS = {2: "sphere", 3: "capsule", 5: "cylinder", 6: "box", 7: "mesh"}
+
+
+def _geometry_below_the_feet(robot: Any, model: Any) -> list[str]:
+    """Problems: collision geometry other than the feet that reaches below the soles in the nominal posture
+    (it starts inside the floor, and the first contact step explodes; e.g. a test cylinder of 1 m radius)."""
+    import mujoco
+
+    from gaitref.scene import SceneIndex, _geom_bottom, place_on_floor, set_state
+
+    d = mujoco.MjData(model)
+    idx = SceneIndex(model, robot)
+    q0 = robot.standing_configuration()
+    set_state(model, d, idx, q0[:3], q0[3:7], robot.q_nominal)
+    place_on_floor(model, d, idx)
+    feet = {int(g) for geoms in idx.foot_geoms for g in geoms}
+    out = [f"the {side} foot ({frame}) has no collision geometry: it cannot touch the floor; give its link a "
+           "<collision> in the URDF" for side, frame, geoms in zip(("left", "right"), (robot.spec.left_sole,
+                                                                                   robot.spec.right_sole),
+                                                              idx.foot_geoms, strict=True) if len(geoms) == 0]
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] == 0 or g in feet or not (model.geom_contype[g] or model.geom_conaffinity[g]):
+            continue
+        depth = -_geom_bottom(model, d, g)
+        if depth > BELOW_FEET_M:
+            body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
+            kind = _GEOM_KINDS.get(int(model.geom_type[g]), "geom")
+            size = ", ".join(f"{x:.3g}" for x in model.geom_size[g] if x > 0)
+            out.append(f"collision {kind} of {body} (size {size} m) reaches {depth * 1000:.0f} mm below the feet in "
+                       "the nominal posture: it starts inside the floor; remove it from the URDF or fix its origin")
+    return out
+
+
+def _implausible_inertias(model: Any, height_m: float) -> list[str]:
+    """Notes: links whose radius of gyration sqrt(I_max / m) exceeds the robot's standing height."""
+    import mujoco
+
+    odd = []
+    for b in range(1, model.nbody):
+        m, inertia = float(model.body_mass[b]), float(np.max(model.body_inertia[b]))
+        if m > 1e-6 and np.sqrt(inertia / m) > height_m:
+            odd.append(f"{mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)} ({m:.3g} kg, {inertia:.3g} kg m^2)")
+    if not odd:
+        return []
+    return [f"{len(odd)} link(s) with an implausible inertia (radius of gyration larger than the robot): "
+            + ", ".join(odd[:6]) + (f" and {len(odd) - 6} more" if len(odd) > 6 else "")]
+
+
 def _unmatched_patterns(robot: Any) -> list[str]:
     out = []
     for i, g in enumerate(robot.spec.actuators):
@@ -161,6 +211,8 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
     rep.notes += [f"MuJoCo import: {n}" for n in model_notes(robot)]
     rep.mass_kg = float(model.body_mass.sum())
     rep.standing_height_m = float(robot.standing_configuration()[2])
+    rep.problems += _geometry_below_the_feet(robot, model)
+    rep.notes += _implausible_inertias(model, rep.standing_height_m)
     if reach:
         rep.ranges = _reach(robot, rep)
     try:

@@ -546,11 +546,14 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex, bas
 
 
 def place_on_floor(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex) -> float:
-    """Shift the base vertically so the lowest foot geom just touches z = 0; returns the shift [m]."""
+    """Shift the base vertically so the lowest foot geom just touches z = 0 (the lowest sole frame, for feet
+    without collision geometry); returns the shift [m]."""
     lowest = np.inf
     for geoms in index.foot_geoms:
         for g in geoms:
             lowest = min(lowest, _geom_bottom(model, data, g))
+    if not np.isfinite(lowest):
+        lowest = float(data.site_xpos[index.sole_site, 2].min())
     shift = -lowest
     data.qpos[2] += shift
     mujoco.mj_forward(model, data)

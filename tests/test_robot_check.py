@@ -61,3 +61,27 @@ def test_a_robot_too_soft_to_stand_gets_gains_to_try(tmp_path):
 def test_the_gain_rule_counts_the_pitch_joints_from_the_kinematics(mos):
     # MOS: hip, knee, ankle pitch in series; 5 kg at about 0.3 m
     assert suggested_leg_kp(mos, 5.0, 0.3) == 3 * 5.0 * 9.81 * 0.3
+
+
+def test_feet_without_collision_and_geometry_in_the_floor_are_problems(tmp_path):
+    """simple_humanoid's feet have no collision geometry: the robot was placed at -inf and diverged at once."""
+    import re
+
+    spec = write_biped(tmp_path)
+    urdf = tmp_path / "biped.urdf"
+    text = urdf.read_text()
+    foot = re.compile(r'(<link name="(left|right)_ankle_roll_link">.*?)<collision>.*?</collision>(</link>)')
+    urdf.write_text(foot.sub(r"\1\3", text))
+    rep = check_robot(spec, reach=False)
+    assert not rep.ready
+    assert [p for p in rep.problems if "foot (left_sole) has no collision geometry" in p]
+    assert [p for p in rep.problems if "foot (right_sole) has no collision geometry" in p]
+    assert rep.standing is not None and abs(rep.standing.base_height_start_m) < 1.0  # placed by its soles, finite
+    # a pelvis collision box reaching 0.5 m below it: in the floor from the start
+    urdf.write_text(text.replace('<box size="0.1 0.15 0.08"/>', '<box size="0.1 0.15 1.6"/>', 1))
+    rep = check_robot(spec, reach=False)
+    assert [p for p in rep.problems if p.startswith("collision box of pelvis") and "below the feet" in p]
+    # an inertia no link of this size has is a note
+    urdf.write_text(text.replace('ixx="0.01" iyy="0.01" izz="0.01"', 'ixx="1" iyy="1" izz="1"', 1))
+    rep = check_robot(spec, reach=False)
+    assert [n for n in rep.notes if "implausible inertia" in n and "pelvis" in n]
