@@ -28,6 +28,10 @@ LABELS = {"ada": "Ada", "dm0.2": "DM0.2", "dm0.5": "DM0.5", "dm0.8": "DM0.8", "n
 FIGURES = {"1": ("1.1", "1.2", "1.3"), "2": ("1.2", "2.2", "2.3")}
 NI_OF = {"1.1": "1.1", "1.2": "1.2", "1.3": "1.3", "2.2": "1.2", "2.3": "1.2"}
 FINAL_WINDOW = 10  # iterations averaged for the "final" Performance and Imitation
+#: A claim comparing strategies needs this many tasks, and a Performance gap above this margin (or the
+#: seed noise, if larger) to count as a difference.
+MIN_TASKS = 3
+MIN_MARGIN = 0.02
 
 
 @dataclass
@@ -270,7 +274,8 @@ def _seed_noise(results: list[RunResult]) -> float:
 def claims(results: list[RunResult]) -> list[Claim]:
     """The paper's claims, each judged on this sweep's seed-1 runs (seed 2 gives the noise margin)."""
     out = []
-    noise = _seed_noise(results)
+    seed_noise = _seed_noise(results)
+    noise = max(seed_noise, MIN_MARGIN)
     tasks = sorted({r.task for r in results if r.weighting == "ada" and r.seed == 1})
     wins, losses, close, detail = 0, 0, 0, []
     best_dm = {}
@@ -292,13 +297,38 @@ def claims(results: list[RunResult]) -> list[Claim]:
             losses += 1
     n = wins + losses + close
     if n:
-        verdict = ("holds" if wins > n / 2 and losses == 0 else "does not hold" if losses > n / 2
-                   else "inconclusive")
+        verdict = ("inconclusive" if n < MIN_TASKS else "holds" if wins > n / 2 and losses == 0
+                   else "does not hold" if losses > n / 2 else "inconclusive")
         out.append(Claim(
             "AdaMimic outperforms the DeepMimic formulation (final Performance, against the best fixed weight "
             "of each task)", verdict,
-            f"Ada ahead on {wins}, behind on {losses}, within the seed noise ({noise:.3f}) on {close} of {n} tasks; "
+            f"Ada ahead on {wins}, behind on {losses}, within the margin ({noise:.3f}: the larger of the seed noise "
+            f"{seed_noise:.3f} and {MIN_MARGIN}) on {close} of {n} tasks; "
             + "; ".join(detail)))
+    walk_detail, ada_better, dm_better, compared = [], 0, 0, 0
+    for t in tasks:
+        ada = _by(results, t, "ada")
+        dms = [r for w in ("dm0.2", "dm0.5", "dm0.8") if (r := _by(results, t, w))]
+        if ada is None or not dms:
+            continue
+        walked = [r for r in dms if r.walked]
+        first = min(walked, key=lambda r: r.walked["samples"]) if walked else None
+        compared += 1
+        a_s = ada.walked["samples"] if ada.walked else None
+        f_s = first.walked["samples"] if first else None
+        if a_s is not None and (f_s is None or a_s <= f_s):
+            ada_better += f_s is None or a_s < f_s
+        elif f_s is not None:
+            dm_better += 1
+        walk_detail.append(f"{t}: Ada {a_s / 1e6:.2f} M" if a_s else f"{t}: Ada did not walk")
+        walk_detail[-1] += (f", first DM {LABELS[first.weighting]} {f_s / 1e6:.2f} M" if first else ", no DM walked")
+    if compared:
+        out.append(Claim(
+            "Adaptive weighting learns to walk where fixed weights struggle (samples to the first confirmed walk)",
+            "inconclusive" if compared < MIN_TASKS else "holds" if ada_better > compared / 2 and dm_better == 0 else
+            "does not hold" if dm_better > compared / 2 else "inconclusive",
+            f"Ada walks first on {ada_better}, a fixed weight first on {dm_better} of {compared} tasks; "
+            + "; ".join(walk_detail)))
     if len(best_dm) >= 2:
         distinct = sorted(set(best_dm.values()))
         out.append(Claim(
@@ -336,7 +366,8 @@ def claims(results: list[RunResult]) -> list[Claim]:
         k = max(1, len(w) // 10)
         early, late = sum(w[:k]) / k, sum(w[-k:]) / k
         peak = max(im)
-        fig8.append((t, early < late, im[-1] < 0.9 * peak, early, late, peak, sum(im[-k:]) / k))
+        fig8.append((t, early < 0.5 and early < late, sum(im[-k:]) / k < 0.9 * peak, early, late, peak,
+                     sum(im[-k:]) / k))
     if fig8:
         ok = all(a and b for _, a, b, *_ in fig8)
         out.append(Claim(

@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -205,7 +206,8 @@ def test_report_claims_are_judged_from_the_runs():
     results = [run("1.1", "ada", 1, 0.7), run("1.1", "dm0.2", 1, 0.3), run("1.1", "dm0.5", 1, 0.5),
                run("1.1", "dm0.8", 1, 0.4), run("1.1", "ni", 1, 0.6, step_hz=12.0, clearance=0.005),
                run("2.2", "ada", 1, 0.6), run("2.2", "dm0.2", 1, 0.2), run("2.2", "dm0.5", 1, 0.3),
-               run("2.2", "dm0.8", 1, 0.55, vx=0.1)]
+               run("2.2", "dm0.8", 1, 0.55, vx=0.1), run("2.3", "ada", 1, 0.65), run("2.3", "dm0.2", 1, 0.3),
+               run("2.3", "dm0.5", 1, 0.35), run("2.3", "dm0.8", 1, 0.4)]
     def verdict(found, start):
         (v,) = [c.verdict for c in found if c.text.startswith(start)]
         return v
@@ -217,10 +219,14 @@ def test_report_claims_are_judged_from_the_runs():
     assert verdict(found, "Imitation is encouraged first") == "holds"
     assert verdict(found, "A Performance above 0.5") == "inconclusive"  # dm0.8 on 2.2: Performance 0.55 at vx 0.1
     # a second seed of Ada far from the first makes the comparison fall within the noise
-    noisy = [*results, run("1.1", "ada", 2, 0.1), run("2.2", "ada", 2, 0.0)]
+    noisy = [*results, run("1.1", "ada", 2, 0.1), run("2.2", "ada", 2, 0.0), run("2.3", "ada", 2, 0.0)]
     assert verdict(claims(noisy), "AdaMimic outperforms") == "inconclusive"
     worse = [run(r.task, r.weighting, 1, 0.0) if r.weighting == "ada" else r for r in results]
     assert verdict(claims(worse), "AdaMimic outperforms") == "does not hold"
+    assert verdict(claims(results[:5]), "AdaMimic outperforms") == "inconclusive"  # one task is too few
+    walked = [replace(r, walked={"samples": 1e6 if r.weighting == "ada" else 2e6, "wall_s": 1.0})
+              for r in results]
+    assert verdict(claims(walked), "Adaptive weighting learns to walk") == "holds"
 
 
 def test_ray_distributes_two_tiny_runs_on_a_local_instance(tmp_path):
