@@ -33,20 +33,37 @@ def run(
     s = read_sweep(spec)
     print(f"sweep {spec}: {len(s.runs)} runs of {s.samples} samples each ({s.preset} preset) into {out}", flush=True)
 
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                        TextColumn("{task.fields[info]}"), TimeElapsedColumn(), disable=not sys.stderr.isatty())
+    bar = progress.add_task("run", total=1, info="")
+    quiet = progress.disable
+
     def on_iteration(row: dict, done: int, total: int) -> None:
-        if done == 1 or done % 20 == 0 or done == total or row.get("walks", "") != "":
-            walk = ""
-            if row.get("walks", "") != "":
-                walk = (f"; eval vx {row['eval_vx']:+.2f} m/s, falls {row['eval_falls']}"
-                        f"{', WALKS' if row['walks'] else ''}")
+        walk = ""
+        if row.get("walks", "") != "":
+            walk = f"; eval vx {row['eval_vx']:+.2f} m/s, falls {row['eval_falls']}{', WALKS' if row['walks'] else ''}"
+        info = f"Performance {row['performance']:.3f}, Imitation {row['imitation']:.3f}{walk}"
+        progress.update(bar, completed=done, total=total, info=info)
+        if quiet and (done == 1 or done % 20 == 0 or done == total or row.get("walks", "") != ""):
             print(f"  it {int(row['iteration'])} ({done}/{total}, {row['wall_s']:.0f} s, {int(row['samples'])} "
-                  f"samples): Performance {row['performance']:.3f}, Imitation {row['imitation']:.3f}{walk}", flush=True)
+                  f"samples): {info}", flush=True)
+
+    def notify(text: str) -> None:
+        if text.startswith("[") and "]" in text:  # "[i/n] name: state": a new run
+            progress.update(bar, description=text.split(":")[0], completed=0, info="")
+        if quiet:
+            print(f"gaitref: {text}", flush=True)
+        else:
+            progress.console.print(f"gaitref: {text}")
 
     from rl.train import Interrupted
 
     try:
-        results = run_sweep(s, out, only=only, ray=ray, on_iteration=on_iteration if ray is None else None,
-                            notify=lambda text: print(f"gaitref: {text}", flush=True))
+        with progress:
+            results = run_sweep(s, out, only=only, ray=ray, on_iteration=on_iteration if ray is None else None,
+                                notify=notify)
     except Interrupted as e:
         saved = f"the interrupted run is saved in {e.checkpoint.parent.parent}; " if e.checkpoint else ""
         raise Interrupted(f"interrupted; {saved}run `gaitref sweep run {spec} --out {out}` again to resume the sweep "
