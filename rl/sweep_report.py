@@ -467,6 +467,12 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
         f"- **Training settings.** The `{spec.preset}` preset (`docs/training.md` lists its differences from "
         "the paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
         "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6.",
+        "- **What NI means here.** The weightings change only w^P of Eq. 2. Under the `default` preset the policy's "
+        "actions are residuals on the reference's joint positions and r^O keeps a fixed-weight contact-rhythm term, "
+        "so even NI (w^P = 1, no r^I) starts from the reference's motion and is paid for its stance pattern: it is "
+        "not the paper's reference-free NI, whose unreasonable gaits the `paper` preset (actions around the "
+        "nominal posture, Table 3 only) would show." if spec.preset != "paper" else
+        "- **NI** is the paper's: no r^I, actions around the nominal posture.",
         "- **Walks.** Time-to-walk uses gaitref's walking criterion (`docs/training.md`): velocity within "
         "tolerance, no falls, the reference's step rhythm and clearance; the paper judges by Performance > 0.5.",
         "",
