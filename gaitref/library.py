@@ -324,6 +324,14 @@ class GaitLibrary:
         }
 
 
+def in_heading_frame(base_yaw: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v`` (..., 3) stored in a cycle's frame-0 heading frame, expressed in each frame's own heading
+    frame (yaw ``base_yaw`` (...) relative to frame 0), as a reference state initialisation needs them."""
+    from gaitref.rotations import rot_z
+
+    return np.einsum("...ij,...j->...i", rot_z(-np.asarray(base_yaw)), v)
+
+
 def format_box(box: dict[str, tuple[float, float]] | None) -> str:
     if box is None:
         return "no grid point is reachable"

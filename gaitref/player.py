@@ -195,12 +195,12 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
 def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Joint positions ``(F, nj)`` and initial states of a library's cycle at ``command`` (velocities in
     each frame's heading frame, as training's reference state initialisation)."""
-    from gaitref.rotations import rot_z
+    from gaitref.library import in_heading_frame
 
     c = lib.at(*lib.reference_commands(np.asarray(command, dtype=float)[None])[0])
-    R = rot_z(-c.base_yaw)  # (F, 3, 3)
-    return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "base_lin_vel": np.einsum("fij,fj->fi", R, c.base_lin_vel),
-                         "base_ang_vel": np.einsum("fij,fj->fi", R, c.base_ang_vel), "joint_vel": c.joint_vel}
+    return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "joint_vel": c.joint_vel,
+                         "base_lin_vel": in_heading_frame(c.base_yaw, c.base_lin_vel),
+                         "base_ang_vel": in_heading_frame(c.base_yaw, c.base_ang_vel)}
 
 
 def policy_files(path: str | Path) -> tuple[Path, Path]:

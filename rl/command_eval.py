@@ -22,6 +22,7 @@ import torch
 from gaitref.player import Segment, SegmentReport
 from gaitref.walking import Samples, summarize
 from rl.env import MimicEnv
+from rl.walking import record_step
 
 
 @dataclass(frozen=True)
@@ -71,13 +72,6 @@ def default_schedule(box: tuple[tuple[float, float], ...], seconds: float = 6.0)
     return [Segment(seconds, tuple(float(c) for c in cmd)) for cmd in cmds]  # type: ignore[misc]
 
 
-def _record(rec: Samples, k: int, env: MimicEnv, alive: np.ndarray) -> None:
-    s = env.last_quantities
-    rec.record(k, up=alive.copy(), v_base=s.v_base, w_base=s.w_base, contact=s.contact, foot_z=s.foot_z, q=s.q,
-               q_ref=s.q_ref, torque=s.torque, torque_limit=env.model.actuator_forcerange[env.index.actuator, 1],
-               qd=s.qd, v_max=env.robot.v_max)
-
-
 def evaluate_schedule(env: MimicEnv, policy: Callable[[Any], torch.Tensor], schedule: list[Segment], *,
                       seed: int = 0, criterion: TrackingCriterion | None = None,
                       frame_callback: Callable[[MimicEnv, int], None] | None = None) -> ScheduleReport:
@@ -104,7 +98,7 @@ def evaluate_schedule(env: MimicEnv, policy: Callable[[Any], torch.Tensor], sche
                 obs = env.get_observations()  # the new command is in the observation at once
             obs, _, done, extras = env.step(policy(obs))
             alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
-            _record(rec, k, env, alive)
+            record_step(rec, k, env, alive)
             if frame_callback is not None:
                 frame_callback(env, k)
     vel, valid = rec.velocity, rec.valid

@@ -17,8 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitref.errors import ConfigError
-from gaitref.library import AXES, UNITS, GaitLibrary, format_box
-from gaitref.rotations import rot_z
+from gaitref.library import AXES, UNITS, GaitLibrary, format_box, in_heading_frame
 
 #: A command box: (lo, hi) per axis vx [m/s], vy [m/s], wz [rad/s].
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
@@ -106,10 +105,9 @@ class CommandBox:
         """The reference cycle of each command (library blend), velocities in each frame's heading frame."""
         names = ("joint_pos", "joint_vel", "foot_pos", "base_pos", "base_yaw", "base_lin_vel", "base_ang_vel")
         b = self.lib.blend(self.lib.reference_commands(commands), names=names)
-        R = rot_z(-b["base_yaw"])  # (M, F, 3, 3): cycle-start frame -> each frame's heading
         return ReferenceCycles(
             joint_pos=b["joint_pos"], joint_vel=b["joint_vel"], foot_z=b["foot_pos"][..., 2],
             base_z=b["base_pos"][..., 2],
-            base_lin_vel=np.einsum("mfij,mfj->mfi", R, b["base_lin_vel"]),
-            base_ang_vel=np.einsum("mfij,mfj->mfi", R, b["base_ang_vel"]),
+            base_lin_vel=in_heading_frame(b["base_yaw"], b["base_lin_vel"]),
+            base_ang_vel=in_heading_frame(b["base_yaw"], b["base_ang_vel"]),
         )

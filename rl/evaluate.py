@@ -55,33 +55,25 @@ def run_physics(saved: dict[str, Any]) -> PhysicsConfig:
         raise GaitrefError(f"invalid physics settings in config.json: {e}") from e
 
 
+def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float) -> tuple[MimicEnv, Any, TrainConfig]:
+    """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
+    nominal physics: the criterion is judged without randomisation), its policy, and its config."""
+    from rl.train import load_run_config
+
+    saved = load_run_config(Path(run))
+    cfg = TrainConfig.from_dict(saved["train"])
+    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
+                      randomization=RandomizationConfig())
+    env = MimicEnv(robot, source, env_cfg, seed=cfg.seed, physics=run_physics(saved))
+    return env, load_policy(run, env, cfg), cfg
+
+
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, envs: int = 16,
              frame_callback: Callable[[MimicEnv, int], None] | None = None) -> WalkReport:
     """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do."""
     check_seconds(seconds)
-    from rl.train import load_run_config
-
-    saved = load_run_config(Path(run))
-    cfg = TrainConfig.from_dict(saved["train"])
-    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                      randomization=RandomizationConfig())  # the criterion is judged on nominal physics
-    env = MimicEnv(robot, ref, env_cfg, seed=cfg.seed, physics=run_physics(saved))
-    policy = load_policy(run, env, cfg)
+    env, policy, cfg = _eval_env(robot, ref, run, envs, seconds)
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)
-
-
-def _box_env(robot: Robot, lib: Any, run: Path, envs: int, seconds: float) -> tuple[MimicEnv, Any]:
-    from rl.train import load_run_config
-
-    saved = load_run_config(Path(run))
-    cfg = TrainConfig.from_dict(saved["train"])
-    if cfg.env.commands is None:
-        raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
-                           "--schedule / --map (or gaitref play --schedule)")
-    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                      randomization=RandomizationConfig())
-    env = MimicEnv(robot, lib, env_cfg, seed=cfg.seed, physics=run_physics(saved))
-    return env, load_policy(run, env, cfg)
 
 
 def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = 16,
@@ -92,13 +84,15 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
     from rl.train import load_run_config
 
     box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
-    schedule = schedule or default_schedule(box or ((0, 0),) * 3)
-    total = sum(s.seconds for s in schedule)
-    env, policy = _box_env(robot, lib, run, envs, total)
+    if box is None:
+        raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
+                           "--schedule / --map (or gaitref play --schedule)")
+    schedule = schedule or default_schedule(box)
+    env, policy, _ = _eval_env(robot, lib, run, envs, sum(s.seconds for s in schedule))
     rep = evaluate_schedule(env, policy, schedule)
     grid_rep = None
     if map_counts is not None:
         commands = command_grid(box, map_counts)
-        env, policy = _box_env(robot, lib, run, len(commands) * map_robots, 6.0)
+        env, policy, _ = _eval_env(robot, lib, run, len(commands) * map_robots, 6.0)
         grid_rep = evaluate_map(env, policy, commands)
     return rep, grid_rep

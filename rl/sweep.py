@@ -406,10 +406,10 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
         walked = (run_dir / "walking.json").exists()
         if left > 0 and not (spec.until_walks and walked):
             say(f"{run.name}: resuming after iteration {last} for {left} more")
-            saved = json.loads((run_dir / "config.json").read_text())["train"]
             from rl.config import TrainConfig
+            from rl.train import load_run_config
 
-            resumed = replace(TrainConfig.from_dict(saved), iterations=left)
+            resumed = replace(TrainConfig.from_dict(load_run_config(run_dir)["train"]), iterations=left)
             train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,
                   notify=say, minutes=spec.minutes, until_walks=spec.until_walks, threads=threads)
         else:

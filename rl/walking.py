@@ -18,7 +18,15 @@ import torch
 from gaitref.walking import Samples, WalkCriterion, WalkReport, judge, summarize
 from rl.env import MimicEnv
 
-__all__ = ["WalkCriterion", "WalkReport", "evaluate_walking", "judge"]
+__all__ = ["WalkCriterion", "WalkReport", "evaluate_walking", "judge", "record_step"]
+
+
+def record_step(rec: Samples, k: int, env: MimicEnv, alive: np.ndarray) -> None:
+    """Store step ``k`` of every robot of ``env`` (its last step's quantities) in ``rec``; ``alive``: not fallen yet."""
+    s = env.last_quantities
+    rec.record(k, up=alive.copy(), v_base=s.v_base, w_base=s.w_base, contact=s.contact, foot_z=s.foot_z, q=s.q,
+               q_ref=s.q_ref, torque=s.torque, torque_limit=env.model.actuator_forcerange[env.index.actuator, 1],
+               qd=s.qd, v_max=env.robot.v_max)
 
 
 def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], seconds: float, *,
@@ -41,15 +49,12 @@ def evaluate_walking(env: MimicEnv, policy: Callable[[Any], torch.Tensor], secon
     steps = max(1, int(round(seconds / env.dt)))
     alive = np.ones(n_env, dtype=bool)
     rec = Samples.empty(steps, n_env)
-    limit = env.model.actuator_forcerange[env.index.actuator, 1]
     obs = env.get_observations()
     with torch.inference_mode():
         for k in range(steps):
             obs, _, done, extras = env.step(policy(obs))
-            s = env.last_quantities
             alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
-            rec.record(k, up=alive.copy(), v_base=s.v_base, w_base=s.w_base, contact=s.contact, foot_z=s.foot_z,
-                       q=s.q, q_ref=s.q_ref, torque=s.torque, torque_limit=limit, qd=s.qd, v_max=env.robot.v_max)
+            record_step(rec, k, env, alive)
             if frame_callback is not None:
                 frame_callback(env, k)
     return summarize(rec, dt=env.dt, target=env.command, step_period_s=env.step_period_s,
