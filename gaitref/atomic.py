@@ -8,11 +8,14 @@ file at the target nor a stray temporary, and the previous file at the target is
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from gaitref.errors import OutputError
 
@@ -92,6 +95,27 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     with atomic_output(path) as tmp:
         tmp.write_text(text)
     return Path(path)
+
+
+def json_text(obj: Any, indent: int | None = 2) -> str:
+    """``obj`` as strict JSON text: NaN and infinities (a figure that could not be measured) become ``null``,
+    which every JSON reader accepts (``json.dumps`` alone writes ``NaN``, which is not JSON)."""
+
+    def clean(v: Any) -> Any:
+        if isinstance(v, float):
+            return v if math.isfinite(v) else None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        return v
+
+    return json.dumps(clean(obj), indent=indent, allow_nan=False)
+
+
+def write_json_atomic(path: str | Path, obj: Any) -> Path:
+    """Write ``obj`` to ``path`` atomically as strict JSON (:func:`json_text`)."""
+    return write_text_atomic(path, json_text(obj))
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> Path:

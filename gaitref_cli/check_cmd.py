@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -54,7 +53,7 @@ def check(
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first import of mujoco
     from gaitref import plotting, reference
-    from gaitref.atomic import FIGURE_SUFFIXES, check_writable, write_text_atomic
+    from gaitref.atomic import FIGURE_SUFFIXES, check_writable, write_json_atomic
     from gaitref.errors import GaitrefError
     from gaitref.playback import MAX_CHECK_S, check_duration
     from gaitref.playback import check as run_check
@@ -87,7 +86,7 @@ def check(
     print_summary("reference run", _fmt_run(report.reference_run))
     print_summary("control run", _fmt_run(report.control_run))
     if json_out is not None:
-        write_text_atomic(json_out, json.dumps(report.to_dict(), indent=2))
+        write_json_atomic(json_out, report.to_dict())
         print(f"wrote {json_out}")
     if plot is not None:
         plotting.plot_check(ref, {"reference": tr, "control": ctrl}, r.spec.fall_height, plot)

@@ -28,7 +28,13 @@ def error(message: str, code: int = EXIT_ERROR) -> None:
     raise SystemExit(code)
 
 
+#: True while :func:`main` runs the command line (not an embedding caller): signals are then ours to set.
+_COMMAND_LINE = False
+
+
 def _interrupted(message: str = "interrupted") -> None:
+    if _COMMAND_LINE:  # the outcome is decided: a second Ctrl-C (or one still pending) must not turn exit 130
+        _ignore_interrupts()  # into a death by SIGINT on the way out
     print(f"gaitref: {_one_line(message)}", file=sys.stderr)
     raise SystemExit(EXIT_INTERRUPTED)
 
@@ -52,6 +58,8 @@ def _invoke(argv: list[str] | None) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI; never shows a traceback for expected errors."""
+    global _COMMAND_LINE
+    _COMMAND_LINE = argv is None
     try:
         signal.signal(signal.SIGTERM, _on_sigterm)
     except ValueError:  # not the main thread (embedded use): leave signals alone

@@ -5,7 +5,6 @@ Imports neither torch nor the training code: what runs here is what a robot woul
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Annotated
@@ -108,9 +107,9 @@ def play(
             viewer_handle.close()
     _print_report(policy, rep, training_physics)
     if json_out is not None:
-        from gaitref.atomic import write_text_atomic
+        from gaitref.atomic import write_json_atomic
 
-        write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
+        write_json_atomic(json_out, rep.to_dict())
     if recorder is not None:
         recorder.close()
         print(f"wrote {video}")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated
 
@@ -21,7 +20,7 @@ def check(
 
     The first line is the verdict (READY / NOT READY and what to do); exit code 0 whenever the check ran.
     """
-    from gaitref.atomic import check_writable, write_text_atomic
+    from gaitref.atomic import check_writable, write_json_atomic
     from gaitref.robot_check import check_robot
     from gaitref_cli.reference_cmds import print_summary
 
@@ -52,7 +51,7 @@ def check(
     if rows:
         print_summary(rep.robot, rows)
     if json_out is not None:
-        write_text_atomic(json_out, json.dumps(rep.to_dict(), indent=2))
+        write_json_atomic(json_out, rep.to_dict())
         print(f"wrote {json_out}")
 
 

@@ -211,7 +211,8 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
     walked = run / "walking.json"
     if walked.exists():
         t = json.loads(walked.read_text())["time_to_walk"]
-        print(f"walks since iteration {t['iteration']}: {t['wall_s']:.0f} s, {t['samples']} samples")
+        print(f"first walked at iteration {t['iteration']} (confirmed): {t['wall_s']:.0f} s, {t['samples']} samples"
+              + _last_evaluation(run))
     else:
         print("did not walk yet by the criterion of docs/training.md (see the eval_* columns of progress.csv)")
     print(f"wrote {run}/policy.pt, policy.onnx, policy.json, progress.csv, checkpoints/")
@@ -326,9 +327,9 @@ def evaluate(
     if boxed:
         result = {"target": result, **_eval_box(r, ref, run, segments, envs, plot, map_out)}
     if json_out is not None:
-        from gaitref.atomic import write_text_atomic
+        from gaitref.atomic import write_json_atomic
 
-        write_text_atomic(json_out, json.dumps(result, indent=2))
+        write_json_atomic(json_out, result)
     if recorder is not None:
         from gaitref.video import side_by_side as join
         from gaitref.video import write_video
@@ -352,6 +353,23 @@ def evaluate(
             with atomic_output(frame) as tmp:
                 imageio.imwrite(tmp, frames[len(frames) // 2], format="png")
             print(f"wrote {frame}")
+
+
+def _last_evaluation(run: Path) -> str:
+    """``"; the last evaluation (iteration N) walks"`` (or ``does not walk``) from progress.csv, or ``""``."""
+    import math
+
+    from rl.curves import read_progress
+
+    try:
+        p = read_progress(run)
+    except GaitrefError:
+        return ""
+    evals = [(int(it), w) for it, w in zip(p["iteration"], p.get("walks", []), strict=False) if not math.isnan(w)]
+    if not evals:
+        return ""
+    it, w = evals[-1]
+    return f"; the last evaluation (iteration {it}) {'walks' if w else 'does not walk: see gaitref eval'}"
 
 
 def _eval_box(r: Any, lib: Any, run: Path, segments: list | None, envs: int, plot: Path | None,

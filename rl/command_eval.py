@@ -120,10 +120,13 @@ def evaluate_schedule(env: MimicEnv, policy: Callable[[Any], torch.Tensor], sche
     failed = []
     if gait.falls:
         failed.append(f"{gait.falls} of {env.num_envs} fell")
-    if not mean_err[0] <= crit.vx_error:
-        failed.append(f"mean |vx error| {mean_err[0]:.3f} m/s > {crit.vx_error}")
-    if not mean_err[2] <= crit.wz_error:
-        failed.append(f"mean |wz error| {mean_err[2]:.3f} rad/s > {crit.wz_error}")
+    if not np.all(np.isfinite(mean_err)):
+        failed.append("tracking not measured in every segment (no robot left up)")
+    else:
+        if not mean_err[0] <= crit.vx_error:
+            failed.append(f"mean |vx error| {mean_err[0]:.3f} m/s > {crit.vx_error}")
+        if not mean_err[2] <= crit.wz_error:
+            failed.append(f"mean |wz error| {mean_err[2]:.3f} rad/s > {crit.wz_error}")
     f_ref = gait.reference_step_frequency_hz
     if not abs(gait.step_frequency_hz - f_ref) <= crit.step_frequency_rel_tol * f_ref:
         failed.append(f"step frequency {gait.step_frequency_hz:.2f} Hz vs the reference's {f_ref:.2f} Hz")

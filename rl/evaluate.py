@@ -31,16 +31,24 @@ def check_seconds(seconds: float) -> float:
     return float(seconds)
 
 
-def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig) -> Callable[[Any], torch.Tensor]:
-    """The deterministic actor of ``run``'s newest usable checkpoint, loaded with ``weights_only=True``.
+def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | None = None
+                ) -> Callable[[Any], torch.Tensor]:
+    """The deterministic actor of ``run``'s newest usable checkpoint (or of ``checkpoint``), loaded with
+    ``weights_only=True``.
 
     The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
     runs code from a file and also works on an interrupted run.
     """
-    from rl.train import make_runner, restore_latest
+    from rl.train import make_runner, read_checkpoint, restore_latest
 
     runner = make_runner(env, cfg)
-    restore_latest(Path(run), runner.alg)
+    if checkpoint is None:
+        restore_latest(Path(run), runner.alg)
+    else:
+        try:
+            runner.alg.load(read_checkpoint(Path(checkpoint)), None, strict=True)
+        except (RuntimeError, KeyError, TypeError, ValueError) as e:
+            raise GaitrefError(f"{checkpoint} does not fit {run}: {' '.join(str(e).split())[:160]}") from e
     actor = runner.alg.get_policy()
     actor.eval()
     return actor
@@ -55,9 +63,11 @@ def run_physics(saved: dict[str, Any]) -> PhysicsConfig:
         raise GaitrefError(f"invalid physics settings in config.json: {e}") from e
 
 
-def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float) -> tuple[MimicEnv, Any, TrainConfig]:
+def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None
+              ) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
-    nominal physics: the criterion is judged without randomisation), its policy, and its config."""
+    nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
+    ``checkpoint``), and its config."""
     from rl.train import load_run_config
 
     saved = load_run_config(Path(run))
@@ -65,7 +75,7 @@ def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float) -
     env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
                       randomization=RandomizationConfig())
     env = MimicEnv(robot, source, env_cfg, seed=cfg.seed, physics=run_physics(saved))
-    return env, load_policy(run, env, cfg), cfg
+    return env, load_policy(run, env, cfg, checkpoint), cfg
 
 
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, envs: int = 16,
@@ -77,9 +87,11 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, 
 
 
 def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = 16,
-                 map_counts: tuple[int, int, int] | None = None, map_robots: int = 4) -> tuple[Any, Any]:
+                 map_counts: tuple[int, int, int] | None = None, map_robots: int = 4,
+                 checkpoint: Path | None = None) -> tuple[Any, Any]:
     """A command-box run over a schedule (default: :func:`rl.command_eval.default_schedule` of its box) and,
-    with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None)."""
+    with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). The policy is the
+    run's newest checkpoint, or ``checkpoint``."""
     from rl.command_eval import command_grid, default_schedule, evaluate_map, evaluate_schedule
     from rl.train import load_run_config
 
@@ -88,11 +100,11 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
         raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
                            "--schedule / --map (or gaitref play --schedule)")
     schedule = schedule or default_schedule(box)
-    env, policy, _ = _eval_env(robot, lib, run, envs, sum(s.seconds for s in schedule))
+    env, policy, _ = _eval_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
     rep = evaluate_schedule(env, policy, schedule)
     grid_rep = None
     if map_counts is not None:
         commands = command_grid(box, map_counts)
-        env, policy, _ = _eval_env(robot, lib, run, len(commands) * map_robots, 6.0)
+        env, policy, _ = _eval_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
         grid_rep = evaluate_map(env, policy, commands)
     return rep, grid_rep

@@ -416,9 +416,9 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
             export_checkpoint(robot, ref, run_dir, threads=threads)
     if before != "done":
         rep = evaluate(robot, ref, run_dir, FINAL_EVAL_SECONDS)
-        from gaitref.atomic import write_text_atomic
+        from gaitref.atomic import write_json_atomic
 
-        write_text_atomic(run_dir / FINAL_EVAL, json.dumps(rep.to_dict(), indent=2))
+        write_json_atomic(run_dir / FINAL_EVAL, rep.to_dict())
         say(f"{run.name}: final evaluation: " + ("WALKS" if rep.walks else "does not walk: "
                                                   + "; ".join(rep.failed_checks)))
     final = json.loads((run_dir / FINAL_EVAL).read_text())

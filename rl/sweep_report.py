@@ -322,6 +322,11 @@ def claims(results: list[RunResult]) -> list[Claim]:
             dm_better += 1
         walk_detail.append(f"{t}: Ada {a_s / 1e6:.2f} M" if a_s else f"{t}: Ada did not walk")
         walk_detail[-1] += (f", first DM {LABELS[first.weighting]} {f_s / 1e6:.2f} M" if first else ", no DM walked")
+        second = [r for r in (_by(results, t, w, 2) for w in ("ada", "dm0.2", "dm0.5", "dm0.8")) if r is not None]
+        if len(second) > 1:  # the second seeds are shown, not counted: they are the noise
+            walk_detail[-1] += " (seed 2: " + ", ".join(
+                f"{LABELS[r.weighting]} " + (f"{r.walked['samples'] / 1e6:.2f} M" if r.walked else "did not walk")
+                for r in second) + ")"
     if compared:
         out.append(Claim(
             "Adaptive weighting learns to walk where fixed weights struggle (samples to the first confirmed walk)",

@@ -36,7 +36,7 @@ from typing import Any
 
 import torch
 
-from gaitref.atomic import atomic_output, check_creatable_folder, write_text_atomic
+from gaitref.atomic import atomic_output, check_creatable_folder, write_json_atomic, write_text_atomic
 from gaitref.errors import GaitrefError
 from gaitref.library import GaitLibrary
 from gaitref.reference import Reference
@@ -459,8 +459,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                         stop.walked = {"iteration": it, "samples": row["samples"],
                                        "wall_s": time.perf_counter() - t_start, "report": rep.to_dict(),
                                        "confirmation": confirm.to_dict()}
-                        write_text_atomic(run / "walking.json", json.dumps(
-                            {"time_to_walk": stop.walked, "criterion": asdict(WalkCriterion())}, indent=2))
+                        write_json_atomic(run / "walking.json",
+                                          {"time_to_walk": stop.walked, "criterion": asdict(WalkCriterion())})
                         say(f"walks at iteration {it} ({stop.walked['wall_s']:.0f} s, {row['samples']} samples)")
                 row.update(_eval_row(rep))
                 row["wall_s"] = time.perf_counter() - t_start

@@ -167,6 +167,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     assert len(rep["schedule"]["segments"]) == 2 and rep["target"]["target"] == [0.1, 0.0, 0.0]
     assert (tmp_path / "s.png").stat().st_size > 10_000
     assert (run / "library.npz").is_file()  # the player needs it beside policy.json
+    _evaluates_a_chosen_checkpoint(run, tmp_path)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -185,3 +186,24 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     ):
         code, _, err = cli(argv)
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+
+
+def _evaluates_a_chosen_checkpoint(run, tmp_path):
+    """bench/bench_box.py's path: evaluate_box on one checkpoint of the run, not the newest; a file that is not a
+    checkpoint of it is a GaitrefError naming it."""
+    from gaitref.errors import GaitrefError
+    from gaitref.library import load_with_robot
+    from gaitref.player import Segment
+    from rl.evaluate import evaluate_box
+    from rl.train import checkpoints
+
+    lib, robot = load_with_robot(run / "library.npz")
+    found = checkpoints(run)
+    assert len(found) >= 2
+    sched = [Segment(0.3, (0.1, 0.0, 0.0))]
+    oldest, _ = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1])
+    assert oldest.segments[0].command == [0.1, 0.0, 0.0] and oldest.envs == 2
+    bad = tmp_path / "model_7.pt"
+    bad.write_bytes(b"not a checkpoint")
+    with pytest.raises(GaitrefError, match="model_7.pt"):
+        evaluate_box(robot, lib, run, sched, envs=2, checkpoint=bad)

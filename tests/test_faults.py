@@ -488,3 +488,19 @@ def test_ctrl_c_mid_training_loses_no_iteration(tmp_path, ref_file):
     assert res.returncode == 0, res.stderr
     rows = [int(r["iteration"]) for r in csv.DictReader((run / "progress.csv").open())]
     assert rows == list(range(last + 3))
+
+
+def test_report_json_is_strict_json_with_null_for_figures_not_measured(tmp_path):
+    """NaN (e.g. an asymmetry index when no robot stepped) is written as null, never as NaN (not JSON)."""
+    import math
+
+    from gaitref.atomic import json_text, write_json_atomic
+
+    def refuse(name):
+        raise ValueError(name)
+
+    obj = {"a": math.nan, "b": [1.0, math.inf, -math.inf, (2, math.nan)], "c": {"d": 0.5, "e": "x"}, "f": 3}
+    assert json.loads(json_text(obj), parse_constant=refuse) == {
+        "a": None, "b": [1.0, None, None, [2, None]], "c": {"d": 0.5, "e": "x"}, "f": 3}
+    path = write_json_atomic(tmp_path / "r.json", obj)
+    assert json.loads(path.read_text(), parse_constant=refuse)["a"] is None

@@ -1,0 +1,123 @@
+"""Command-box learning benchmark (issue 12): tracking of a command-box run over training, from its checkpoints.
+
+Trains nothing itself: give it a run folder made by (alone on the machine, nothing beside it)
+
+    gaitref make --grid "vx=-0.4:0.6:0.1,vy=-0.2:0.2:0.1,wz=-1:1:0.25" --out lib.npz
+    gaitref train lib.npz --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --target 0.3,0,0 --minutes 90 --out box
+
+and it runs up to ``--points`` of the run's checkpoints (spread over training) through the run's default
+60 s command schedule (rl.command_eval.default_schedule: forward, turns, sideways, backward, stop), 16
+robots, deterministically, and prints per checkpoint: iteration, samples, training wall time [min],
+time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clearance, and whether it tracks
+by the issue's criterion (rl.command_eval.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
+rad/s, no falls, the reference's rhythm). The last checkpoint is also evaluated over a 5 x 3 x 5 grid of the
+box (where in the box it fails). With ``--plot-dir`` it writes the tracking curve, the last checkpoint's
+schedule figure and its map.
+
+    python bench/bench_box.py box --plot-dir docs
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
+    ap.add_argument("--points", type=int, default=8, help="checkpoints to evaluate, spread over training")
+    ap.add_argument("--plot-dir", type=Path, default=None, help="write box_tracking_curve.png, box_schedule.png, "
+                    "box_map.png here")
+    ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
+    args = ap.parse_args()
+
+    import numpy as np
+
+    from gaitref.atomic import write_json_atomic
+    from gaitref.library import load_with_robot
+    from rl.command_eval import TrackingCriterion, plot_map, plot_schedule
+    from rl.evaluate import evaluate_box
+    from rl.train import checkpoints
+
+    run = args.run
+    lib, robot = load_with_robot(run / "library.npz")
+    with (run / "progress.csv").open() as f:
+        rows = {int(r["iteration"]): r for r in csv.DictReader(f)}
+    found = sorted(checkpoints(run))
+    pick = sorted({round(i) for i in np.linspace(0, len(found) - 1, min(args.points, len(found)))})
+    crit = TrackingCriterion()
+    print(f"command-box run {run}: {len(found)} checkpoints, evaluating {len(pick)} over the 60 s default schedule "
+          f"(16 robots); tracks = |vx err| <= {crit.vx_error} m/s, |wz err| <= {crit.wz_error} rad/s, no falls, "
+          "the reference's rhythm")
+    print(f"{'iter':>6} {'samples':>10} {'min':>6} {'|vx err|':>9} {'|vy err|':>9} {'|wz err|':>9} {'falls':>6} "
+          f"{'steps/s':>8} {'clear mm':>9}  tracks")
+    results = []
+    sched = grid = None
+    for k, i in enumerate(pick):
+        it, path = found[i]
+        last = k == len(pick) - 1
+        sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None)
+        grid = g if last else grid
+        row = rows.get(it, {})
+        e = sched.mean_abs_error
+        res = {"iteration": it, "samples": int(float(row.get("samples") or 0)),
+               "wall_min": float(row.get("wall_s") or "nan") / 60, "mean_abs_error": e, "falls": sched.falls,
+               "step_frequency_hz": sched.step_frequency_hz, "swing_clearance_m": sched.swing_clearance_m,
+               "tracks": sched.tracks, "failed_checks": sched.failed_checks}
+        results.append(res)
+        print(f"{it:6d} {res['samples']:10d} {res['wall_min']:6.1f} {e[0]:9.3f} {e[1]:9.3f} {e[2]:9.3f} "
+              f"{sched.falls:6d} {sched.step_frequency_hz:8.2f} {sched.swing_clearance_m * 1000:9.0f}  "
+              f"{'yes' if sched.tracks else 'no: ' + '; '.join(sched.failed_checks)}")
+    assert sched is not None
+    print(f"last checkpoint, per segment (reference step frequency {sched.reference_step_frequency_hz:.2f} Hz):")
+    for s in sched.segments:
+        c, a, er = s.command, s.achieved, s.abs_error
+        print(f"  {s.start_s:5.1f} s  command ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f})  achieved "
+              f"({a[0]:+.2f}, {a[1]:+.2f}, {a[2]:+.2f})  |err| vx {er[0]:.3f} wz {er[2]:.3f}")
+    if grid is not None:
+        err, cmds, falls = np.array(grid.abs_error), np.array(grid.commands), np.array(grid.falls)
+        ok = (err[:, 0] <= crit.vx_error) & (err[:, 2] <= crit.wz_error) & (falls == 0)
+        print(f"box map (5 x 3 x 5 commands, {grid.robots_per_point} robots each, {grid.seconds:g} s): "
+              f"{int(ok.sum())} of {len(ok)} commands within both bounds and without falls; "
+              f"{int((falls > 0).sum())} with falls")
+        for name, col in (("vx", 0), ("wz", 2)):
+            worst = np.argsort(-np.nan_to_num(err[:, col], nan=9.0))[:5]
+            print(f"  worst |{name} err|: " + ", ".join(
+                f"({cmds[j, 0]:+.2f}, {cmds[j, 1]:+.2f}, {cmds[j, 2]:+.2f}) {err[j, col]:.2f}" for j in worst))
+    if args.plot_dir is not None:
+        out = args.plot_dir
+        out.mkdir(parents=True, exist_ok=True)
+        print(f"wrote {_plot_curve(results, out / 'box_tracking_curve.png', crit)}")
+        print(f"wrote {plot_schedule(sched, out / 'box_schedule.png')}")
+        if grid is not None:
+            print(f"wrote {plot_map(grid, out / 'box_map.png')}")
+    if args.json is not None:
+        write_json_atomic(args.json, {"curve": results, "map": grid.to_dict() if grid else None})
+
+
+def _plot_curve(results: list[dict], out: Path, crit) -> Path:
+    from gaitref.plotting import _pyplot, save_figure
+
+    plt = _pyplot()
+    s = [r["samples"] / 1e6 for r in results]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    axes[0].plot(s, [r["mean_abs_error"][0] for r in results], "o-", label="|vx error| [m/s]")
+    axes[0].plot(s, [r["mean_abs_error"][2] for r in results], "s-", label="|wz error| [rad/s]")
+    axes[0].axhline(crit.vx_error, color="C0", ls=":", lw=1)
+    axes[0].axhline(crit.wz_error, color="C1", ls=":", lw=1)
+    axes[0].set_ylabel("mean |error| over the schedule")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(s, [r["falls"] for r in results], "o-", color="C3")
+    axes[1].set_ylabel("robots fallen (of 16) in 60 s")
+    for ax in axes:
+        ax.set_xlabel("samples [M]")
+        ax.grid(alpha=0.3)
+    fig.suptitle("command-box policy over training: the 60 s schedule (dotted: the issue's bounds)")
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+if __name__ == "__main__":
+    main()
