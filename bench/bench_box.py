@@ -20,7 +20,6 @@ schedule figure and its map.
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 
@@ -38,13 +37,14 @@ def main() -> None:
     from gaitref.atomic import write_json_atomic
     from gaitref.library import load_with_robot
     from rl.command_eval import TrackingCriterion, plot_map, plot_schedule
+    from rl.curves import read_progress
     from rl.evaluate import evaluate_box
     from rl.train import checkpoints
 
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")
-    with (run / "progress.csv").open() as f:
-        rows = {int(r["iteration"]): r for r in csv.DictReader(f)}
+    progress = read_progress(run)
+    row_of = {int(it): i for i, it in enumerate(progress["iteration"])}
     found = sorted(checkpoints(run))
     pick = sorted({round(i) for i in np.linspace(0, len(found) - 1, min(args.points, len(found)))})
     crit = TrackingCriterion()
@@ -60,10 +60,10 @@ def main() -> None:
         last = k == len(pick) - 1
         sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None)
         grid = g if last else grid
-        row = rows.get(it, {})
+        i_row = row_of[it]
         e = sched.mean_abs_error
-        res = {"iteration": it, "samples": int(float(row.get("samples") or 0)),
-               "wall_min": float(row.get("wall_s") or "nan") / 60, "mean_abs_error": e, "falls": sched.falls,
+        res = {"iteration": it, "samples": int(progress["samples"][i_row]),
+               "wall_min": progress["wall_s"][i_row] / 60, "mean_abs_error": e, "falls": sched.falls,
                "step_frequency_hz": sched.step_frequency_hz, "swing_clearance_m": sched.swing_clearance_m,
                "tracks": sched.tracks, "failed_checks": sched.failed_checks}
         results.append(res)

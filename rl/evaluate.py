@@ -39,16 +39,13 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
     runs code from a file and also works on an interrupted run.
     """
-    from rl.train import make_runner, read_checkpoint, restore_latest
+    from rl.train import load_checkpoint, make_runner, restore_latest
 
     runner = make_runner(env, cfg)
     if checkpoint is None:
         restore_latest(Path(run), runner.alg)
     else:
-        try:
-            runner.alg.load(read_checkpoint(Path(checkpoint)), None, strict=True)
-        except (RuntimeError, KeyError, TypeError, ValueError) as e:
-            raise GaitrefError(f"{checkpoint} does not fit {run}: {' '.join(str(e).split())[:160]}") from e
+        load_checkpoint(Path(checkpoint), runner.alg)
     actor = runner.alg.get_policy()
     actor.eval()
     return actor

@@ -145,6 +145,19 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     return d
 
 
+def load_checkpoint(path: Path, alg: Any, iteration: int | None = None) -> int:
+    """Load checkpoint ``path`` into ``alg`` (strictly: every tensor must fit); with ``iteration``, the file must
+    hold that iteration. Returns the checkpoint's iteration; raises TrainingError naming the file."""
+    d = read_checkpoint(path)
+    if iteration is not None and d["iter"] != iteration:
+        raise TrainingError(f"{path.name} says it holds iteration {d['iter']}")
+    try:
+        alg.load(d, None, strict=True)
+    except (RuntimeError, KeyError, TypeError, ValueError) as e:
+        raise TrainingError(f"{path.name} does not fit this run: {' '.join(str(e).split())[:160]}") from e
+    return d["iter"]
+
+
 def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
     """Load the newest checkpoint of ``run`` that reads and fits ``alg``; returns (iteration, path, skipped).
 
@@ -153,12 +166,9 @@ def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
     skipped: list[str] = []
     for it, path in checkpoints(run):
         try:
-            d = read_checkpoint(path)
-            if d["iter"] != it:
-                raise TrainingError(f"{path.name} says it holds iteration {d['iter']}")
-            alg.load(d, None, strict=True)
-        except (TrainingError, RuntimeError, KeyError, TypeError, ValueError) as e:
-            skipped.append(" ".join(str(e).split())[:160])
+            load_checkpoint(path, alg, it)
+        except TrainingError as e:
+            skipped.append(" ".join(str(e).split())[:200])
             continue
         return it, path, skipped
     why = f" ({'; '.join(skipped)})" if skipped else ""
