@@ -9,6 +9,7 @@ Run one benchmark at a time, with nothing else on the machine: 2 cores are the b
     python bench/bench_learning.py --tasks 1.1,1.2 --seeds 1,2            # the issue's targets
     python bench/bench_learning.py --tasks 1.3,2.2,2.3 --minutes 20
     python bench/bench_learning.py --tasks 1.1 --preset paper --minutes 10 # the paper's setting
+    python bench/bench_learning.py --tasks 1.3 --fine-tracking --minutes 20  # sharper velocity kernels
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ def main() -> None:
     ap.add_argument("--preset", default="default", choices=("default", "paper"))
     ap.add_argument("--weights", default="ada")
     ap.add_argument("--minutes", type=float, default=None, help="budget per run (default: the task's target)")
+    ap.add_argument("--fine-tracking", action="store_true",
+                    help="half of each velocity term's scale on its fine twin (rl.rewards.with_fine_tracking)")
     ap.add_argument("--no-stop", action="store_true", help="train for the whole budget even after walking")
     ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
@@ -46,6 +49,7 @@ def main() -> None:
     from gaitref.robot import load_robot
     from rl.evaluate import evaluate
     from rl.presets import preset_config
+    from rl.rewards import with_fine_tracking
     from rl.train import train
 
     robot = load_robot("mos")
@@ -64,7 +68,10 @@ def main() -> None:
             base = preset_config(args.preset)
             cfg = replace(base, env=replace(base.env, target=target, weighting=args.weights), seed=seed,
                           iterations=1_000_000)
-            run = out / f"task{task}_{args.preset}_{args.weights}_seed{seed}"
+            if args.fine_tracking:
+                cfg = replace(cfg, env=replace(cfg.env, rewards=with_fine_tracking(cfg.env.rewards)))
+            fine = "_fine" if args.fine_tracking else ""
+            run = out / f"task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
             if run.exists():
                 raise SystemExit(f"{run} exists: remove it or choose another --out")
             t0 = time.perf_counter()
@@ -81,7 +88,8 @@ def main() -> None:
                               f"{row['eval_clearance_m'] * 1000:.0f} mm falls {row['eval_falls']}"
                               if row.get("walks", "") != "" else ""), flush=True)
 
-            print(f"task {task}: ref vx {ref_vx:+.2f} -> target {target}, {args.preset} preset, {args.weights}, "
+            print(f"task {task}: ref vx {ref_vx:+.2f} -> target {target}, {args.preset} preset"
+                  f"{' with fine tracking' if args.fine_tracking else ''}, {args.weights}, "
                   f"seed {seed}, budget {budget_min:g} min", flush=True)
             train(robot, ref, cfg, run, reference_path=ref_path, on_iteration=on_iteration, minutes=budget_min,
                   until_walks=not args.no_stop)
@@ -89,7 +97,8 @@ def main() -> None:
             walked = run / "walking.json"
             ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
             rep = evaluate(robot, ref, run, 20.0)
-            row = {"task": task, "seed": seed, "preset": args.preset, "budget_min": budget_min,
+            row = {"task": task, "seed": seed, "preset": args.preset, "fine_tracking": args.fine_tracking,
+                   "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
                    "wall_s": round(wall, 1), "samples": last.get("samples"),
                    "samples_per_s": round(last.get("samples", 0) / max(wall, 1e-9)), "eval_20s": rep.to_dict()}

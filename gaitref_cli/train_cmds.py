@@ -46,6 +46,12 @@ def _read_randomization(path: Path):  # noqa: ANN202
     return RandomizationConfig.from_dict(read_toml(path, GaitrefError, "randomization file"))
 
 
+def _read_rewards(path: Path):  # noqa: ANN202
+    from gaitref.validate import read_toml
+
+    return read_toml(path, GaitrefError, "rewards file")
+
+
 def _given(**values: Any) -> dict[str, Any]:
     return {k: v for k, v in values.items() if v is not None}
 
@@ -99,6 +105,11 @@ def train(
         Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
                                        "docs/robustness.md); replaces the preset's.")
     ] = None,
+    rewards: Annotated[
+        Path | None, typer.Option(help="TOML file of reward scales, tables [imitation], [performance], "
+                                       "[regularization], [other] of term = scale (rl/rewards.py); each table "
+                                       "given replaces the preset's group.")
+    ] = None,
     out: Annotated[
         Path | None, typer.Option(help="Run folder to create. Default: runs/<ref>_<weights>_<target>.")
     ] = None,
@@ -144,6 +155,12 @@ def train(
                                            symmetry=symmetry)),
             iterations=iterations, **_given(save_interval=save_interval, seed=seed, eval_interval=eval_interval),
         )
+        if box is not None:
+            from rl.presets import on_command_box
+
+            cfg = on_command_box(cfg)
+        if rewards is not None:
+            cfg = replace(cfg, env=replace(cfg.env, rewards=cfg.env.rewards.with_groups(_read_rewards(rewards))))
         tgt = "box" if box is not None else "_".join(f"{x:g}" for x in cfg.env.target)
         run = out or Path("runs") / f"{ref_path.stem}_{parse_weighting(weights).name}_{tgt}"
         if run.exists() and (not run.is_dir() or any(run.iterdir())):

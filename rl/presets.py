@@ -15,7 +15,7 @@ from dataclasses import replace
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.randomization import robust_randomization
-from rl.rewards import default_rewards
+from rl.rewards import default_rewards, with_fine_tracking
 
 
 def paper_config() -> TrainConfig:
@@ -38,6 +38,17 @@ def robust_config() -> TrainConfig:
     friction, masses, gains, latency, observation noise and pushes (``docs/robustness.md``)."""
     base = default_config()
     return replace(base, env=replace(base.env, randomization=robust_randomization()), preset="robust")
+
+
+def on_command_box(cfg: TrainConfig) -> TrainConfig:
+    """``cfg`` (its ``env.commands`` set: training on a gait library) with, except under the paper
+    preset, half of the velocity terms' scales on their fine twins (:func:`rl.rewards.with_fine_tracking`;
+    measured in ``docs/parameterized.md``)."""
+    if cfg.env.commands is None:
+        raise ConfigError("on_command_box needs a config with a command box (env.commands)")
+    if cfg.preset == "paper":
+        return cfg
+    return replace(cfg, env=replace(cfg.env, rewards=with_fine_tracking(cfg.env.rewards)))
 
 
 PRESETS: dict[str, Callable[[], TrainConfig]] = {"default": default_config, "paper": paper_config,

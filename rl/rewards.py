@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -94,6 +94,25 @@ def ang_vel(s: StepQuantities) -> np.ndarray:
     return rbf(s.w_base[:, 2:3], cmd[:, 2:3], 2.5)
 
 
+#: sigma^2 of the fine velocity-tracking RBFs, for command-box training: 0.08 m/s of vx error costs
+#: 27 % of ``lin_vel_fine`` (4 % of Table 3's ``lin_vel``), 0.15 rad/s of wz error 20 % of
+#: ``ang_vel_fine`` (1 % of ``ang_vel``).
+LIN_VEL_FINE_SIGMA2 = 0.02
+ANG_VEL_FINE_SIGMA2 = 0.1
+
+
+def lin_vel_fine(s: StepQuantities) -> np.ndarray:
+    """RBF([vx, vy], [vx*, vy*], 0.02), base frame: Table 3's term made eight times sharper."""
+    cmd = np.broadcast_to(s.command, s.v_base.shape)
+    return rbf(s.v_base[:, :2], cmd[:, :2], LIN_VEL_FINE_SIGMA2)
+
+
+def ang_vel_fine(s: StepQuantities) -> np.ndarray:
+    """RBF(wz, wz*, 0.1): Table 3's term made 25 times sharper."""
+    cmd = np.broadcast_to(s.command, s.w_base.shape)
+    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], ANG_VEL_FINE_SIGMA2)
+
+
 def torque(s: StepQuantities) -> np.ndarray:
     """|tau|^2 [N^2 m^2]."""
     return np.sum(s.torque**2, axis=1)
@@ -129,14 +148,15 @@ Term = Callable[[StepQuantities], np.ndarray]
 #: Every term a config may name.
 TERMS: dict[str, Term] = {
     "joint_pos": joint_pos, "foot_height": foot_height, "contact": contact,
-    "lin_vel": lin_vel, "ang_vel": ang_vel,
+    "lin_vel": lin_vel, "ang_vel": ang_vel, "lin_vel_fine": lin_vel_fine, "ang_vel_fine": ang_vel_fine,
     "torque": torque, "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
     "action_rate": action_rate, "fell": fell,
 }
 #: Terms counted once per event, not per second: their reward is scale * value (no dt).
 EVENT_TERMS = frozenset({"fell"})
 #: Terms bounded in [0, 1]: the only ones r^I and r^P may use (Eq. 4: 0 <= r <= R*).
-BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel"})
+BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel", "lin_vel_fine",
+                           "ang_vel_fine"})
 GROUPS = ("imitation", "performance", "regularization", "other")
 
 
@@ -181,9 +201,18 @@ class RewardConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RewardConfig:
-        if not isinstance(d, dict) or set(d) - set(GROUPS):
-            raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
+        _check_groups(d)
         return cls(**{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
+
+    def with_groups(self, d: dict[str, Any]) -> RewardConfig:
+        """This config with the groups named in ``d`` replaced whole (a ``--rewards`` file); the others kept."""
+        _check_groups(d)
+        return replace(self, **{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
+
+
+def _check_groups(d: Any) -> None:
+    if not isinstance(d, dict) or set(d) - set(GROUPS):
+        raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
 
 
 def paper_rewards() -> RewardConfig:
@@ -206,3 +235,16 @@ def group_terms(scales: dict[str, float], s: StepQuantities) -> dict[str, np.nda
 def r_star(dt: float) -> float:
     """R* = 1 dt: the common bound of r^I and r^P."""
     return 1.0 * dt
+
+
+def with_fine_tracking(rewards: RewardConfig) -> RewardConfig:
+    """``rewards`` with half of each velocity term's scale moved to its fine twin (``lin_vel_fine``,
+    ``ang_vel_fine``): for training on a command box, where Table 3's broad kernels leave a policy
+    content with a constant bias (``docs/parameterized.md``). R* and the other groups are unchanged."""
+    perf = dict(rewards.performance)
+    for broad, fine in (("lin_vel", "lin_vel_fine"), ("ang_vel", "ang_vel_fine")):
+        if broad in perf:
+            half = perf[broad] / 2
+            perf[broad] = half
+            perf[fine] = perf.get(fine, 0.0) + half
+    return replace(rewards, performance=perf)

@@ -154,6 +154,8 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     assert code == 0, err
     cfg = json.loads((run / "config.json").read_text())["train"]
     assert cfg["env"]["commands"] == [[-0.2, 0.2], [0.0, 0.0], [-0.5, 0.5]]
+    assert cfg["env"]["rewards"]["performance"] == {"lin_vel": 0.375, "ang_vel": 0.125, "lin_vel_fine": 0.375,
+                                                    "ang_vel_fine": 0.125}  # the box trains on fine tracking
     meta = json.loads((run / "policy.json").read_text())
     assert meta["library"]["commands"][0] == [-0.2, 0.2] and "reference_cycle_joint_pos" not in meta
     sched = tmp_path / "s.toml"
@@ -207,3 +209,24 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     bad.write_bytes(b"not a checkpoint")
     with pytest.raises(GaitrefError, match="model_7.pt"):
         evaluate_box(robot, lib, run, sched, envs=2, checkpoint=bad)
+
+
+def test_a_command_box_adds_fine_tracking_except_under_the_paper_preset():
+    """on_command_box gives the default and robust presets the fine twins; the paper's stays Table 3."""
+    from dataclasses import replace
+
+    from gaitref.errors import ConfigError
+    from rl.presets import on_command_box, preset_config
+    from rl.rewards import paper_rewards
+
+    def boxed(name):
+        base = preset_config(name)
+        return replace(base, env=replace(base.env, commands=BOX, target=(0.1, 0.0, 0.0)))
+
+    assert on_command_box(boxed("paper")).env.rewards == paper_rewards()
+    for name in ("default", "robust"):
+        cfg = on_command_box(boxed(name))
+        assert "lin_vel_fine" in cfg.env.rewards.performance and cfg.env.commands == boxed(name).env.commands
+        assert cfg.env.rewards.imitation == preset_config(name).env.rewards.imitation
+    with pytest.raises(ConfigError):
+        on_command_box(preset_config("default"))

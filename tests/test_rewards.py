@@ -130,3 +130,27 @@ def test_reward_config_round_trips_through_a_dict():
     assert R.RewardConfig.from_dict(cfg.to_dict()) == cfg
     with pytest.raises(ConfigError):
         R.RewardConfig.from_dict({"bonus": {}})
+
+
+def test_fine_tracking_terms_are_sharper_twins_of_table3():
+    """lin_vel_fine / ang_vel_fine are the same RBFs with sigma^2 0.02 and 0.1; both pay 1 on target."""
+    s = quantities(v_base=np.tile([0.32, 0.0, 0.0], (2, 1)), w_base=np.tile([0.0, 0.0, 0.15], (2, 1)))
+    np.testing.assert_allclose(R.lin_vel_fine(s), math.exp(-0.08**2 / 0.02))
+    np.testing.assert_allclose(R.ang_vel_fine(s), math.exp(-0.15**2 / 0.1))
+    assert np.all(R.lin_vel_fine(s) < R.lin_vel(s)) and np.all(R.ang_vel_fine(s) < R.ang_vel(s))
+    on = quantities(v_base=np.tile([0.4, 0.0, 0.0], (2, 1)))
+    np.testing.assert_allclose(R.lin_vel_fine(on), 1.0)
+    np.testing.assert_allclose(R.ang_vel_fine(on), 1.0)
+
+
+@pytest.mark.parametrize("base", [R.paper_rewards(), R.default_rewards()], ids=["paper", "default"])
+def test_with_fine_tracking_splits_each_velocity_scale_and_keeps_r_star(base):
+    """Half of lin_vel / ang_vel moves to the fine twin; the group still reaches R* exactly on target."""
+    cfg = R.with_fine_tracking(base)
+    for broad in ("lin_vel", "ang_vel"):
+        assert cfg.performance[broad] == cfg.performance[f"{broad}_fine"] == base.performance[broad] / 2
+    assert (cfg.imitation, cfg.regularization, cfg.other) == (base.imitation, base.regularization, base.other)
+    s = quantities(v_base=np.tile([0.4, 0.0, 0.0], (2, 1)))
+    np.testing.assert_allclose(group(cfg, "performance", s), R.r_star(DT))
+    off = quantities(v_base=np.tile([0.3, 0.0, 0.0], (2, 1)))
+    assert np.all(group(cfg, "performance", off) < group(base, "performance", off))

@@ -91,6 +91,33 @@ def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, cli, argv,
     assert code == 2 and match in err and len(err.strip().splitlines()) == 1
 
 
+def test_a_rewards_file_replaces_the_groups_it_names(tmp_path, ref_file, cli):
+    """--rewards: each table given replaces the preset's group (saved in config.json); the others are kept."""
+    f = tmp_path / "rewards.toml"
+    f.write_text("[other]\nfell = -50.0\n\n[performance]\nlin_vel = 0.5\nlin_vel_fine = 0.5\n")
+    run = tmp_path / "run"
+    code, _, err = cli(["train", ref_file, "--iterations", "1", "--rewards", f, "--out", run, *TINY])
+    assert code == 0, err
+    rewards = json.loads((run / "config.json").read_text())["train"]["env"]["rewards"]
+    assert rewards["other"] == {"fell": -50.0} and rewards["performance"] == {"lin_vel": 0.5, "lin_vel_fine": 0.5}
+    assert rewards["imitation"] == {"joint_pos": 0.5, "foot_height": 0.5}  # the default preset's, kept
+
+
+@pytest.mark.parametrize("text, match", [
+    ("[performance]\nlin_vel = 0.9\nang_vel = 0.5\n", "summing to at most 1"),
+    ("[other]\njump = 1.0\n", "unknown term 'jump'"),
+    ("[bonus]\nfell = 1.0\n", "rewards must be a table with the groups"),
+    ("[other\n", "rewards file"),
+])
+def test_bad_rewards_files_are_one_line_errors_before_any_run_folder(tmp_path, ref_file, cli, text, match):
+    """A rewards file that breaks Eq. 4, names an unknown term or group, or is not TOML: exit 2, nothing written."""
+    f = tmp_path / "rewards.toml"
+    f.write_text(text)
+    code, _, err = cli(["train", ref_file, "--rewards", f, "--out", tmp_path / "r", *TINY])
+    assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "r").exists()
+
+
 def _tiny_cfg(iterations=3) -> TrainConfig:
     return TrainConfig(env=EnvConfig(num_envs=8, threads=1), iterations=iterations, save_interval=100,
                        ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
