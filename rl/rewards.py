@@ -82,16 +82,26 @@ def contact(s: StepQuantities) -> np.ndarray:
     return np.mean(s.contact == s.contact_ref, axis=1)
 
 
+def _planar_velocity_rbf(s: StepQuantities, sigma2: float) -> np.ndarray:
+    """RBF([vx, vy], [vx*, vy*], sigma2), base frame."""
+    cmd = np.broadcast_to(s.command, s.v_base.shape)
+    return rbf(s.v_base[:, :2], cmd[:, :2], sigma2)
+
+
+def _yaw_rate_rbf(s: StepQuantities, sigma2: float) -> np.ndarray:
+    """RBF(wz, wz*, sigma2), base frame."""
+    cmd = np.broadcast_to(s.command, s.w_base.shape)
+    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], sigma2)
+
+
 def lin_vel(s: StepQuantities) -> np.ndarray:
     """RBF([vx, vy], [vx*, vy*], 0.16), base frame (Table 3)."""
-    cmd = np.broadcast_to(s.command, s.v_base.shape)
-    return rbf(s.v_base[:, :2], cmd[:, :2], 0.16)
+    return _planar_velocity_rbf(s, 0.16)
 
 
 def ang_vel(s: StepQuantities) -> np.ndarray:
     """RBF(wz, wz*, 2.5) (Table 3)."""
-    cmd = np.broadcast_to(s.command, s.w_base.shape)
-    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], 2.5)
+    return _yaw_rate_rbf(s, 2.5)
 
 
 #: sigma^2 of the fine velocity-tracking RBFs, for command-box training: 0.08 m/s of vx error costs
@@ -103,14 +113,12 @@ ANG_VEL_FINE_SIGMA2 = 0.1
 
 def lin_vel_fine(s: StepQuantities) -> np.ndarray:
     """RBF([vx, vy], [vx*, vy*], 0.02), base frame: Table 3's term made eight times sharper."""
-    cmd = np.broadcast_to(s.command, s.v_base.shape)
-    return rbf(s.v_base[:, :2], cmd[:, :2], LIN_VEL_FINE_SIGMA2)
+    return _planar_velocity_rbf(s, LIN_VEL_FINE_SIGMA2)
 
 
 def ang_vel_fine(s: StepQuantities) -> np.ndarray:
     """RBF(wz, wz*, 0.1): Table 3's term made 25 times sharper."""
-    cmd = np.broadcast_to(s.command, s.w_base.shape)
-    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], ANG_VEL_FINE_SIGMA2)
+    return _yaw_rate_rbf(s, ANG_VEL_FINE_SIGMA2)
 
 
 def torque(s: StepQuantities) -> np.ndarray:
@@ -201,18 +209,14 @@ class RewardConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RewardConfig:
-        _check_groups(d)
-        return cls(**{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
+        """The config of ``d``; groups it leaves out take the paper's (the dataclass defaults)."""
+        return cls().with_groups(d)
 
     def with_groups(self, d: dict[str, Any]) -> RewardConfig:
         """This config with the groups named in ``d`` replaced whole (a ``--rewards`` file); the others kept."""
-        _check_groups(d)
+        if not isinstance(d, dict) or set(d) - set(GROUPS):
+            raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
         return replace(self, **{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
-
-
-def _check_groups(d: Any) -> None:
-    if not isinstance(d, dict) or set(d) - set(GROUPS):
-        raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
 
 
 def paper_rewards() -> RewardConfig:
