@@ -248,6 +248,20 @@ def make_reference(robot: Robot, params: GaitParams) -> Reference:
     return Reference(arrays=arrays, meta=meta)
 
 
+def retimed(robot: Robot, ref: Reference, step_period_s: float) -> Reference:
+    """``ref``'s walk re-made at another step period [s], with the same steps.
+
+    Every commanded velocity of ``ref.gait`` is scaled by the ratio of the step periods, so each step
+    covers the same displacement and turn [m, rad] and keeps the keyframed shapes (swing height,
+    double-support fraction, body height, foot spacing, cycles); only the rhythm changes. Solved by
+    :func:`make_reference` (a new content hash). ``step_period_s`` must sample exactly (a multiple of
+    ``ref.dt / 2``).
+    """
+    g = ref.gait
+    k = g.step_period / step_period_s
+    return make_reference(robot, g.with_(step_period=step_period_s, vx=g.vx * k, vy=g.vy * k, wz=g.wz * k))
+
+
 def save(ref: Reference, path: str | Path) -> Path:
     """Validate ``ref`` (as :func:`load` would) and write it to ``path`` atomically.
 

@@ -80,6 +80,9 @@ class EnvConfig:
             periodic walking evaluation. None: one reference, one command (``target``).
         command_resample_s: with ``commands``: each environment draws a new command this often [s].
         zero_command_fraction: with ``commands``: share of draws that are (0, 0, 0).
+        cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
+            (a reference made for a slower walk re-made with quicker steps for a faster target,
+            :mod:`rl.cadence`; single references only).
     """
 
     num_envs: int = 2048
@@ -96,8 +99,13 @@ class EnvConfig:
     commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
     command_resample_s: float = 4.0
     zero_command_fraction: float = 0.1
+    cadence: str = "reference"
 
     def __post_init__(self) -> None:
+        from rl.cadence import CADENCES
+
+        if self.cadence not in CADENCES:
+            raise ConfigError(f"cadence must be one of {', '.join(CADENCES)} (got {self.cadence!r})")
         target = self.target
         if not isinstance(target, tuple) or len(target) != 3 or not all(is_number(v) for v in target):
             raise ConfigError(f"target must be three numbers vx, vy, wz (got {target!r})")

@@ -36,6 +36,7 @@ from gaitref.rotations import quat_rotate_inverse
 from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 from gaitref.timing import compared_frame, target_frame
 from rl import rewards as R
+from rl.cadence import reference_for_target
 from rl.commands import CommandBox
 from rl.config import EnvConfig
 from rl.randomization import Randomizer
@@ -140,13 +141,17 @@ class MimicEnv(VecEnv):
 
         self.box: CommandBox | None = None
         if self.library is None:
+            # the gait statistics and the walking criterion measure against the reference as given
+            self.step_period_s, self.swing_height_m = ref.gait.step_period, ref.gait.swing_height
+            ref = self.ref = reference_for_target(robot, ref, cfg.target, cfg.cadence)
+            #: Step period of the rhythm imitated [s] (shorter than step_period_s under cadence "target").
+            self.imitated_step_period_s = ref.gait.step_period
             start, stop = ref.meta["steady_cycle"]
             self.cycle_q = ref.joint_pos[start:stop]  # (fpc, nj)
             self.cycle_foot_z = ref.foot_pos[start:stop, :, 2]  # (fpc, 2)
             self.cycle_contact = ref.contact[start:stop]  # (fpc, 2)
             self.fpc = stop - start
             self.imitated = ref.imitated_index
-            self.step_period_s, self.swing_height_m = ref.gait.step_period, ref.gait.swing_height
             self._init_qpos, self._init_qvel = self._reference_states(start, stop)
         else:  # per-environment cycles of the commands (rl.commands)
             lib = self.library
@@ -155,6 +160,7 @@ class MimicEnv(VecEnv):
             self.cycle_contact = lib.contact
             self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])
             self.step_period_s, self.swing_height_m = lib.meta["gait"]["step_period"], lib.meta["gait"]["swing_height"]
+            self.imitated_step_period_s = self.step_period_s
             n, fpc, nj = cfg.num_envs, self.fpc, robot.nj
             self.commands = np.zeros((n, 3))
             self._cycles = {"joint_pos": np.zeros((n, fpc, nj)), "joint_vel": np.zeros((n, fpc, nj)),

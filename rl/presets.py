@@ -24,10 +24,11 @@ def paper_config() -> TrainConfig:
 
 
 def default_config() -> TrainConfig:
-    """The shipped default: the paper's reward plus the reference's rhythm, and PPO settings for a CPU."""
+    """The shipped default: the paper's reward plus the reference's rhythm (quickened for a target faster
+    than the reference, :mod:`rl.cadence`), residual actions, and PPO settings for a CPU."""
     return TrainConfig(
         env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True,
-                      action_offset="reference"),
+                      action_offset="reference", cadence="target"),
         ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128)),
         preset="default",
     )

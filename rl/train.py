@@ -241,7 +241,8 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,
         "reference_cycle_frames": env.fpc,
-        "gait": {"step_period_s": env.step_period_s, "swing_height_m": env.swing_height_m},
+        "gait": {"step_period_s": env.step_period_s, "swing_height_m": env.swing_height_m,
+                 "imitated_step_period_s": env.imitated_step_period_s},
         "imitated_joints": [int(i) for i in env.imitated],
     }
     if env.library is not None:  # the offsets depend on the command: the controller needs the library
@@ -324,6 +325,11 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
                                             randomization=RandomizationConfig()),  # nominal physics
                         seed=cfg.seed + 1,
                         physics=env.physics)
+    if env.imitated_step_period_s != env.step_period_s:
+        g = env.ref.gait
+        say(f"imitating the reference re-made with quicker steps for the target (cadence \"target\", rl.cadence): "
+            f"step period {env.step_period_s:.2f} -> {g.step_period:.2f} s, {1 / env.step_period_s:.2f} -> "
+            f"{1 / g.step_period:.2f} steps/s, vx {g.vx:+.2f} m/s")
     runner = make_runner(env, cfg)
     alg = runner.alg
     meta = policy_metadata(robot, ref, env, cfg)
