@@ -101,6 +101,11 @@ def train(
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
     ] = None,
+    cadence: Annotated[
+        str | None, typer.Option(help="Rhythm imitated: 'reference' (the reference's own, the paper) or 'target' "
+                                      "(re-made with up to 25 % quicker steps for a faster target, rl/cadence.py). "
+                                      "Default: the preset's (paper: reference; default, robust: target).")
+    ] = None,
     randomization: Annotated[
         Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
                                        "docs/robustness.md); replaces the preset's.")
@@ -149,7 +154,7 @@ def train(
         cfg = replace(
             base,
             env=replace(base.env, target=_parse_target(target), weighting=weights, commands=box,
-                        **_given(num_envs=envs)),
+                        **_given(num_envs=envs, cadence=cadence)),
             ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
                                            mixed_precision=bf16, entropy_coef=entropy_coef,
                                            symmetry=symmetry)),

@@ -105,3 +105,14 @@ def test_env_imitates_the_quickened_cycle_but_judges_against_the_given_reference
     assert same._init_qvel[:, 0].mean() == pytest.approx(0.4, abs=0.05)
     obs = fast.get_observations()
     assert np.isfinite(obs["policy"].numpy()).all()
+
+
+def test_cli_rejects_an_unknown_cadence_in_one_line_before_any_run_folder(cli, mos_ref_04, tmp_path):
+    from gaitref import reference
+
+    ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
+    code, _out, err = cli(["train", ref, "--target", "0.6,0,0", "--cadence", "fast", "--out", tmp_path / "run"])
+    assert code == 2
+    assert "cadence must be one of reference, target" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()
