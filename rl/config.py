@@ -12,6 +12,7 @@ from typing import Any
 
 from gaitref.errors import ConfigError
 from gaitref.validate import is_number, number_problem
+from rl.cadence import CADENCES
 from rl.randomization import RandomizationConfig
 from rl.rewards import RewardConfig, paper_rewards
 
@@ -102,8 +103,6 @@ class EnvConfig:
     cadence: str = "reference"
 
     def __post_init__(self) -> None:
-        from rl.cadence import CADENCES
-
         if self.cadence not in CADENCES:
             raise ConfigError(f"cadence must be one of {', '.join(CADENCES)} (got {self.cadence!r})")
         target = self.target
