@@ -4,7 +4,8 @@ All on the MOS scene with the training settings (5 ms physics step, 4 substeps p
 step, the env's solver iterations), from reference state initialisation of the vx = 0.4 m/s
 reference, random actions:
 - collection: MimicEnv.step (physics + observations + rewards + resets), policy excluded;
-- bare physics: mujoco.batch.Batch.step(nstep=4) on the same model and number of simulations;
+- bare physics: mujoco.batch.Batch.step(nstep=4) on the same model and number of simulations (and
+  the same with the legs not colliding, and with MuJoCo's constraint islands on, as before 2026-12-15);
 - Python loop: one MjData per simulation, mujoco.mj_step(nstep=4) in a Python for loop;
 - end to end: PPO training samples/s (collection with the policy + update), fp32 and bf16 updates.
 Targets: collection >= 85 % of bare physics and >= 2x the Python loop; end to end >= 15k samples/s.
@@ -86,6 +87,19 @@ def main() -> None:
     bare_free = n * K / (time.perf_counter() - t0)
     del b_free
 
+    # the cost of MuJoCo's constraint-island discovery, which the scene disables (same trajectories)
+    m_isl = env.model.__copy__()
+    m_isl.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+    b_isl = mjbatch.Batch(m_isl, nsim=n, nthread=0)
+    b_isl.bind("qpos")[:] = env._qpos
+    b_isl.bind("qvel")[:] = env._qvel
+    b_isl.bind("ctrl")[:] = env._ctrl
+    t0 = time.perf_counter()
+    for _ in range(K):
+        b_isl.step(nstep=env.physics.substeps)
+    bare_isl = n * K / (time.perf_counter() - t0)
+    del b_isl
+
     m = env.model
     n_loop = min(n, 256)
     datas = []
@@ -117,6 +131,8 @@ def main() -> None:
     print(f"bare mujoco.batch physics:        {bare:9.0f} policy-steps/s   collection/bare = {collect / bare:.2f}")
     print(f"bare physics, legs not colliding: {bare_free:9.0f} policy-steps/s   leg self-collision costs "
           f"{(1 - bare / bare_free) * 100:.0f} %")
+    print(f"bare physics, islands on:         {bare_isl:9.0f} policy-steps/s   skipping island discovery "
+          f"gains {(bare / bare_isl - 1) * 100:.0f} %")
     print(f"Python loop over MjData ({n_loop}):   {loop:9.0f} policy-steps/s   collection/loop = {collect / loop:.2f}")
     for bf16, (sps, c, lrn) in e2e.items():
         print(f"end to end PPO ({'bf16' if bf16 else 'fp32'} update):   {sps:9.0f} samples/s "

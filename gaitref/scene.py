@@ -340,6 +340,9 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.iterations = physics.solver_iterations
     opt.ls_iterations = physics.ls_iterations
+    # One robot on a floor is one constraint island: discovering islands at every step costs 5 % of the
+    # step and changes nothing (bit-identical trajectories, tests/test_honest_model.py).
+    opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
 

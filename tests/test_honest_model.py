@@ -100,3 +100,28 @@ def test_check_reports_envelope_time_and_peak_joint_speed(mos, mos_ref_04):
     assert run.peak_joint_speed_rad_s > 0 and run.peak_joint_speed_joint in mos.joint_names
     assert run.peak_joint_speed_ratio == pytest.approx(
         run.peak_joint_speed_rad_s / mos.v_max[mos.joint_names.index(run.peak_joint_speed_joint)])
+
+
+def test_scene_skips_island_discovery_without_changing_the_physics(mos):
+    """The scene disables MuJoCo's constraint islands (a speed setting only): a step with contacts, joint
+    friction and limits gives bit-identical states with islands on."""
+    import copy
+
+    m = build_model(mos)
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ISLAND
+    m_islands = copy.copy(m)
+    m_islands.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+    datas = [mujoco.MjData(m), mujoco.MjData(m_islands)]
+    q0 = mos.standing_configuration()
+    rng = np.random.default_rng(0)
+    ctrl = np.clip(q0[7:] + rng.normal(0.0, 0.3, (300, m.nu)), *m.actuator_ctrlrange.T)
+    contacts = 0
+    for k in range(300):
+        for model, d in zip((m, m_islands), datas, strict=True):
+            if k == 0:
+                d.qpos[:] = q0
+            d.ctrl[:] = ctrl[k]
+            mujoco.mj_step(model, d)
+        contacts += datas[0].ncon
+        np.testing.assert_array_equal(datas[0].qpos, datas[1].qpos)
+    assert contacts > 0
