@@ -10,6 +10,7 @@ Run one benchmark at a time, with nothing else on the machine: 2 cores are the b
     python bench/bench_learning.py --tasks 1.3,2.2,2.3 --minutes 20
     python bench/bench_learning.py --tasks 1.1 --preset paper --minutes 10 # the paper's setting
     python bench/bench_learning.py --tasks 1.3 --fine-tracking --minutes 20  # sharper velocity kernels
+    python bench/bench_learning.py --tasks 1.1 --ppo num_learning_epochs=3    # a PPO setting changed
 """
 
 from __future__ import annotations
@@ -29,6 +30,22 @@ TASKS = {
 }
 
 
+def _ppo_overrides(ppo, overrides: list[str]):
+    """``ppo`` with each ``NAME=VALUE`` of ``overrides`` applied (the value parsed as the field's type)."""
+    from dataclasses import fields, replace
+
+    kinds = {f.name: type(getattr(ppo, f.name)) for f in fields(ppo)}
+    changes = {}
+    for item in overrides:
+        name, _, value = item.partition("=")
+        if name not in kinds or not value:
+            raise SystemExit(f"--ppo {item!r}: expected NAME=VALUE with NAME one of {', '.join(kinds)}")
+        kind = kinds[name]
+        changes[name] = (value.lower() in ("1", "true", "yes")) if kind is bool else (
+            tuple(int(v) for v in value.split(",")) if kind is tuple else kind(value))
+    return replace(ppo, **changes)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tasks", default="1.1,1.2", help="comma-separated task ids: " + ", ".join(TASKS))
@@ -39,6 +56,9 @@ def main() -> None:
     ap.add_argument("--fine-tracking", action="store_true",
                     help="half of each velocity term's scale on its fine twin (rl.rewards.with_fine_tracking)")
     ap.add_argument("--no-stop", action="store_true", help="train for the whole budget even after walking")
+    ap.add_argument("--ppo", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a PPOConfig field of the preset, e.g. --ppo num_learning_epochs=3 (repeatable; "
+                         "the run folder's name gets the overrides)")
     ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
 
@@ -70,7 +90,8 @@ def main() -> None:
                           iterations=1_000_000)
             if args.fine_tracking:
                 cfg = replace(cfg, env=replace(cfg.env, rewards=with_fine_tracking(cfg.env.rewards)))
-            fine = "_fine" if args.fine_tracking else ""
+            cfg = replace(cfg, ppo=_ppo_overrides(cfg.ppo, args.ppo))
+            fine = ("_fine" if args.fine_tracking else "") + "".join(f"_{o.replace('=', '')}" for o in args.ppo)
             run = out / f"task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
             if run.exists():
                 raise SystemExit(f"{run} exists: remove it or choose another --out")
@@ -98,6 +119,7 @@ def main() -> None:
             ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
             rep = evaluate(robot, ref, run, 20.0)
             row = {"task": task, "seed": seed, "preset": args.preset, "fine_tracking": args.fine_tracking,
+                   "ppo_overrides": args.ppo,
                    "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
                    "wall_s": round(wall, 1), "samples": last.get("samples"),
