@@ -11,6 +11,7 @@ Run one benchmark at a time, with nothing else on the machine: 2 cores are the b
     python bench/bench_learning.py --tasks 1.1 --preset paper --minutes 10 # the paper's setting
     python bench/bench_learning.py --tasks 1.3 --fine-tracking --minutes 20  # sharper velocity kernels
     python bench/bench_learning.py --tasks 1.1 --ppo num_learning_epochs=3    # a PPO setting changed
+    python bench/bench_learning.py --tasks 1.1 --env solver=pgs               # an environment setting changed
 """
 
 from __future__ import annotations
@@ -30,20 +31,31 @@ TASKS = {
 }
 
 
-def _ppo_overrides(ppo, overrides: list[str]):
-    """``ppo`` with each ``NAME=VALUE`` of ``overrides`` applied (the value parsed as the field's type)."""
+def _overrides(dc, overrides: list[str], flag: str):
+    """The dataclass ``dc`` with each ``NAME=VALUE`` of ``overrides`` applied to its simple fields (numbers,
+    booleans, names, tuples of ints), the value parsed as the field's type."""
     from dataclasses import fields, replace
 
-    kinds = {f.name: type(getattr(ppo, f.name)) for f in fields(ppo)}
+    from gaitref.errors import GaitrefError
+
+    kinds = {f.name: type(getattr(dc, f.name)) for f in fields(dc)
+             if isinstance(getattr(dc, f.name), (int, float, str, bool, tuple))}
     changes = {}
     for item in overrides:
         name, _, value = item.partition("=")
         if name not in kinds or not value:
-            raise SystemExit(f"--ppo {item!r}: expected NAME=VALUE with NAME one of {', '.join(kinds)}")
-        kind = kinds[name]
-        changes[name] = (value.lower() in ("1", "true", "yes")) if kind is bool else (
-            tuple(int(v) for v in value.split(",")) if kind is tuple else kind(value))
-    return replace(ppo, **changes)
+            raise SystemExit(f"{flag} {item!r}: expected NAME=VALUE with NAME one of {', '.join(kinds)}")
+        kind, current = kinds[name], getattr(dc, name)
+        element = type(current[0]) if kind is tuple and current else int
+        try:
+            changes[name] = (value.lower() in ("1", "true", "yes")) if kind is bool else (
+                tuple(element(v) for v in value.split(",")) if kind is tuple else kind(value))
+        except ValueError as e:
+            raise SystemExit(f"{flag} {item!r}: {e}") from None
+    try:
+        return replace(dc, **changes)
+    except GaitrefError as e:
+        raise SystemExit(f"{flag}: {e}") from None
 
 
 def main() -> None:
@@ -59,6 +71,8 @@ def main() -> None:
     ap.add_argument("--ppo", action="append", default=[], metavar="NAME=VALUE",
                     help="override a PPOConfig field of the preset, e.g. --ppo num_learning_epochs=3 (repeatable; "
                          "the run folder's name gets the overrides)")
+    ap.add_argument("--env", action="append", default=[], metavar="NAME=VALUE",
+                    help="override an EnvConfig field of the preset, e.g. --env solver=pgs (repeatable)")
     ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
 
@@ -90,8 +104,10 @@ def main() -> None:
                           iterations=1_000_000)
             if args.fine_tracking:
                 cfg = replace(cfg, env=replace(cfg.env, rewards=with_fine_tracking(cfg.env.rewards)))
-            cfg = replace(cfg, ppo=_ppo_overrides(cfg.ppo, args.ppo))
-            fine = ("_fine" if args.fine_tracking else "") + "".join(f"_{o.replace('=', '')}" for o in args.ppo)
+            cfg = replace(cfg, ppo=_overrides(cfg.ppo, args.ppo, "--ppo"),
+                          env=_overrides(cfg.env, args.env, "--env"))
+            fine = ("_fine" if args.fine_tracking else "") + "".join(
+                f"_{o.replace('=', '')}" for o in args.ppo + args.env)
             run = out / f"task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
             if run.exists():
                 raise SystemExit(f"{run} exists: remove it or choose another --out")
@@ -119,7 +135,7 @@ def main() -> None:
             ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
             rep = evaluate(robot, ref, run, 20.0)
             row = {"task": task, "seed": seed, "preset": args.preset, "fine_tracking": args.fine_tracking,
-                   "ppo_overrides": args.ppo,
+                   "ppo_overrides": args.ppo, "env_overrides": args.env,
                    "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
                    "wall_s": round(wall, 1), "samples": last.get("samples"),

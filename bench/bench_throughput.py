@@ -7,7 +7,8 @@ reference, random actions:
 - bare physics: mujoco.batch.Batch.step(nstep=4) on the same model and number of simulations (and
   the same with the legs not colliding, and with MuJoCo's constraint islands on, as before 2026-12-15);
 - Python loop: one MjData per simulation, mujoco.mj_step(nstep=4) in a Python for loop;
-- end to end: PPO training samples/s (collection with the policy + update), fp32 and bf16 updates.
+- end to end: PPO training samples/s (collection with the policy + update), fp32 and bf16 updates, and
+  fp32 with the other solver (Newton for the default preset's PGS).
 Targets: collection >= 85 % of bare physics and >= 2x the Python loop; end to end >= 15k samples/s.
 
     python bench/bench_throughput.py [--preset default] [--envs N] [--iterations 6]
@@ -117,16 +118,17 @@ def main() -> None:
     del env
 
     e2e = {}
-    for bf16 in (False, True):
-        cfg = replace(base, ppo=replace(base.ppo, mixed_precision=bf16), iterations=args.iterations,
-                      save_interval=1000, eval_interval=1000)
+    other = "newton" if base.env.solver != "newton" else "pgs"
+    for solver, bf16 in ((base.env.solver, False), (base.env.solver, True), (other, False)):
+        cfg = replace(base, ppo=replace(base.ppo, mixed_precision=bf16), env=replace(base.env, solver=solver),
+                      iterations=args.iterations, save_interval=1000, eval_interval=1000)
         with tempfile.TemporaryDirectory() as tmp:
             train(r, ref, cfg, Path(tmp) / "run")
             rows = list(csv.DictReader((Path(tmp) / "run" / "progress.csv").open()))[1:]
         keys = ("samples_per_s", "collect_s", "learn_s")
-        e2e[bf16] = tuple(statistics.median(float(x[k]) for x in rows) for k in keys)
+        e2e[solver, bf16] = tuple(statistics.median(float(x[k]) for x in rows) for k in keys)
     print(f"MOS ({args.preset} preset), {n} simulations, 4 substeps of 5 ms per policy step, legs colliding, "
-          f"torque-speed envelope, {torch.get_num_threads()} torch threads")
+          f"torque-speed envelope, {base.env.solver} solver, {torch.get_num_threads()} torch threads")
     print(f"collection (env.step, no policy): {collect:9.0f} policy-steps/s")
     print(f"bare mujoco.batch physics:        {bare:9.0f} policy-steps/s   collection/bare = {collect / bare:.2f}")
     print(f"bare physics, legs not colliding: {bare_free:9.0f} policy-steps/s   leg self-collision costs "
@@ -134,8 +136,8 @@ def main() -> None:
     print(f"bare physics, islands on:         {bare_isl:9.0f} policy-steps/s   skipping island discovery "
           f"gains {(bare / bare_isl - 1) * 100:.0f} %")
     print(f"Python loop over MjData ({n_loop}):   {loop:9.0f} policy-steps/s   collection/loop = {collect / loop:.2f}")
-    for bf16, (sps, c, lrn) in e2e.items():
-        print(f"end to end PPO ({'bf16' if bf16 else 'fp32'} update):   {sps:9.0f} samples/s "
+    for (solver, bf16), (sps, c, lrn) in e2e.items():
+        print(f"end to end PPO ({solver}, {'bf16' if bf16 else 'fp32'} update):   {sps:9.0f} samples/s "
               f"(collect {c:.2f} s + learn {lrn:.2f} s per {n * base.ppo.num_steps_per_env} samples)")
     print("targets: collection/bare >= 0.85, collection/loop >= 2, end to end >= 15000 samples/s")
 

@@ -35,6 +35,10 @@ import numpy as np
 from gaitref.errors import RobotSpecError
 from gaitref.robot import Robot
 
+#: MuJoCo's constraint solvers by name (``PhysicsConfig.solver``).
+SOLVERS: dict[str, mujoco.mjtSolver] = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "pgs": mujoco.mjtSolver.mjSOL_PGS,
+                                        "cg": mujoco.mjtSolver.mjSOL_CG}
+
 
 @dataclass(frozen=True)
 class PhysicsConfig:
@@ -43,9 +47,10 @@ class PhysicsConfig:
     Attributes:
         timestep: physics (and PD) step [s]; 0.005 s = 200 Hz.
         control_dt: period of joint targets [s]; 0.02 s = 50 Hz.
-        solver_iterations: constraint solver iterations (Newton).
-        ls_iterations: line-search iterations of the solver.
+        solver_iterations: constraint solver iterations.
+        ls_iterations: line-search iterations of the solver (Newton and CG).
         floor_friction: sliding friction coefficient of the floor [-].
+        solver: MuJoCo's constraint solver, one of :data:`SOLVERS` (``newton``, ``pgs``, ``cg``).
     """
 
     timestep: float = 0.005
@@ -53,6 +58,11 @@ class PhysicsConfig:
     solver_iterations: int = 10
     ls_iterations: int = 10
     floor_friction: float = 1.0
+    solver: str = "newton"
+
+    def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {', '.join(SOLVERS)} (got {self.solver!r})")
 
     @property
     def substeps(self) -> int:
@@ -337,7 +347,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
     opt = spec.option
     opt.timestep = physics.timestep
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.solver = SOLVERS[physics.solver]
     opt.iterations = physics.solver_iterations
     opt.ls_iterations = physics.ls_iterations
     # One robot on a floor is one constraint island: discovering islands at every step costs 5 % of the

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from gaitref.errors import ConfigError
+from gaitref.scene import SOLVERS
 from gaitref.validate import is_number, number_problem
 from rl.cadence import CADENCES
 from rl.randomization import RandomizationConfig
@@ -68,6 +69,7 @@ class EnvConfig:
         weighting: imitation/performance weighting (``ada``, ``dm0.2`` ... ``ni``, ``dm:<w>``).
         action_scale: joint target offset from the nominal posture per unit action [rad].
         solver_iterations: MuJoCo constraint-solver iterations (the check uses 10).
+        solver: MuJoCo's constraint solver in training (``gaitref.scene.SOLVERS``; the check uses Newton).
         threads: MuJoCo batch threads (0: one per CPU).
         rewards: reward terms and scales per group (default: the paper's Table 3).
         random_initial_episode_length: start the first episodes at random lengths so that time-outs
@@ -101,8 +103,11 @@ class EnvConfig:
     command_resample_s: float = 4.0
     zero_command_fraction: float = 0.1
     cadence: str = "reference"
+    solver: str = "newton"
 
     def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ConfigError(f"solver must be one of {', '.join(SOLVERS)} (got {self.solver!r})")
         if self.cadence not in CADENCES:
             raise ConfigError(f"cadence must be one of {', '.join(CADENCES)} (got {self.cadence!r})")
         target = self.target

@@ -107,7 +107,7 @@ class MimicEnv(VecEnv):
         if tuple(ref.joint_names) != robot.joint_names:
             raise GaitrefError("reference joint names do not match the robot")
         physics = physics or PhysicsConfig()
-        physics = replace(physics, solver_iterations=cfg.solver_iterations,
+        physics = replace(physics, solver=cfg.solver, solver_iterations=cfg.solver_iterations,
                           ls_iterations=min(physics.ls_iterations, max(cfg.solver_iterations, 4)))
         if abs(physics.control_dt - ref.dt) > 1e-9:
             raise GaitrefError(f"reference dt {ref.dt} s differs from the control period {physics.control_dt} s")

@@ -25,10 +25,11 @@ def paper_config() -> TrainConfig:
 
 def default_config() -> TrainConfig:
     """The shipped default: the paper's reward plus the reference's rhythm (quickened for a target faster
-    than the reference, :mod:`rl.cadence`), residual actions, and PPO settings for a CPU."""
+    than the reference, :mod:`rl.cadence`), residual actions, PPO settings for a CPU, and MuJoCo's PGS
+    solver in training (the same gait as Newton's on this scene, cheaper per step; ``bench/bench_physics.py``)."""
     return TrainConfig(
         env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True,
-                      action_offset="reference", cadence="target"),
+                      action_offset="reference", cadence="target", solver="pgs"),
         ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128)),
         preset="default",
     )

@@ -121,6 +121,16 @@ def ang_vel_fine(s: StepQuantities) -> np.ndarray:
     return _yaw_rate_rbf(s, ANG_VEL_FINE_SIGMA2)
 
 
+#: sigma^2 of the coarse linear-velocity RBF [m^2/s^2]: 1 m/s of error still pays exp(-1) = 37 % of it
+#: (Table 3's ``lin_vel`` pays 0.2 %), so a policy far from its target still has a slope to climb.
+LIN_VEL_COARSE_SIGMA2 = 1.0
+
+
+def lin_vel_coarse(s: StepQuantities) -> np.ndarray:
+    """RBF([vx, vy], [vx*, vy*], 1.0), base frame: Table 3's term made six times broader."""
+    return _planar_velocity_rbf(s, LIN_VEL_COARSE_SIGMA2)
+
+
 def torque(s: StepQuantities) -> np.ndarray:
     """|tau|^2 [N^2 m^2]."""
     return np.sum(s.torque**2, axis=1)
@@ -157,6 +167,7 @@ Term = Callable[[StepQuantities], np.ndarray]
 TERMS: dict[str, Term] = {
     "joint_pos": joint_pos, "foot_height": foot_height, "contact": contact,
     "lin_vel": lin_vel, "ang_vel": ang_vel, "lin_vel_fine": lin_vel_fine, "ang_vel_fine": ang_vel_fine,
+    "lin_vel_coarse": lin_vel_coarse,
     "torque": torque, "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
     "action_rate": action_rate, "fell": fell,
 }
@@ -164,7 +175,7 @@ TERMS: dict[str, Term] = {
 EVENT_TERMS = frozenset({"fell"})
 #: Terms bounded in [0, 1]: the only ones r^I and r^P may use (Eq. 4: 0 <= r <= R*).
 BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel", "lin_vel_fine",
-                           "ang_vel_fine"})
+                           "ang_vel_fine", "lin_vel_coarse"})
 GROUPS = ("imitation", "performance", "regularization", "other")
 
 

@@ -212,3 +212,47 @@ def test_random_initial_episode_length_spreads_time_outs_and_keeps_the_phase(mos
     env = make(mos, ref, n=32, episode_s=1.0, random_initial_episode_length=True)
     assert len(set(env.episode_length_buf.tolist())) > 5
     np.testing.assert_allclose(env._qpos[:, env.index.qpos], env.cycle_q[env.phase_index()], atol=1e-12)
+
+
+def test_the_training_solver_comes_from_the_config(mos, ref):
+    """EnvConfig.solver picks MuJoCo's constraint solver of the training scene (the default preset: PGS; the
+    paper preset and the dataclass: Newton); an unknown name is a config error; old configs mean Newton."""
+    import mujoco
+
+    from gaitref.errors import ConfigError
+    from rl.config import TrainConfig
+    from rl.presets import default_config, paper_config
+
+    assert make(mos, ref, n=2).model.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    env = make(mos, ref, n=2, solver="pgs")
+    assert env.model.opt.solver == mujoco.mjtSolver.mjSOL_PGS and env.physics.solver == "pgs"
+    assert default_config().env.solver == "pgs" and paper_config().env.solver == "newton"
+    with pytest.raises(ConfigError, match="solver"):
+        EnvConfig(solver="lcp")
+    saved = default_config().to_dict()
+    assert TrainConfig.from_dict(saved).env.solver == "pgs"
+    del saved["env"]["solver"]  # a run saved before the setting existed was trained with Newton
+    assert TrainConfig.from_dict(saved).env.solver == "newton"
+
+
+def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_newton():
+    """Playing the reference for 0.8 s from the same states (the contact-rich part before the robots fall),
+    PGS at the training's 4 iterations stays about as close to the converged solution (Newton, 10
+    iterations: the check's) as Newton at 4 does, while Newton at 2 and CG at 4, on which a trained policy
+    no longer walks (bench/bench_physics.py), drift at least twice as far as PGS."""
+    from gaitref.robot import load_robot
+
+    mos = load_robot("mos")
+    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    settings = {"newton10": ("newton", 10), "newton4": ("newton", 4), "pgs4": ("pgs", 4), "newton2": ("newton", 2),
+                "cg4": ("cg", 4)}
+    envs = {k: make(mos, ref, n=8, seed=3, solver=s, solver_iterations=it) for k, (s, it) in settings.items()}
+    drift = dict.fromkeys(settings, 0.0)
+    for _ in range(40):
+        for env in envs.values():
+            env.step(torch.zeros(8, env.num_actions))
+        for k, env in envs.items():
+            drift[k] += np.abs(env._qpos[:, :3] - envs["newton10"]._qpos[:, :3]).max() / 40
+    assert np.all(envs["newton10"]._qpos[:, 2] > mos.spec.fall_height)  # still up: no reset moved a robot
+    assert drift["pgs4"] <= 2.0 * drift["newton4"]
+    assert min(drift["newton2"], drift["cg4"]) >= 2.0 * drift["pgs4"]

@@ -143,6 +143,18 @@ def test_fine_tracking_terms_are_sharper_twins_of_table3():
     np.testing.assert_allclose(R.ang_vel_fine(on), 1.0)
 
 
+def test_coarse_velocity_term_still_pays_far_from_the_target():
+    """lin_vel_coarse is the planar-velocity RBF with sigma^2 1.0: 1 m/s off it pays exp(-1) where Table 3's
+    term pays exp(-6.25); it is never below Table 3's and pays 1 on target."""
+    far = quantities(v_base=np.tile([-0.6, 0.0, 0.0], (2, 1)))  # the command is +0.4 m/s
+    np.testing.assert_allclose(R.lin_vel_coarse(far), math.exp(-1.0))
+    np.testing.assert_allclose(R.lin_vel(far), math.exp(-1.0 / 0.16))
+    near = quantities(v_base=np.tile([0.32, 0.05, 0.0], (2, 1)))
+    assert np.all(R.lin_vel_coarse(near) > R.lin_vel(near))
+    np.testing.assert_allclose(R.lin_vel_coarse(quantities(v_base=np.tile([0.4, 0.0, 0.0], (2, 1)))), 1.0)
+    assert "lin_vel_coarse" in R.BOUNDED_TERMS
+
+
 @pytest.mark.parametrize("base", [R.paper_rewards(), R.default_rewards()], ids=["paper", "default"])
 def test_with_fine_tracking_splits_each_velocity_scale_and_keeps_r_star(base):
     """Half of lin_vel / ang_vel moves to the fine twin; the group still reaches R* exactly on target."""
