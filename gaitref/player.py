@@ -63,6 +63,8 @@ class PolicyInfo:
         library: for a command-box policy, the gait library it was trained on (``library.npz`` beside
             ``policy.json``): the reference cycle then depends on the command; ``cycle_q`` and
             ``initial_state`` are those of ``target``.
+        training_physics: the physics it was trained on (policies exported before it was recorded:
+            Newton at 4 iterations, 5 ms).
     """
 
     robot: str
@@ -80,6 +82,7 @@ class PolicyInfo:
     imitated: np.ndarray
     initial_state: dict[str, np.ndarray] | None = None
     library: Any = None
+    training_physics: PhysicsConfig = PhysicsConfig(solver_iterations=4, ls_iterations=4)
 
     def at_command(self, command: np.ndarray) -> PolicyInfo:
         """This info with the reference cycle and initial states of ``command`` (a command-box policy's
@@ -183,12 +186,18 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         s, f = meta["reference_cycle_state"], len(cycle)
         init = {k: _array(s, k, shape, f"{where} reference_cycle_state") for k, shape in
                 (("base_height_m", (f,)), ("base_lin_vel", (f, 3)), ("base_ang_vel", (f, 3)), ("joint_vel", (f, nj)))}
+    trained_on = meta.get("training_physics", {"solver_iterations": 4, "ls_iterations": 4})
+    try:
+        physics = PhysicsConfig(**trained_on)
+        physics.substeps  # noqa: B018 (checks control_dt against timestep)
+    except (TypeError, ValueError) as e:
+        raise PlayerError(f"{where}: invalid 'training_physics': {e}") from None
     return PolicyInfo(
         robot=meta["robot"], model_hash=meta["model_hash"], joint_names=tuple(names),
         q_nominal=_array(meta, "q_nominal", (nj,), where), action_scale=float(scale), action_offset=offset,
         cycle_q=cycle, control_dt=1.0 / float(rate), actor_terms=terms,
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
-        imitated=imitated, initial_state=init, library=lib,
+        imitated=imitated, initial_state=init, library=lib, training_physics=physics,
     )
 
 
@@ -396,7 +405,7 @@ class PlayReport:
     walk: WalkReport
     segments: list[SegmentReport]
     fell_at_s: float | None
-    physics: dict[str, float]
+    physics: dict[str, float | str]
 
     def to_dict(self) -> dict[str, Any]:
         return {"walk": self.walk.to_dict(), "segments": [s.to_dict() for s in self.segments],

@@ -35,8 +35,8 @@ def play(
     ] = "reference",
     phase: Annotated[int, typer.Option(help="Starting frame of the reference cycle.")] = 0,
     training_physics: Annotated[
-        bool, typer.Option(help="Use training's physics (5 ms, 4 solver iterations) instead of the sim-to-sim "
-                                "setting (2.5 ms, 50 iterations).")
+        bool, typer.Option(help="Use the physics the policy was trained on (policy.json; e.g. 5 ms, PGS at 4 "
+                                "iterations) instead of the sim-to-sim setting (2.5 ms, Newton at 50 iterations).")
     ] = False,
     video: Annotated[Path | None, typer.Option(help="Write an offscreen render (.mp4) instead of opening a viewer.")]
     = None,
@@ -60,7 +60,6 @@ def play(
     from gaitref import player
     from gaitref.atomic import check_writable
     from gaitref.robot import BUILTIN_ROBOTS, load_robot
-    from gaitref.scene import PhysicsConfig
 
     onnx_path, meta_path = player.policy_files(policy)
     info = player.read_policy_info(meta_path)
@@ -76,7 +75,7 @@ def play(
     if robot is None and name not in BUILTIN_ROBOTS:
         raise GaitrefError(f"the policy is for robot {name!r}, which is not built in: pass --robot spec.toml")
     r = load_robot(name)
-    physics = PhysicsConfig(solver_iterations=4, ls_iterations=4) if training_physics else player.SIM_TO_SIM_PHYSICS
+    physics = info.training_physics if training_physics else player.SIM_TO_SIM_PHYSICS
 
     recorder, viewer_handle, callback = None, None, None
     if video is not None:

@@ -92,7 +92,8 @@ def train(
     eval_interval: Annotated[
         int | None, typer.Option(help="Evaluate the walking criterion every this many iterations.")
     ] = None,
-    bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's.")
+    bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's (default "
+                                                  "and robust: on where the CPU has bf16 instructions).")
                     ] = None,
     symmetry: Annotated[
         bool | None, typer.Option(help="Left/right mirror augmentation of the PPO batches (rl/symmetry.py). "

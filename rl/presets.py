@@ -18,6 +18,18 @@ from rl.randomization import robust_randomization
 from rl.rewards import default_rewards, with_fine_tracking
 
 
+def cpu_has_native_bf16() -> bool:
+    """Whether this CPU computes bf16 in hardware (AVX512-BF16 or AMX), so that a bf16-autocast PPO update is
+    faster than fp32; elsewhere autocast would emulate bf16 and be slower."""
+    import torch
+
+    probes = (getattr(torch.cpu, "_is_avx512_bf16_supported", None), getattr(torch.cpu, "_is_amx_tile_supported", None))
+    try:
+        return any(bool(p()) for p in probes if p is not None)
+    except RuntimeError:
+        return False
+
+
 def paper_config() -> TrainConfig:
     """The paper's setting: Table 3 with Eqs. 2, 4, 6 and legged_gym's PPO (on this CPU: 2048 x 24 samples)."""
     return TrainConfig(preset="paper")
@@ -25,12 +37,14 @@ def paper_config() -> TrainConfig:
 
 def default_config() -> TrainConfig:
     """The shipped default: the paper's reward plus the reference's rhythm (quickened for a target faster
-    than the reference, :mod:`rl.cadence`), residual actions, PPO settings for a CPU, and MuJoCo's PGS
-    solver in training (the same gait as Newton's on this scene, cheaper per step; ``bench/bench_physics.py``)."""
+    than the reference, :mod:`rl.cadence`), residual actions, PPO settings for a CPU (a bf16 update where the
+    CPU computes bf16 natively), and MuJoCo's PGS solver in training (the same gait as Newton's on this scene,
+    cheaper per step; ``bench/bench_physics.py``)."""
     return TrainConfig(
         env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True,
                       action_offset="reference", cadence="target", solver="pgs"),
-        ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128)),
+        ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128),
+                      mixed_precision=cpu_has_native_bf16()),
         preset="default",
     )
 

@@ -238,6 +238,7 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
                         "of the current phase"),
         "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
         "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
+        "training_physics": asdict(env.physics),
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,
         "reference_cycle_frames": env.fpc,
@@ -353,7 +354,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         (run / "checkpoints").mkdir(parents=True, exist_ok=True)
         ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
         write_text_atomic(run / "config.json", json.dumps(
-            {"train": cfg.to_dict(), "physics": asdict(env.physics), "reference_path": ref_file, **meta}, indent=2))
+            {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
+             **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
         if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and the player)
             from gaitref import library
 

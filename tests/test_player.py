@@ -94,7 +94,14 @@ def test_play_runs_headless_without_torch(tiny_run, tmp_path):
     assert f"play {run}" in p.stdout
     rep = json.loads(out.read_text())
     assert rep["physics"]["timestep"] == 0.0025 and rep["physics"]["solver_iterations"] == 50  # not training's
+    assert rep["physics"]["solver"] == "newton"
     assert rep["walk"]["seconds"] == pytest.approx(1.0) or rep["fell_at_s"] is not None
+    # --training-physics: what policy.json says the policy was trained on (the default preset: PGS, 4 iterations)
+    p = _run_without_torch(["play", str(run), "--seconds", "0.2", "--json", str(out), "--no-viewer",
+                            "--training-physics"], tmp_path)
+    assert p.returncode == 0, p.stderr
+    physics = json.loads(out.read_text())["physics"]
+    assert (physics["timestep"], physics["solver"], physics["solver_iterations"]) == (0.005, "pgs", 4)
 
 
 def test_the_shipped_policy_walks_in_sim_to_sim(tmp_path):
@@ -151,6 +158,8 @@ def policy_copy(tmp_path):
     (lambda d: _edit(d, lambda m: m.__setitem__("action_scale", "big")), "action_scale"),
     (lambda d: _edit(d, lambda m: m.__setitem__("model_hash", "sha256:0")), "another model"),
     (lambda d: _edit(d, lambda m: m["q_nominal"].pop()), "q_nominal"),
+    (lambda d: _edit(d, lambda m: m.__setitem__("training_physics", {"solver": "lcp"})), "training_physics"),
+    (lambda d: _edit(d, lambda m: m.__setitem__("training_physics", {"timestep": 0.003})), "training_physics"),
 ])
 def test_broken_policy_files_give_one_line_errors(cli, policy_copy, breakage, message):
     breakage(policy_copy)

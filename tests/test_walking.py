@@ -175,6 +175,22 @@ def test_paper_preset_is_the_papers_setting():
     assert p.env.episode_s == 20.0 and not p.env.random_initial_episode_length
 
 
+def test_default_preset_updates_in_bf16_only_where_the_cpu_computes_it(monkeypatch):
+    """The default and robust presets turn on the bf16 update exactly when the CPU has bf16 instructions
+    (AVX512-BF16 or AMX); the paper preset never does."""
+    import torch
+
+    from rl import presets
+
+    for avx512_bf16, amx, expected in ((False, False, False), (True, False, True), (False, True, True)):
+        monkeypatch.setattr(torch.cpu, "_is_avx512_bf16_supported", lambda v=avx512_bf16: v)
+        monkeypatch.setattr(torch.cpu, "_is_amx_tile_supported", lambda v=amx: v)
+        assert presets.cpu_has_native_bf16() is expected
+        assert presets.default_config().ppo.mixed_precision is expected
+        assert presets.robust_config().ppo.mixed_precision is expected
+        assert presets.paper_config().ppo.mixed_precision is False
+
+
 def test_residual_actions_play_the_reference_at_zero(mos, ref_file):
     """With action_offset = reference, a zero action sends the reference frame of the step as the target."""
     import torch

@@ -1,7 +1,9 @@
 <mujoco model="mos">
   <compiler angle="radian"/>
 
-  <option timestep="0.005" integrator="implicitfast" iterations="10" ls_iterations="10"/>
+  <option timestep="0.005" integrator="implicitfast" iterations="10" ls_iterations="10">
+    <flag island="disable"/>
+  </option>
 
   <asset>
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.35 0.4 0.45" width="256" height="256"/>
