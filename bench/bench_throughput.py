@@ -31,6 +31,20 @@ import numpy as np
 import torch
 
 
+def _bare_rate(model: mujoco.MjModel, env, steps: int) -> float:
+    """Policy steps per second of bare ``mujoco.batch`` physics on ``model``, from ``env``'s current states."""
+    from mujoco import batch as mjbatch
+
+    b = mjbatch.Batch(model, nsim=env.num_envs, nthread=0)
+    b.bind("qpos")[:] = env._qpos
+    b.bind("qvel")[:] = env._qvel
+    b.bind("ctrl")[:] = env._ctrl
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        b.step(nstep=env.physics.substeps)
+    return env.num_envs * steps / (time.perf_counter() - t0)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--preset", default="default", choices=("default", "paper"))
@@ -76,30 +90,12 @@ def main() -> None:
     for g in range(m_free.ngeom):
         if m_free.geom_contype[g] in (COLLISION_BITS["left_leg"][0], COLLISION_BITS["right_leg"][0]):
             m_free.geom_contype[g], m_free.geom_conaffinity[g] = body
-    from mujoco import batch as mjbatch
-
-    b_free = mjbatch.Batch(m_free, nsim=n, nthread=0)
-    b_free.bind("qpos")[:] = env._qpos
-    b_free.bind("qvel")[:] = env._qvel
-    b_free.bind("ctrl")[:] = env._ctrl
-    t0 = time.perf_counter()
-    for _ in range(K):
-        b_free.step(nstep=env.physics.substeps)
-    bare_free = n * K / (time.perf_counter() - t0)
-    del b_free
+    bare_free = _bare_rate(m_free, env, K)
 
     # the cost of MuJoCo's constraint-island discovery, which the scene disables (same trajectories)
     m_isl = env.model.__copy__()
     m_isl.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
-    b_isl = mjbatch.Batch(m_isl, nsim=n, nthread=0)
-    b_isl.bind("qpos")[:] = env._qpos
-    b_isl.bind("qvel")[:] = env._qvel
-    b_isl.bind("ctrl")[:] = env._ctrl
-    t0 = time.perf_counter()
-    for _ in range(K):
-        b_isl.step(nstep=env.physics.substeps)
-    bare_isl = n * K / (time.perf_counter() - t0)
-    del b_isl
+    bare_isl = _bare_rate(m_isl, env, K)
 
     m = env.model
     n_loop = min(n, 256)
