@@ -31,6 +31,8 @@ from gaitref.walking import Samples, WalkReport, summarize
 
 #: The sim-to-sim setting: PD at 400 Hz and a converged constraint solver (training: 200 Hz, 4 iterations).
 SIM_TO_SIM_PHYSICS = PhysicsConfig(timestep=0.0025, control_dt=0.02, solver_iterations=50, ls_iterations=50)
+#: Training's physics for a policy.json written before it recorded ``training_physics``.
+LEGACY_TRAINING_PHYSICS = PhysicsConfig(solver_iterations=4, ls_iterations=4)
 #: Longest play [s] and most schedule segments.
 MAX_PLAY_S = 3600.0
 MAX_SEGMENTS = 1000
@@ -82,7 +84,7 @@ class PolicyInfo:
     imitated: np.ndarray
     initial_state: dict[str, np.ndarray] | None = None
     library: Any = None
-    training_physics: PhysicsConfig = PhysicsConfig(solver_iterations=4, ls_iterations=4)
+    training_physics: PhysicsConfig = LEGACY_TRAINING_PHYSICS
 
     def at_command(self, command: np.ndarray) -> PolicyInfo:
         """This info with the reference cycle and initial states of ``command`` (a command-box policy's
@@ -186,12 +188,12 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         s, f = meta["reference_cycle_state"], len(cycle)
         init = {k: _array(s, k, shape, f"{where} reference_cycle_state") for k, shape in
                 (("base_height_m", (f,)), ("base_lin_vel", (f, 3)), ("base_ang_vel", (f, 3)), ("joint_vel", (f, nj)))}
-    trained_on = meta.get("training_physics", {"solver_iterations": 4, "ls_iterations": 4})
-    try:
-        physics = PhysicsConfig(**trained_on)
-        physics.substeps  # noqa: B018 (checks control_dt against timestep)
-    except (TypeError, ValueError) as e:
-        raise PlayerError(f"{where}: invalid 'training_physics': {e}") from None
+    physics = LEGACY_TRAINING_PHYSICS
+    if "training_physics" in meta:
+        try:
+            physics = PhysicsConfig(**meta["training_physics"])
+        except (TypeError, ValueError) as e:
+            raise PlayerError(f"{where}: invalid 'training_physics': {e}") from None
     return PolicyInfo(
         robot=meta["robot"], model_hash=meta["model_hash"], joint_names=tuple(names),
         q_nominal=_array(meta, "q_nominal", (nj,), where), action_scale=float(scale), action_offset=offset,

@@ -61,13 +61,15 @@ class PhysicsConfig:
     solver: str = "newton"
 
     def __post_init__(self) -> None:
+        """A ValueError names an unknown solver, or a control period that is not a whole number of steps."""
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {', '.join(SOLVERS)} (got {self.solver!r})")
+        self.substeps  # noqa: B018 (checks control_dt against timestep)
 
     @property
     def substeps(self) -> int:
         """Physics steps per control step."""
-        n = round(self.control_dt / self.timestep)
+        n = round(self.control_dt / self.timestep) if self.timestep > 0 else 0
         if n < 1 or abs(n * self.timestep - self.control_dt) > 1e-9:
             raise ValueError(f"control_dt {self.control_dt} s is not a multiple of timestep {self.timestep} s")
         return n

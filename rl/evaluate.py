@@ -56,7 +56,7 @@ def run_physics(saved: dict[str, Any]) -> PhysicsConfig:
     physics = saved.get("physics", {})
     try:
         return PhysicsConfig(**physics) if isinstance(physics, dict) else PhysicsConfig()
-    except TypeError as e:
+    except (TypeError, ValueError) as e:
         raise GaitrefError(f"invalid physics settings in config.json: {e}") from e
 
 

@@ -235,15 +235,11 @@ def test_the_training_solver_comes_from_the_config(mos, ref):
     assert TrainConfig.from_dict(saved).env.solver == "newton"
 
 
-def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_newton():
+def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_newton(mos, ref):
     """Playing the reference for 0.8 s from the same states (the contact-rich part before the robots fall),
     PGS at the training's 4 iterations stays about as close to the converged solution (Newton, 10
     iterations: the check's) as Newton at 4 does, while Newton at 2 and CG at 4, on which a trained policy
     no longer walks (bench/bench_physics.py), drift at least twice as far as PGS."""
-    from gaitref.robot import load_robot
-
-    mos = load_robot("mos")
-    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
     settings = {"newton10": ("newton", 10), "newton4": ("newton", 4), "pgs4": ("pgs", 4), "newton2": ("newton", 2),
                 "cg4": ("cg", 4)}
     envs = {k: make(mos, ref, n=8, seed=3, solver=s, solver_iterations=it) for k, (s, it) in settings.items()}

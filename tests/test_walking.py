@@ -146,6 +146,11 @@ def test_physics_settings_are_saved_and_used_by_eval(tmp_path, mos, ref_file):
     assert saved["physics"]["timestep"] == 0.005 and saved["physics"]["solver_iterations"] == 4
     saved["physics"]["floor_friction"] = 0.7
     assert run_physics(saved).floor_friction == 0.7
+    from gaitref.errors import GaitrefError
+
+    for bad in ({"solver": "lcp"}, {"timestep": 0.003}, {"timestep": 0.0}):  # an error naming the file, not a traceback
+        with pytest.raises(GaitrefError, match="config.json"):
+            run_physics({"physics": {**saved["physics"], **bad}})
 
 
 def test_cli_defaults_are_the_presets(tmp_path, ref_file, cli):
