@@ -12,6 +12,7 @@ Run one benchmark at a time, with nothing else on the machine: 2 cores are the b
     python bench/bench_learning.py --tasks 1.3 --fine-tracking --minutes 20  # sharper velocity kernels
     python bench/bench_learning.py --tasks 1.1 --ppo num_learning_epochs=3    # a PPO setting changed
     python bench/bench_learning.py --tasks 1.1 --env solver=pgs               # an environment setting changed
+    python bench/bench_learning.py --robot g1 --tasks 1.1 --minutes 45        # another robot
 """
 
 from __future__ import annotations
@@ -73,6 +74,8 @@ def main() -> None:
                          "the run folder's name gets the overrides)")
     ap.add_argument("--env", action="append", default=[], metavar="NAME=VALUE",
                     help="override an EnvConfig field of the preset, e.g. --env solver=pgs (repeatable)")
+    ap.add_argument("--robot", default="mos", help="built-in robot (mos, g1) or a robot spec .toml; the tasks' "
+                    "velocities are the paper's (MOS's) whatever the robot")
     ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
 
@@ -86,14 +89,15 @@ def main() -> None:
     from rl.rewards import with_fine_tracking
     from rl.train import train
 
-    robot = load_robot("mos")
+    robot = load_robot(args.robot)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results = []
     for task in args.tasks.split(","):
         ref_vx, target, budget_min = TASKS[task]
         budget_min = args.minutes or budget_min
-        ref_path = out / f"ref_vx{ref_vx:+.2f}.npz"
+        prefix = "" if robot.spec.name == "mos" else f"{robot.spec.name}_"
+        ref_path = out / f"{prefix}ref_vx{ref_vx:+.2f}.npz"
         if not ref_path.exists():
             reference.save(reference.make_reference(robot, GaitParams.for_robot(robot.spec.gait_defaults, vx=ref_vx)),
                            ref_path)
@@ -108,7 +112,7 @@ def main() -> None:
                           env=_overrides(cfg.env, args.env, "--env"))
             fine = ("_fine" if args.fine_tracking else "") + "".join(
                 f"_{o.replace('=', '')}" for o in args.ppo + args.env)
-            run = out / f"task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
+            run = out / f"{prefix}task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
             if run.exists():
                 raise SystemExit(f"{run} exists: remove it or choose another --out")
             t0 = time.perf_counter()
@@ -134,7 +138,8 @@ def main() -> None:
             walked = run / "walking.json"
             ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
             rep = evaluate(robot, ref, run, 20.0)
-            row = {"task": task, "seed": seed, "preset": args.preset, "fine_tracking": args.fine_tracking,
+            row = {"robot": robot.spec.name, "task": task, "seed": seed, "preset": args.preset,
+                   "fine_tracking": args.fine_tracking,
                    "ppo_overrides": args.ppo, "env_overrides": args.env,
                    "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],

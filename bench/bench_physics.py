@@ -9,10 +9,12 @@ variant of the training scene's MuJoCo options is measured twice:
     python bench/bench_physics.py --run RUN --ref REF.npz
 
 RUN is a run folder whose policy walks (e.g. task 1.2 of ``bench/bench_learning.py``), REF its
-reference. Variants: the shipped scene (Newton, the run's solver iterations, no constraint islands),
-constraint islands on (MuJoCo's default), fewer Newton iterations, the CG and PGS solvers, 10
-iterations (the check's), and, for scale, the cost of joint friction and of the touch sensors (those two
-change the model, so they are not candidates). Run it alone: 2 cores are the budget.
+reference. Variants: the run's scene (its solver and iterations, no constraint islands), constraint
+islands on (MuJoCo's default), fewer Newton iterations, the CG and PGS solvers, 10 iterations (the
+check's), physics steps of 2.5, 6.67 and 10 ms (the control period stays 20 ms), and, for scale, the
+cost of joint friction and of the touch sensors (those two change the model, so they are not
+candidates). ``--only step PGS`` measures the variants whose names contain one of the words (the run's
+scene always). Run it alone: 2 cores are the budget.
 """
 
 from __future__ import annotations
@@ -44,12 +46,20 @@ def _flag(bit: int, on: bool) -> Mod:
 
 
 D = mujoco.mjtDisableBit
+#: Variants that change the physics step itself: PhysicsConfig fields (the control period stays 20 ms).
+STEP_VARIANTS: dict[str, dict] = {
+    "PGS, 2.5 ms step (8 substeps)": {"solver": "pgs", "timestep": 0.0025},
+    "Newton, 2.5 ms step (8 substeps)": {"solver": "newton", "timestep": 0.0025},
+    "PGS, 6.67 ms step (3 substeps)": {"solver": "pgs", "timestep": 0.02 / 3},
+    "PGS, 10 ms step (2 substeps)": {"solver": "pgs", "timestep": 0.01},
+    "Newton, 10 ms step (2 substeps)": {"solver": "newton", "timestep": 0.01},
+}
 VARIANTS: dict[str, Mod] = {
-    "shipped (Newton, 4 iterations, no islands)": lambda m: None,
+    "the run's scene (its solver, 5 ms step, no islands)": lambda m: None,
     "constraint islands on": _flag(int(D.mjDSBL_ISLAND), False),
-    "Newton, 10 iterations (the check's)": _set(iterations=10, ls_iterations=10),
-    "Newton, 2 iterations": _set(iterations=2),
-    "Newton, 1 iteration": _set(iterations=1),
+    "Newton, 10 iterations (the check's)": _set(solver=mujoco.mjtSolver.mjSOL_NEWTON, iterations=10, ls_iterations=10),
+    "Newton, 2 iterations": _set(solver=mujoco.mjtSolver.mjSOL_NEWTON, iterations=2),
+    "Newton, 1 iteration": _set(solver=mujoco.mjtSolver.mjSOL_NEWTON, iterations=1),
     "CG, 4 iterations": _set(solver=mujoco.mjtSolver.mjSOL_CG),
     "PGS, 4 iterations": _set(solver=mujoco.mjtSolver.mjSOL_PGS),
     "PGS, 3 iterations": _set(solver=mujoco.mjtSolver.mjSOL_PGS, iterations=3),
@@ -67,6 +77,8 @@ def main() -> None:
     ap.add_argument("--envs", type=int, default=1024)
     ap.add_argument("--steps", type=int, default=30, help="policy steps timed per variant and round")
     ap.add_argument("--rounds", type=int, default=4, help="interleaved timing rounds (the median is reported)")
+    ap.add_argument("--only", nargs="*", default=[], help="variants whose name contains one of these (the shipped "
+                    "scene is always measured)")
     args = ap.parse_args()
 
     import rl.env as env_module
@@ -84,7 +96,13 @@ def main() -> None:
     physics = run_physics(saved)
     build = env_module.build_model
 
-    def env_with(mod: Mod, n: int, **env_changes):
+    def env_with(name: str, n: int, **env_changes):
+        mod = VARIANTS.get(name, lambda m: None)
+        step = STEP_VARIANTS.get(name, {})
+        if "solver" in step:
+            env_changes["solver"] = step["solver"]
+        phys = replace(physics, timestep=step.get("timestep", physics.timestep))
+
         def patched(*a, **k):  # the variant's options on the scene the environment compiles
             m = build(*a, **k)
             mod(m)
@@ -92,16 +110,18 @@ def main() -> None:
         env_module.build_model = patched
         try:
             e = env_module.MimicEnv(robot, ref, replace(cfg.env, num_envs=n, **env_changes), seed=cfg.seed,
-                                    physics=physics)
+                                    physics=phys)
         finally:
             env_module.build_model = build
         return e, load_policy(args.run, e, cfg)
 
     print(f"MOS, {args.run.name}: {args.envs} simulations for speed (median of {args.rounds} interleaved rounds of "
           f"{args.steps} policy steps), 32 robots x 20 s for fidelity, {torch.get_num_threads()} torch threads")
-    envs = {name: env_with(mod, args.envs) for name, mod in VARIANTS.items()}
+    names = [n for n in [*VARIANTS, *STEP_VARIANTS] if not args.only or any(o in n for o in args.only)]
+    names = [next(iter(VARIANTS)), *[n for n in names if n != next(iter(VARIANTS))]]
+    envs = {name: env_with(name, args.envs) for name in names}
     obs = {name: e.get_observations() for name, (e, _) in envs.items()}
-    times: dict[str, list[float]] = {name: [] for name in VARIANTS}
+    times: dict[str, list[float]] = {name: [] for name in names}
     with torch.inference_mode():
         for r in range(args.rounds + 1):  # round 0 warms up (and leaves the reset transients)
             for name, (env, policy) in envs.items():
@@ -118,9 +138,9 @@ def main() -> None:
     print(f"{'variant':44s} {'steps/s':>8s} {'vs shipped':>10s}   walks  falls  steps/s  peak joint speed"
           "     vx      wz  clearance  at envelope")
     base_rate = statistics.median(times[next(iter(VARIANTS))])
-    for name, mod in VARIANTS.items():
+    for name in names:
         rate = statistics.median(times[name])
-        env, policy = env_with(mod, 32, episode_s=21.0, random_initial_episode_length=False,
+        env, policy = env_with(name, 32, episode_s=21.0, random_initial_episode_length=False,
                                randomization=RandomizationConfig())
         rep = evaluate_walking(env, policy, 20.0, seed=cfg.seed)
         print(f"{name:44s} {rate:8.0f} {(rate / base_rate - 1) * 100:+9.0f} %   {'yes' if rep.walks else 'no':5s} "
