@@ -92,7 +92,6 @@ def main() -> None:
     robot = load_robot(args.robot)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results = []
     for task in args.tasks.split(","):
         ref_vx, target, budget_min = TASKS[task]
         budget_min = args.minutes or budget_min
@@ -145,8 +144,9 @@ def main() -> None:
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
                    "wall_s": round(wall, 1), "samples": last.get("samples"),
                    "samples_per_s": round(last.get("samples", 0) / max(wall, 1e-9)), "eval_20s": rep.to_dict()}
-            results.append(row)
+            row["run"] = run.name
             (run / "bench.json").write_text(json.dumps(row, indent=2))
+            _record(out / "results.json", row)
             a = rep.achieved
             verdict = (f"walks at {ttw['wall_s']:.0f} s ({ttw['samples'] / 1e6:.2f} M samples)" if ttw
                        else f"did not walk in {budget_min:g} min")
@@ -155,7 +155,18 @@ def main() -> None:
                   f"{rep.step_frequency_hz:.2f} steps/s (ref {rep.reference_step_frequency_hz:.2f}), clearance "
                   f"{rep.swing_clearance_m * 1000:.0f} mm, double support {rep.double_support_fraction * 100:.0f} %"
                   + ("" if rep.walks else f"; fails: {'; '.join(rep.failed_checks)}"), flush=True)
-    (out / "results.json").write_text(json.dumps(results, indent=2))
+
+
+def _record(path: Path, row: dict) -> None:
+    """Add ``row`` to the results file of the folder (earlier invocations' rows kept), written atomically."""
+    try:
+        rows = json.loads(path.read_text()) if path.exists() else []
+    except ValueError:
+        rows = []
+    rows = [r for r in rows if isinstance(r, dict) and r.get("run") != row["run"]] + [row]
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(rows, indent=2))
+    tmp.replace(path)
 
 
 if __name__ == "__main__":
