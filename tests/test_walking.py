@@ -180,6 +180,23 @@ def test_paper_preset_is_the_papers_setting():
     assert p.env.episode_s == 20.0 and not p.env.random_initial_episode_length
 
 
+def test_default_preset_doubles_the_kl_target_of_the_adaptive_learning_rate(mos, mos_ref_04):
+    """The default (and robust) preset's adaptive learning rate aims at a KL of 0.02 per update, the paper's
+    (legged_gym's) at 0.01; the setting reaches rsl-rl's PPO."""
+    from dataclasses import replace
+
+    from rl.env import MimicEnv
+    from rl.presets import default_config, paper_config, robust_config
+    from rl.train import make_runner
+
+    assert paper_config().ppo.desired_kl == 0.01
+    assert default_config().ppo.desired_kl == 0.02 == robust_config().ppo.desired_kl
+    for cfg in (default_config(), paper_config()):
+        cfg = replace(cfg, env=replace(cfg.env, num_envs=2), ppo=replace(cfg.ppo, actor_hidden=(8,),
+                                                                          critic_hidden=(8,)))
+        assert make_runner(MimicEnv(mos, mos_ref_04, cfg.env), cfg).alg.desired_kl == cfg.ppo.desired_kl
+
+
 def test_default_preset_updates_in_bf16_only_where_the_cpu_computes_it(monkeypatch):
     """The default and robust presets turn on the bf16 update exactly when the CPU has bf16 instructions
     (AVX512-BF16 or AMX); the paper preset never does."""
