@@ -163,10 +163,10 @@ def _record(path: Path, row: dict) -> None:
         rows = json.loads(path.read_text()) if path.exists() else []
     except ValueError:
         rows = []
+    from gaitref.atomic import write_text_atomic
+
     rows = [r for r in rows if isinstance(r, dict) and r.get("run") != row["run"]] + [row]
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(rows, indent=2))
-    tmp.replace(path)
+    write_text_atomic(path, json.dumps(rows, indent=2))
 
 
 if __name__ == "__main__":

@@ -77,8 +77,8 @@ def main() -> None:
     ap.add_argument("--envs", type=int, default=1024)
     ap.add_argument("--steps", type=int, default=30, help="policy steps timed per variant and round")
     ap.add_argument("--rounds", type=int, default=4, help="interleaved timing rounds (the median is reported)")
-    ap.add_argument("--only", nargs="*", default=[], help="variants whose name contains one of these (the shipped "
-                    "scene is always measured)")
+    ap.add_argument("--only", nargs="*", default=[], help="variants whose name contains one of these (the run's "
+                    "own scene is always measured)")
     args = ap.parse_args()
 
     import rl.env as env_module
@@ -117,8 +117,8 @@ def main() -> None:
 
     print(f"MOS, {args.run.name}: {args.envs} simulations for speed (median of {args.rounds} interleaved rounds of "
           f"{args.steps} policy steps), 32 robots x 20 s for fidelity, {torch.get_num_threads()} torch threads")
-    names = [n for n in [*VARIANTS, *STEP_VARIANTS] if not args.only or any(o in n for o in args.only)]
-    names = [next(iter(VARIANTS)), *[n for n in names if n != next(iter(VARIANTS))]]
+    base = next(iter(VARIANTS))  # the run's own scene, always measured: the speeds are relative to it
+    names = [base, *[n for n in [*VARIANTS, *STEP_VARIANTS][1:] if not args.only or any(o in n for o in args.only)]]
     envs = {name: env_with(name, args.envs) for name in names}
     obs = {name: e.get_observations() for name, (e, _) in envs.items()}
     times: dict[str, list[float]] = {name: [] for name in names}
@@ -137,7 +137,7 @@ def main() -> None:
     del envs, obs
     print(f"{'variant':44s} {'steps/s':>8s} {'vs shipped':>10s}   walks  falls  steps/s  peak joint speed"
           "     vx      wz  clearance  at envelope")
-    base_rate = statistics.median(times[next(iter(VARIANTS))])
+    base_rate = statistics.median(times[base])
     for name in names:
         rate = statistics.median(times[name])
         env, policy = env_with(name, 32, episode_s=21.0, random_initial_episode_length=False,
