@@ -180,8 +180,8 @@ def test_paper_preset_is_the_papers_setting():
     assert p.env.episode_s == 20.0 and not p.env.random_initial_episode_length
 
 
-def test_default_preset_doubles_the_kl_target_of_the_adaptive_learning_rate(mos, mos_ref_04):
-    """The default (and robust) preset's adaptive learning rate aims at a KL of 0.02 per update, the paper's
+def test_default_preset_triples_the_kl_target_of_the_adaptive_learning_rate(mos, mos_ref_04):
+    """The default (and robust) preset's adaptive learning rate aims at a KL of 0.03 per update, the paper's
     (legged_gym's) at 0.01; the setting reaches rsl-rl's PPO."""
     from dataclasses import replace
 
@@ -190,7 +190,7 @@ def test_default_preset_doubles_the_kl_target_of_the_adaptive_learning_rate(mos,
     from rl.train import make_runner
 
     assert paper_config().ppo.desired_kl == 0.01
-    assert default_config().ppo.desired_kl == 0.02 == robust_config().ppo.desired_kl
+    assert default_config().ppo.desired_kl == 0.03 == robust_config().ppo.desired_kl
     for cfg in (default_config(), paper_config()):
         cfg = replace(cfg, env=replace(cfg.env, num_envs=2), ppo=replace(cfg.ppo, actor_hidden=(8,),
                                                                           critic_hidden=(8,)))
