@@ -107,6 +107,12 @@ def train(
                                       "(re-made with up to 25 % quicker steps for a faster target, rl/cadence.py). "
                                       "Default: the preset's (paper: reference; default, robust: target).")
     ] = None,
+    target_curriculum: Annotated[
+        bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
+                                  help="Command the training robots a velocity moving from the reference's to the "
+                                       "target as they track it (rl/curriculum.py; for a target far from the "
+                                       "reference, e.g. the other way). Default: off in every preset.")
+    ] = None,
     randomization: Annotated[
         Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
                                        "docs/robustness.md); replaces the preset's.")
@@ -155,7 +161,7 @@ def train(
         cfg = replace(
             base,
             env=replace(base.env, target=_parse_target(target), weighting=weights, commands=box,
-                        **_given(num_envs=envs, cadence=cadence)),
+                        **_given(num_envs=envs, cadence=cadence, target_curriculum=target_curriculum)),
             ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
                                            mixed_precision=bf16, entropy_coef=entropy_coef,
                                            symmetry=symmetry)),

@@ -86,6 +86,9 @@ class EnvConfig:
         cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
             (a reference made for a slower walk re-made with quicker steps for a faster target,
             :mod:`rl.cadence`; single references only).
+        target_curriculum: command the training environments a point moving from the reference's
+            velocity to ``target`` as the robots track it (:mod:`rl.curriculum`; single references
+            only; the walking evaluation always commands ``target``). Off in every preset.
     """
 
     num_envs: int = 2048
@@ -104,6 +107,7 @@ class EnvConfig:
     zero_command_fraction: float = 0.1
     cadence: str = "reference"
     solver: str = "newton"
+    target_curriculum: bool = False
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -131,6 +135,10 @@ class EnvConfig:
             raise ConfigError("rewards must be a RewardConfig")
         if not isinstance(self.random_initial_episode_length, bool):
             raise ConfigError("random_initial_episode_length must be true or false")
+        if not isinstance(self.target_curriculum, bool):
+            raise ConfigError("target_curriculum must be true or false")
+        if self.target_curriculum and self.commands is not None:
+            raise ConfigError("target_curriculum needs one reference: a command box samples its own commands")
         if self.action_offset not in ACTION_OFFSETS:
             raise ConfigError(f"action_offset must be one of {', '.join(ACTION_OFFSETS)} (got {self.action_offset!r})")
         if not isinstance(self.randomization, RandomizationConfig):

@@ -94,6 +94,10 @@ class ObsLayout:
         return sum(n for _, n in getattr(self, group))
 
 
+def _empty_step_means() -> dict[str, float]:
+    return {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "vx": 0.0, "vy": 0.0, "wz": 0.0, "steps": 0}
+
+
 class MimicEnv(VecEnv):
     """AdaMimic walking environment on a reference, or on a gait library and a command box (see the
     module docstring)."""
@@ -186,7 +190,7 @@ class MimicEnv(VecEnv):
         self.term_names = [f"{g}/{t}" for g in R.GROUPS for t in getattr(self.rewards, g)]
         self._sums = {k: np.zeros(n) for k in ("performance", "imitation", "omega", "vx", "vy", "wz", "reward",
                                                 *self.term_names)}
-        self.step_means = {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "steps": 0}
+        self.step_means = _empty_step_means()
         self.finished: list[dict[str, np.ndarray]] = []
         self.last_terms: dict[str, np.ndarray] = {}
         self.last_quantities: R.StepQuantities | None = None
@@ -427,6 +431,9 @@ class MimicEnv(VecEnv):
         m["performance"] += float(r_p.mean()) / R.r_star(self.dt)
         m["imitation"] += float(r_i.mean()) / R.r_star(self.dt)
         m["omega"] += float(w_p.mean())
+        m["vx"] += float(s.v_base[:, 0].mean())
+        m["vy"] += float(s.v_base[:, 1].mean())
+        m["wz"] += float(s.w_base[:, 2].mean())
         m["steps"] += 1
         sums = self._sums
         sums["performance"] += r_p
@@ -454,11 +461,12 @@ class MimicEnv(VecEnv):
         })
 
     def pop_step_means(self) -> dict[str, float]:
-        """Mean r^P / R*, r^I / R* and w^P over the steps since the last call."""
+        """Mean r^P / R*, r^I / R*, w^P and base-frame vx [m/s], vy [m/s], wz [rad/s] over the steps (and
+        environments) since the last call."""
         m = self.step_means
         n = max(m["steps"], 1)
-        out = {k: m[k] / n for k in ("performance", "imitation", "omega")}
-        self.step_means = {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "steps": 0}
+        out = {k: v / n for k, v in m.items() if k != "steps"}
+        self.step_means = _empty_step_means()
         return out
 
     def pop_finished(self) -> dict[str, np.ndarray]:

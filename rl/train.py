@@ -42,6 +42,7 @@ from gaitref.library import GaitLibrary
 from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import TrainConfig
+from rl.curriculum import TargetCurriculum
 from rl.env import MimicEnv
 from rl.randomization import RandomizationConfig
 from rl.walking import WalkCriterion, WalkReport, evaluate_walking
@@ -56,6 +57,9 @@ EVAL_COLUMNS = (
     "eval_vx", "eval_vy", "eval_wz", "eval_falls", "eval_step_hz", "eval_clearance_m", "eval_double_support",
     "eval_imitation_rms", "walks",
 )
+#: Columns of the target curriculum (``EnvConfig.target_curriculum``): its progress in [0, 1] and the command
+#: the training environments had in the iteration.
+CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "command_wz")
 
 
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
@@ -64,7 +68,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     from rl.rewards import GROUPS
 
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
-    return COLUMNS + EVAL_COLUMNS + terms
+    curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
+    return COLUMNS + EVAL_COLUMNS + curriculum + terms
 
 
 class TrainingError(GaitrefError):
@@ -335,7 +340,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     alg = runner.alg
     meta = policy_metadata(robot, ref, env, cfg)
     csv_path = run / "progress.csv"
-    prior_wall_s, walked = 0.0, None
+    prior_wall_s, walked, progress = 0.0, None, 0.0
     if resume:
         last, ckpt, skipped = restore_latest(run, alg)
         for why in skipped:
@@ -344,6 +349,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         kept = _truncate_progress(csv_path, last, progress_columns(cfg))
         try:
             prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
+            progress = float((kept or {}).get("curriculum_progress") or 0.0)
             earlier = json.loads((run / "walking.json").read_text())["time_to_walk"]
             walked = earlier if earlier["iteration"] <= last else None  # a walk past the checkpoint was lost
         except (OSError, ValueError, KeyError, TypeError):
@@ -362,8 +368,14 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
             library.save(ref, run / "library.npz")
         start_it = 0
     stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked)
+    curriculum = None
+    if cfg.env.target_curriculum:
+        g = env.ref.gait
+        curriculum = (TargetCurriculum(start=(g.vx, g.vy, g.wz), target=cfg.env.target), progress)
+        say(f"target curriculum (rl.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
+            f"{g.wz:+.2f}) to the target, {progress:.0%} of the way now")
     try:
-        return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say)
+        return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
     except BaseException:
         if not resume:
             _remove_new_run(run)
@@ -393,9 +405,11 @@ def _eval_row(rep: WalkReport) -> dict[str, float]:
 
 def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run: Path, start_it: int,
            meta: dict[str, Any], on_iteration: Callable[[dict[str, float], int, int], bool | None] | None,
-           stop: _StopRule, say: Callable[[str], None]) -> Path:
+           stop: _StopRule, say: Callable[[str], None],
+           curriculum: tuple[TargetCurriculum, float] | None = None) -> Path:
     """The PPO loop of rsl-rl-lib 5.5's ``OnPolicyRunner.learn`` (act, step, process, returns, update)
-    with gaitref's book-keeping: CSV and TensorBoard rows, evaluations, checkpoints, Ctrl-C, NaN checks."""
+    with gaitref's book-keeping: CSV and TensorBoard rows, evaluations, checkpoints, Ctrl-C, NaN checks;
+    with ``curriculum`` (the curriculum, its progress), the training command follows it (:mod:`rl.curriculum`)."""
     from torch.utils.tensorboard import SummaryWriter
 
     alg = runner.alg
@@ -424,6 +438,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             "vx": 0.0, "vy": 0.0, "wz": 0.0}
     completed: tuple[int, dict[str, Any] | None] = (start_it - 1, None)  # last finished iteration, its state
     saved_it = start_it - 1  # newest iteration on disk
+    if curriculum is not None:
+        env.hold_commands(curriculum[0].command(curriculum[1]))
     obs = env.get_observations()
     _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
@@ -468,6 +484,15 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
                    for k in env.term_names},
             }
+            if curriculum is not None:  # the command of this iteration, then the next one's
+                cur, progress = curriculum
+                row.update(zip(CURRICULUM_COLUMNS[1:], (float(c) for c in env.command), strict=True))
+                progress = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]))
+                row["curriculum_progress"] = progress
+                if progress != curriculum[1]:
+                    env.hold_commands(cur.command(progress))
+                    obs = env.get_observations()
+                curriculum = (cur, progress)
             final = it == total - 1 or stop.out_of_time(row["wall_s"])
             if (it + 1) % cfg.eval_interval == 0 or final:
                 rep = evaluate(cfg.seed + it)
