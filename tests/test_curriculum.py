@@ -83,3 +83,16 @@ def test_without_the_curriculum_progress_has_no_curriculum_columns():
     assert not set(CURRICULUM_COLUMNS) & set(progress_columns(TrainConfig()))
     on = replace(TrainConfig(), env=EnvConfig(target_curriculum=True))
     assert set(CURRICULUM_COLUMNS) <= set(progress_columns(on))
+
+
+def test_the_fine_tracking_example_is_the_library_s_fine_tracking():
+    """examples/fine_tracking.toml, given with --rewards, is rl.rewards.with_fine_tracking of the default."""
+    import tomllib
+    from pathlib import Path
+
+    from rl.presets import default_config
+    from rl.rewards import with_fine_tracking
+
+    text = (Path(__file__).parents[1] / "examples" / "fine_tracking.toml").read_text()
+    base = default_config().env.rewards
+    assert base.with_groups(tomllib.loads(text)) == with_fine_tracking(base)
