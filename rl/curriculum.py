@@ -47,8 +47,8 @@ class TargetCurriculum:
     def command(self, progress: float) -> np.ndarray:
         """The (3,) command at ``progress`` in [0, 1] (0: ``start``, 1: ``target``)."""
         p = float(np.clip(progress, 0.0, 1.0))
-        return np.asarray(self.start, dtype=float) + p * (np.asarray(self.target, dtype=float) -
-                                                          np.asarray(self.start, dtype=float))
+        start = np.asarray(self.start, dtype=float)
+        return start + p * (np.asarray(self.target, dtype=float) - start)
 
     def tracks(self, achieved: Sequence[float], progress: float, criterion: WalkCriterion | None = None) -> bool:
         """Whether ``achieved`` (vx, vy, wz) is within the walking criterion's tolerances of the command at
@@ -61,6 +61,5 @@ class TargetCurriculum:
 
     def advance(self, progress: float, achieved: Sequence[float], criterion: WalkCriterion | None = None) -> float:
         """The progress after an iteration that achieved ``achieved``: one increment further if it tracked."""
-        if progress >= 1.0 or not self.tracks(achieved, progress, criterion):
-            return min(float(progress), 1.0)
-        return min(1.0, float(progress) + self.increment)
+        step = self.increment if self.tracks(achieved, progress, criterion) else 0.0
+        return min(1.0, float(progress) + step)

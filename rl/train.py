@@ -438,8 +438,9 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             "vx": 0.0, "vy": 0.0, "wz": 0.0}
     completed: tuple[int, dict[str, Any] | None] = (start_it - 1, None)  # last finished iteration, its state
     saved_it = start_it - 1  # newest iteration on disk
-    if curriculum is not None:
-        env.hold_commands(curriculum[0].command(curriculum[1]))
+    cur, progress = curriculum if curriculum is not None else (None, 0.0)
+    if cur is not None:
+        env.hold_commands(cur.command(progress))
     obs = env.get_observations()
     _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
@@ -484,15 +485,13 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
                    for k in env.term_names},
             }
-            if curriculum is not None:  # the command of this iteration, then the next one's
-                cur, progress = curriculum
+            if cur is not None:  # the command of this iteration, then the next one's
                 row.update(zip(CURRICULUM_COLUMNS[1:], (float(c) for c in env.command), strict=True))
-                progress = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]))
-                row["curriculum_progress"] = progress
-                if progress != curriculum[1]:
-                    env.hold_commands(cur.command(progress))
+                advanced = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]))
+                if advanced != progress:
+                    env.hold_commands(cur.command(advanced))
                     obs = env.get_observations()
-                curriculum = (cur, progress)
+                progress = row["curriculum_progress"] = advanced
             final = it == total - 1 or stop.out_of_time(row["wall_s"])
             if (it + 1) % cfg.eval_interval == 0 or final:
                 rep = evaluate(cfg.seed + it)
