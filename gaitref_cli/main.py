@@ -11,6 +11,7 @@ matplotlib) are imported only inside the commands that need them.
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -23,13 +24,20 @@ def _one_line(text: str) -> str:
 
 
 def error(message: str, code: int = EXIT_ERROR) -> None:
-    """Print a one-line error on stderr and exit with ``code`` (2 by default)."""
+    """Print a one-line error on stderr and exit with ``code`` (2 by default).
+
+    After a Ctrl-C or SIGTERM the error is the interrupt's doing (an import cut short by it fails
+    later as an ``ImportError``, say), so it is reported as the interrupt: exit 130."""
+    if _SIGNALLED:
+        _interrupted()
     print(f"gaitref: error: {_one_line(message)}", file=sys.stderr)
     raise SystemExit(code)
 
 
 #: True while :func:`main` runs the command line (not an embedding caller): signals are then ours to set.
 _COMMAND_LINE = False
+#: True once a SIGINT or SIGTERM reached :func:`main`'s handlers.
+_SIGNALLED = False
 
 
 def _interrupted(message: str = "interrupted") -> None:
@@ -39,8 +47,11 @@ def _interrupted(message: str = "interrupted") -> None:
     raise SystemExit(EXIT_INTERRUPTED)
 
 
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt  # the same clean path as Ctrl-C: checkpoints, no partial files
+def _on_signal(signum: int, frame: object) -> None:
+    """SIGINT and SIGTERM: remembered, then the same clean path as Ctrl-C (checkpoints, no partial files)."""
+    global _SIGNALLED
+    _SIGNALLED = True
+    raise KeyboardInterrupt
 
 
 def _invoke(argv: list[str] | None) -> None:
@@ -58,19 +69,46 @@ def _invoke(argv: list[str] | None) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI; never shows a traceback for expected errors."""
-    global _COMMAND_LINE
-    _COMMAND_LINE = argv is None
+    global _COMMAND_LINE, _SIGNALLED
+    _COMMAND_LINE, _SIGNALLED = argv is None, False
     try:
-        signal.signal(signal.SIGTERM, _on_sigterm)
+        signal.signal(signal.SIGTERM, _on_signal)
+        if _COMMAND_LINE:
+            signal.signal(signal.SIGINT, _on_signal)
     except ValueError:  # not the main thread (embedded use): leave signals alone
         pass
     try:
-        _run(argv)
-    except KeyboardInterrupt:  # also during the imports, before _run's handlers exist
-        _interrupted()
+        try:
+            _run(argv)
+        except KeyboardInterrupt:  # also during the imports, before _run's handlers exist
+            _interrupted()
+    except SystemExit as e:
+        if _COMMAND_LINE and _SIGNALLED:
+            _exit_decided(e.code)
+        raise
     finally:
-        if argv is None:  # the command line (not an embedding caller): the outcome is decided, so an
-            _ignore_interrupts()  # interrupt during interpreter shutdown must not turn it into a -SIGINT death
+        if _COMMAND_LINE:  # the outcome is decided, so an interrupt during interpreter
+            _ignore_interrupts()  # shutdown must not turn it into a -SIGINT death
+    if _COMMAND_LINE and _SIGNALLED:
+        _exit_decided(0)
+
+
+def _exit_decided(code: object) -> None:
+    """Exit with ``code`` now that a signal was received, after the ``atexit`` handlers.
+
+    CPython kills itself with SIGINT on the way out when a KeyboardInterrupt ever escaped a nested
+    ``PyRun_String`` (MuJoCo's and Boost.Python's bindings run such code while they import), even
+    after gaitref handled the interrupt: the exit code would be lost. So this skips the
+    interpreter's finalisation, which holds nothing of ours: files are written atomically and their
+    temporaries removed while the exception unwinds."""
+    _ignore_interrupts()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said
+            pass
+    os._exit(code if isinstance(code, int) else 0 if code is None else EXIT_BUG)
 
 
 def _ignore_interrupts() -> None:

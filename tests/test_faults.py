@@ -411,13 +411,16 @@ def _interrupt(proc: subprocess.Popen, delay: float) -> tuple[int, str]:
 
 
 def test_ctrl_c_during_make_exits_130_and_keeps_the_old_file(tmp_path, ref_file):
-    """SIGINT at random moments of make: exit 130 with one line (or 0 if it finished); --out is never partial."""
+    """SIGINT at random moments of make: exit 130 with one line (or 0 if it finished); --out is never partial.
+
+    The moments start at 0.2 s: before gaitref's first line runs, Python's own start-up (about 50 ms
+    here) answers a SIGINT with its traceback, as it does for any program."""
     out = tmp_path / "ref.npz"
     shutil.copy(ref_file, out)
     before = out.read_bytes()
     rng = np.random.default_rng(1)
     codes = []
-    for delay in rng.uniform(0.05, 1.5, size=5):
+    for delay in rng.uniform(0.2, 1.5, size=5):
         code, err = _interrupt(start_gaitref(["make", "--vx", "0.3", "--cycles", "300", "--out", out]), delay)
         codes.append(code)
         assert code in (0, 130), err
@@ -504,3 +507,45 @@ def test_report_json_is_strict_json_with_null_for_figures_not_measured(tmp_path)
         "a": None, "b": [1.0, None, None, [2, None]], "c": {"d": 0.5, "e": "x"}, "f": 3}
     path = write_json_atomic(tmp_path / "r.json", obj)
     assert json.loads(path.read_text(), parse_constant=refuse)["a"] is None
+
+
+_INTERRUPTED_COMMAND = '''
+import ctypes, os, signal, sys
+import gaitref_cli.main as cli
+
+def interrupted_inside_nested_code(argv):
+    """What MuJoCo's and Boost.Python's bindings do on import: Python code run by PyRun_String,
+    here cut short by a Ctrl-C. CPython then remembers an "unhandled" KeyboardInterrupt."""
+    run = ctypes.pythonapi.PyRun_String
+    run.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.py_object, ctypes.py_object]
+    run.restype = ctypes.py_object
+    code = b"import os, signal\\nos.kill(os.getpid(), signal.SIGINT)\\nfor _ in range(10**7): pass\\n"
+    run(code, 257, {}, {})  # 257: Py_file_input
+
+def interrupt_turned_into_an_import_error(argv):
+    """What a C extension's import does when a Ctrl-C cuts it short: numpy reports an ImportError."""
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(10**7):
+            pass
+    except KeyboardInterrupt:
+        raise ImportError("numpy._core.multiarray failed to import") from None
+
+cli._invoke = globals()[sys.argv[1]]
+cli.main()
+'''
+
+
+@pytest.mark.parametrize("how", ["interrupted_inside_nested_code", "interrupt_turned_into_an_import_error"])
+def test_ctrl_c_that_an_extension_mishandles_still_exits_130_with_one_line(tmp_path, how):
+    """A Ctrl-C inside an extension's code: exit 130 with one line, not -2 or an internal error.
+
+    Inside code that an extension runs through PyRun_String, CPython, run as ``python -m`` (as these
+    tests run gaitref), would kill itself with SIGINT on the way out (exit -2) after gaitref had
+    handled the interrupt and printed its line; inside an extension's import, the interrupt may come
+    back as an ImportError, which is the interrupt's doing, not a bug."""
+    (tmp_path / "interrupted_command.py").write_text(_INTERRUPTED_COMMAND)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+    res = subprocess.run([sys.executable, "-m", "interrupted_command", how], capture_output=True, text=True,
+                         timeout=60, env=env)
+    assert_one_line_error(res.returncode, res.stderr, 130, match="interrupted")
