@@ -113,6 +113,12 @@ def train(
                                        "target as they track it (rl/curriculum.py; for a target far from the "
                                        "reference, e.g. the other way). Default: off in every preset.")
     ] = None,
+    curriculum_lead: Annotated[
+        float | None, typer.Option(help="With --target-curriculum: how far the command may run ahead of the "
+                                        "achieved velocity [m/s, rad/s] and still advance (0.28: the steepest "
+                                        "slope of Table 3's velocity kernel). Default 0: the walking criterion's "
+                                        "tolerances.")
+    ] = None,
     randomization: Annotated[
         Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
                                        "docs/robustness.md); replaces the preset's.")
@@ -161,7 +167,8 @@ def train(
         cfg = replace(
             base,
             env=replace(base.env, target=_parse_target(target), weighting=weights, commands=box,
-                        **_given(num_envs=envs, cadence=cadence, target_curriculum=target_curriculum)),
+                        **_given(num_envs=envs, cadence=cadence, target_curriculum=target_curriculum,
+                                 target_curriculum_lead=curriculum_lead)),
             ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
                                            mixed_precision=bf16, entropy_coef=entropy_coef,
                                            symmetry=symmetry)),

@@ -14,6 +14,7 @@ from gaitref.errors import ConfigError
 from gaitref.scene import SOLVERS
 from gaitref.validate import is_number, number_problem
 from rl.cadence import CADENCES
+from rl.curriculum import MAX_LEAD
 from rl.randomization import RandomizationConfig
 from rl.rewards import RewardConfig, paper_rewards
 
@@ -89,6 +90,8 @@ class EnvConfig:
         target_curriculum: command the training environments a point moving from the reference's
             velocity to ``target`` as the robots track it (:mod:`rl.curriculum`; single references
             only; the walking evaluation always commands ``target``). Off in every preset.
+        target_curriculum_lead: with ``target_curriculum``: how far the command may lead the
+            achieved velocity [m/s, rad/s] and still advance; 0: the walking criterion's tolerances.
     """
 
     num_envs: int = 2048
@@ -108,6 +111,7 @@ class EnvConfig:
     cadence: str = "reference"
     solver: str = "newton"
     target_curriculum: bool = False
+    target_curriculum_lead: float = 0.0
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -130,6 +134,7 @@ class EnvConfig:
             number_problem("action_scale", self.action_scale, 0.0, 10.0, lo_open=True, why="rad"),
             _int_problem("solver_iterations", self.solver_iterations, 1, 100),
             _int_problem("threads", self.threads, 0, 1024),
+            number_problem("target_curriculum_lead", self.target_curriculum_lead, 0.0, MAX_LEAD, why="m/s, rad/s"),
         )
         if not isinstance(self.rewards, RewardConfig):
             raise ConfigError("rewards must be a RewardConfig")

@@ -6,10 +6,14 @@ target) the velocity reward (an RBF, Table 3) pays almost nothing for any motion
 explores, so there is no gradient toward the target. The curriculum (``EnvConfig.target_curriculum``,
 opt-in) commands the training environments a point on the straight line from the reference's
 (vx, vy, wz) to the target's, and moves it one ``increment`` of the way further after every
-iteration whose robots tracked the current command by the walking criterion's tolerances
-(:class:`gaitref.walking.WalkCriterion`, on the iteration's per-step mean velocity), in the
-components the curriculum moves (those where the target differs from the start; the others are
-the walking evaluation's business). The periodic walking evaluation always commands the target itself.
+iteration whose robots kept up with the current command (on the iteration's per-step mean
+velocity), in the components the curriculum moves (those where the target differs from the start;
+the others are the walking evaluation's business). Keeping up means: within ``lead`` of the
+command (m/s for vx, vy; rad/s for wz), or, with ``lead`` 0, within the walking criterion's
+tolerances (:class:`gaitref.walking.WalkCriterion`: 0.05 m/s at low speeds). A lead near the
+velocity kernel's steepest slope (sigma / sqrt(2) = 0.28 m/s for Table 3's sigma^2 0.16) keeps the
+command where a little more speed pays the most. The periodic walking evaluation always commands
+the target itself.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ from gaitref.walking import WalkCriterion
 
 #: Fraction of the way from the reference's velocity to the target per tracked iteration.
 DEFAULT_INCREMENT = 0.05
+#: Largest lead of the command over the achieved velocity [m/s, rad/s].
+MAX_LEAD = 2.0
 
 
 @dataclass(frozen=True)
@@ -34,15 +40,20 @@ class TargetCurriculum:
         start: (vx [m/s], vy [m/s], wz [rad/s]) the curriculum begins at.
         target: (vx [m/s], vy [m/s], wz [rad/s]) it ends at.
         increment: fraction of the way added per tracked iteration, in (0, 1].
+        lead: how far [m/s, rad/s] the command may run ahead of the achieved velocity and still
+            advance; 0: the walking criterion's tolerances.
     """
 
     start: tuple[float, float, float]
     target: tuple[float, float, float]
     increment: float = DEFAULT_INCREMENT
+    lead: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.increment <= 1.0:
             raise ConfigError(f"curriculum increment must be in (0, 1] (got {self.increment!r})")
+        if not 0.0 <= self.lead <= MAX_LEAD:
+            raise ConfigError(f"curriculum lead must be in [0, {MAX_LEAD}] m/s or rad/s (got {self.lead!r})")
 
     def command(self, progress: float) -> np.ndarray:
         """The (3,) command at ``progress`` in [0, 1] (0: ``start``, 1: ``target``)."""
@@ -51,11 +62,14 @@ class TargetCurriculum:
         return start + p * (np.asarray(self.target, dtype=float) - start)
 
     def tracks(self, achieved: Sequence[float], progress: float, criterion: WalkCriterion | None = None) -> bool:
-        """Whether ``achieved`` (vx, vy, wz) is within the walking criterion's tolerances of the command at
-        ``progress`` in every component the curriculum moves."""
-        c = criterion or WalkCriterion()
+        """Whether ``achieved`` (vx, vy, wz) is within ``lead`` (or, with ``lead`` 0, the walking criterion's
+        tolerances) of the command at ``progress`` in every component the curriculum moves."""
         cmd = self.command(progress)
-        tol = (c.velocity_tol(cmd[0]), c.velocity_tol(cmd[1]), c.yaw_rate_tol)
+        if self.lead > 0.0:
+            tol = (self.lead,) * 3
+        else:
+            c = criterion or WalkCriterion()
+            tol = (c.velocity_tol(cmd[0]), c.velocity_tol(cmd[1]), c.yaw_rate_tol)
         moved = [i for i in range(3) if self.start[i] != self.target[i]]
         return all(abs(float(achieved[i]) - cmd[i]) <= tol[i] for i in moved)
 

@@ -371,7 +371,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     curriculum = None
     if cfg.env.target_curriculum:
         g = env.ref.gait
-        curriculum = (TargetCurriculum(start=(g.vx, g.vy, g.wz), target=cfg.env.target), progress)
+        curriculum = (TargetCurriculum(start=(g.vx, g.vy, g.wz), target=cfg.env.target,
+                                       lead=cfg.env.target_curriculum_lead), progress)
         say(f"target curriculum (rl.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
             f"{g.wz:+.2f}) to the target, {progress:.0%} of the way now")
     try:

@@ -41,6 +41,25 @@ def test_progress_advances_only_when_the_robots_track_the_current_command():
         TargetCurriculum(start=(0, 0, 0), target=(1, 0, 0), increment=0.0)
 
 
+def test_with_a_lead_the_command_advances_while_it_runs_at_most_that_far_ahead():
+    """lead 0.28 m/s: an iteration 0.2 m/s behind the command advances it (the criterion's 0.05 would not);
+    0.3 behind, or ahead by 0.3 in the other direction, does not; every moved component counts, in its own unit."""
+    cur = TargetCurriculum(start=(-0.4, 0.0, 0.0), target=(0.6, 0.0, 0.0), increment=0.1, lead=0.28)
+    strict = replace(cur, lead=0.0)
+    assert cur.advance(0.3, (-0.3, 0.0, 0.0)) == pytest.approx(0.4)  # command -0.1, 0.2 behind
+    assert strict.advance(0.3, (-0.3, 0.0, 0.0)) == pytest.approx(0.3)
+    assert cur.advance(0.3, (-0.4, 0.0, 0.0)) == pytest.approx(0.3)  # 0.3 behind
+    assert cur.advance(0.3, (0.2, 0.0, 0.0)) == pytest.approx(0.3)  # 0.3 beyond
+    turn = TargetCurriculum(start=(0.4, 0.0, 0.0), target=(0.4, 0.0, -1.0), increment=0.5, lead=0.28)
+    assert turn.advance(0.5, (0.0, 0.0, -0.25)) == 1.0  # vx is not moved; wz 0.25 rad/s behind -0.5
+    assert turn.advance(0.5, (0.4, 0.0, -0.2)) == 0.5
+    for bad in (-0.1, 2.5, float("nan")):
+        with pytest.raises(ConfigError, match="lead"):
+            TargetCurriculum(start=(0, 0, 0), target=(1, 0, 0), lead=bad)
+        with pytest.raises(ConfigError, match="target_curriculum_lead"):
+            EnvConfig(target_curriculum=True, target_curriculum_lead=bad)
+
+
 def test_the_curriculum_needs_one_reference():
     with pytest.raises(ConfigError, match="one reference"):
         EnvConfig(target_curriculum=True, commands=((-0.2, 0.4), (0.0, 0.0), (0.0, 0.0)), target=(0.2, 0.0, 0.0))
