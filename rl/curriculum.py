@@ -12,8 +12,9 @@ the others are the walking evaluation's business). Keeping up means: within ``le
 command (m/s for vx, vy; rad/s for wz), or, with ``lead`` 0, within the walking criterion's
 tolerances (:class:`gaitref.walking.WalkCriterion`: 0.05 m/s at low speeds). A lead near the
 velocity kernel's steepest slope (sigma / sqrt(2) = 0.28 m/s for Table 3's sigma^2 0.16) keeps the
-command where a little more speed pays the most. The periodic walking evaluation always commands
-the target itself.
+command where a little more speed pays the most: on task 2.3 it reversed the gait in half the
+samples, but the policies stepped at two to three times the reference's rhythm (docs/training.md), so
+the default stays the tolerances. The periodic walking evaluation always commands the target itself.
 """
 
 from __future__ import annotations
