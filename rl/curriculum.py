@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitref.errors import ConfigError
+from gaitref.validate import number_problem
 from gaitref.walking import WalkCriterion
 
 #: Fraction of the way from the reference's velocity to the target per tracked iteration.
@@ -51,10 +52,10 @@ class TargetCurriculum:
     lead: float = 0.0
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.increment <= 1.0:
-            raise ConfigError(f"curriculum increment must be in (0, 1] (got {self.increment!r})")
-        if not 0.0 <= self.lead <= MAX_LEAD:
-            raise ConfigError(f"curriculum lead must be in [0, {MAX_LEAD}] m/s or rad/s (got {self.lead!r})")
+        problem = (number_problem("curriculum increment", self.increment, 0.0, 1.0, lo_open=True)
+                   or number_problem("curriculum lead", self.lead, 0.0, MAX_LEAD, why="m/s, rad/s"))
+        if problem:
+            raise ConfigError(problem)
 
     def command(self, progress: float) -> np.ndarray:
         """The (3,) command at ``progress`` in [0, 1] (0: ``start``, 1: ``target``)."""
