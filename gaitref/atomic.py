@@ -11,8 +11,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import tempfile
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -60,6 +61,27 @@ def check_creatable_folder(path: str | Path, *, what: str = "folder") -> Path:
                 raise OutputError(f"cannot create {what} {path}: {parent} is not writable")
             return path
     return path
+
+
+@contextmanager
+def new_folder(path: str | Path, *, holds_work: Callable[[Path], bool] = lambda _p: False) -> Iterator[Path]:
+    """Yield folder ``path`` for a command to fill; if the body fails or is interrupted, leave the file system
+    as it found it: a folder that did not exist is removed, one that was empty is emptied again, unless
+    ``holds_work(path)`` says it now holds work worth keeping (a checkpoint). A folder that held files
+    before is never touched. So a command refused half-way can simply be run again."""
+    path = Path(path)
+    existed = path.exists()
+    was_empty = existed and path.is_dir() and not any(path.iterdir())
+    try:
+        yield path
+    except BaseException:
+        if (not existed or was_empty) and path.is_dir() and not holds_work(path):
+            if existed:
+                for child in list(path.iterdir()):
+                    shutil.rmtree(child, ignore_errors=True) if child.is_dir() else child.unlink(missing_ok=True)
+            else:
+                shutil.rmtree(path, ignore_errors=True)
+        raise
 
 
 @contextmanager

@@ -11,6 +11,28 @@ class GaitrefError(Exception):
     """Base class of all expected gaitref errors (bad input, unreachable targets, bad files)."""
 
 
+class CheckFailed(GaitrefError):
+    """A check ran to its end and its verdict is a failure (``robot check``: the robot is not ready).
+
+    Not bad input: the CLI prints ``verdict`` and each of ``problems`` on stderr and exits with
+    :data:`EXIT_CHECK_FAILED`, so that a script can gate on the check and still tell a failed
+    check (3) from input it could not read (2).
+
+    Attributes:
+        verdict: the one-line verdict (e.g. ``"NOT READY: 2 problem(s) above"``).
+        problems: one line per problem found, in the order found.
+    """
+
+    def __init__(self, verdict: str, problems: list[str] | tuple[str, ...] = ()) -> None:
+        super().__init__(verdict)
+        self.verdict = verdict
+        self.problems = list(problems)
+
+
+#: Exit code of a check that ran and did not pass (:class:`CheckFailed`).
+EXIT_CHECK_FAILED = 3
+
+
 class RobotSpecError(GaitrefError):
     """A robot name, URDF or spec file is unknown, unreadable or inconsistent."""
 

@@ -254,6 +254,14 @@ def projected_gravity(quat_wxyz: np.ndarray) -> np.ndarray:
     return quat_rotate_inverse((q / np.linalg.norm(q))[None], np.array([[0.0, 0.0, -1.0]]))[0]
 
 
+def check_phase(phase: int, frames: int) -> int:
+    """``phase`` as a frame index of a reference cycle of ``frames`` frames; a :class:`PlayerError` naming the
+    valid range otherwise (no silent wrap-around: -5 or 999999 is a mistake, not a phase)."""
+    if isinstance(phase, bool) or not isinstance(phase, int | np.integer) or not 0 <= phase < frames:
+        raise PlayerError(f"--phase must be a frame of the reference cycle, 0 to {frames - 1} (got {phase!r})")
+    return int(phase)
+
+
 class PolicyController:
     """``policy.onnx`` + ``policy.json`` -> joint targets at the control rate, from sensor readings.
 
@@ -286,7 +294,7 @@ class PolicyController:
     def reset(self, phase: int = 0) -> None:
         """Start over at ``phase`` (a frame of the reference cycle), with a zero-residual last action."""
         self._cycle, self._command = self.info.cycle_q, tuple(self.info.target)
-        self.frame = int(phase) % len(self.info.cycle_q)
+        self.frame = check_phase(phase, len(self.info.cycle_q))
         # as training's resets: the action that would have held the reference's posture
         self.last_action = (self.info.cycle_q[self.frame] - self.offset()) / self.info.action_scale
 

@@ -295,10 +295,20 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
 
     Every problem of the file (unknown keys, wrong types, out-of-range values) is listed in one error.
     """
+    return spec_from_document(*read_spec_document(name_or_path))
+
+
+def read_spec_document(name_or_path: str | Path) -> tuple[Path, dict[str, Any]]:
+    """The spec file's path and its TOML document, unvalidated; a :class:`RobotSpecError` when the name is
+    unknown or the file cannot be read as TOML (missing, a folder, binary, invalid syntax)."""
     path = _resolve_spec_path(name_or_path)
     if path.is_dir():
         raise RobotSpecError(f"robot spec {path} is a folder, not a .toml file")
-    raw = read_toml(path, RobotSpecError, "robot spec")
+    return path, read_toml(path, RobotSpecError, "robot spec")
+
+
+def spec_from_document(path: Path, raw: dict[str, Any]) -> RobotSpec:
+    """The :class:`RobotSpec` of TOML document ``raw`` read from ``path``; every problem in one error."""
     v, problems = _parse_spec(raw, path)
     if problems:
         raise RobotSpecError(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}: "

@@ -185,11 +185,16 @@ def _stage(rep: RobotCheckReport, what: str, fn: Any, *args: Any) -> Any:
 
 
 def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckReport:
-    """Check a robot spec end to end (see the module docstring); never raises for a bad robot."""
-    from gaitref.robot import Robot, load_robot_spec
+    """Check a robot spec end to end (see the module docstring).
 
-    rep = RobotCheckReport(robot=str(name_or_path), spec_path=str(name_or_path))
-    spec = _stage(rep, "the spec cannot be read", load_robot_spec, name_or_path)
+    Every problem of a spec that reads as TOML is a problem of the report (NOT READY), not an exception;
+    a spec that cannot be read at all (an unknown name, a missing, binary or non-TOML file) is bad input and
+    raises :class:`RobotSpecError`."""
+    from gaitref.robot import Robot, read_spec_document, spec_from_document
+
+    path, document = read_spec_document(name_or_path)
+    rep = RobotCheckReport(robot=str(name_or_path), spec_path=str(path))
+    spec = _stage(rep, "the spec is invalid", spec_from_document, path, document)
     if spec is None:
         return rep
     rep.robot, rep.spec_path = spec.name, str(spec.spec_path)

@@ -31,6 +31,7 @@ import numpy as np
 
 from gaitref.errors import RobotSpecError
 from gaitref.urdf_base import matrix_rpy as _matrix_rpy
+from gaitref.urdf_base import read_urdf_xml
 from gaitref.urdf_base import rpy_matrix as _rpy_matrix
 
 #: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
@@ -112,6 +113,50 @@ def _named_side(name: str) -> str | None:
     return None
 
 
+#: A limb reaches the ground when its lowest point is within this fraction of the base height above the
+#: robot's lowest point, all joints at zero (a humanoid's hands hang far higher).
+GROUND_FRACTION = 0.25
+
+
+def _limbs(chains: dict[str, list[str]]) -> list[list[str]]:
+    """Group leaf links into limbs: two leaves are on one limb when their chains from the root share more
+    than half of the shorter chain (a foot and its toe, not a left and a right leg below a waist joint)."""
+    groups: list[list[str]] = []
+    for leaf, chain in chains.items():
+        for g in groups:
+            other = chains[g[0]]
+            shared = next((i for i, (a, b) in enumerate(zip(chain, other, strict=False)) if a != b),
+                          min(len(chain), len(other)))
+            if shared > min(len(chain), len(other)) / 2:
+                g.append(leaf)
+                break
+        else:
+            groups.append([leaf])
+    return groups
+
+
+def _check_two_legs(urdf_path: Path, joints: dict[str, dict], base: str, leaves: list[str],
+                    lowest: Any, base_z: float) -> None:
+    """Raise :class:`RobotSpecError` unless exactly two limbs (of at least 3 joints) reach the ground with
+    all joints at zero: gaitref onboards bipeds; the message lists the limbs it found and their joints."""
+    chains = {n: _chain(joints, base, n) for n in leaves}
+    chains = {n: c for n, c in chains.items() if len(c) >= 3}
+    if not chains:
+        return  # no legs at all: the per-side search below names the side it lacks
+    z = {n: lowest(n)[0] for n in chains}
+    ground = min(z.values())
+    touching = {n: c for n, c in chains.items() if z[n] <= ground + GROUND_FRACTION * max(base_z - ground, 0.0)}
+    limbs = _limbs(touching)
+    if len(limbs) == 2:
+        return
+    feet = [min(g, key=z.get) for g in limbs]
+    found = "; ".join(f"{f} ({len(touching[f])} joints: {', '.join(touching[f])})" for f in feet)
+    hint = " (all joints at zero; is the URDF's z axis up?)" if len(limbs) < 2 else ""
+    raise RobotSpecError(f"{urdf_path}: not a biped: {len(limbs)} limb{'s' if len(limbs) > 1 else ''} reach"
+                         f"{'' if len(limbs) > 1 else 'es'} the ground{hint} ({found}); gaitref onboards robots "
+                         "that stand on two legs")
+
+
 def _toml_list(names: list[str]) -> str:
     return "[" + ", ".join(f'"{n}"' for n in names) + "]"
 
@@ -130,10 +175,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     from gaitref.scene import _geom_bottom, prepare_urdf_file
 
     urdf_path = Path(urdf_path).resolve()
-    try:
-        root = ET.fromstring(urdf_path.read_text())
-    except (OSError, ET.ParseError) as e:
-        raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
+    root = read_urdf_xml(urdf_path)
     notes: list[str] = []
     joints = _joints(root)
     links = [link.get("name") for link in root.iter("link")]
@@ -187,6 +229,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         low = [g for g, z in zip(geoms, bottoms, strict=True) if z <= zmin + 0.005]
         return zmin, np.mean([md.geom_xpos[g][:2] for g in low], axis=0)
 
+    _check_two_legs(urdf_path, joints, base, [n for n in leaves if n in pos], lowest, float(pos[base][2]))
     feet = {}
     for side, sign in (("left", 1.0), ("right", -1.0)):
         cands = [n for n in leaves if n in pos and sign * pos[n][1] > 1e-3 and len(_chain(joints, base, n)) >= 3]

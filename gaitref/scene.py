@@ -249,10 +249,9 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     - a moving link with no mass, or any link with an inertia that is not positive definite, gets a solid
       sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
-    try:
-        root = ET.fromstring(Path(urdf_path).read_text())
-    except (OSError, ET.ParseError) as e:
-        raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
+    from gaitref.urdf_base import read_urdf_xml
+
+    root = read_urdf_xml(urdf_path)
     if any(base_rpy) and base_link is not None:
         from gaitref.urdf_base import reorient_base
 

@@ -19,6 +19,27 @@ import numpy as np
 from gaitref.errors import RobotSpecError
 
 
+def read_urdf_xml(urdf_path: str | Path) -> ET.Element:
+    """The root element of the URDF at ``urdf_path``; a one-line :class:`RobotSpecError` when the file
+    cannot be read or is not XML (missing, a folder, binary, truncated), never a decoding error."""
+    path = Path(urdf_path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise RobotSpecError(f"URDF {path} does not exist") from None
+    except IsADirectoryError:
+        raise RobotSpecError(f"URDF {path} is a folder, not a file") from None
+    except OSError as e:
+        raise RobotSpecError(f"cannot read URDF {path}: {e.strerror or e}") from None
+    try:
+        root = ET.fromstring(data)
+    except (ET.ParseError, UnicodeDecodeError, ValueError) as e:
+        raise RobotSpecError(f"URDF {path} is not valid XML: {' '.join(str(e).split())}") from None
+    if root.tag != "robot":
+        raise RobotSpecError(f"URDF {path}: the root element is <{root.tag}>, not <robot>")
+    return root
+
+
 def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
     """URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy
@@ -76,9 +97,6 @@ def reorient_base(root: ET.Element, base_link: str, base_rpy: tuple[float, float
 
 def reoriented_urdf_text(urdf_path: Path, base_link: str, base_rpy: tuple[float, float, float]) -> str:
     """The URDF at ``urdf_path`` with its base re-expressed (:func:`reorient_base`), as text."""
-    try:
-        root = ET.fromstring(Path(urdf_path).read_text())
-    except (OSError, ET.ParseError) as e:
-        raise RobotSpecError(f"cannot read {urdf_path}: {e}") from e
+    root = read_urdf_xml(urdf_path)
     reorient_base(root, base_link, base_rpy)
     return ET.tostring(root, encoding="unicode")

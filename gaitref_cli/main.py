@@ -2,11 +2,12 @@
 
 Exit codes (``docs/reliability.md``): 0 success; 2 bad input or an expected failure
 (:class:`gaitref.errors.GaitrefError`, a bad command-line value, a file that cannot be read or
-written), with one line on stderr; 130 interrupted (Ctrl-C or SIGTERM), with one line on
-stderr; 1 an internal error (a bug), with one line on stderr (``GAITREF_DEBUG=1`` shows the
-traceback). This module imports only the standard library at the top, so that an interrupt
-during the start-up imports is handled like any other; heavy modules (MuJoCo, torch,
-matplotlib) are imported only inside the commands that need them.
+written), with one line on stderr; 3 a check that ran and did not pass
+(:class:`gaitref.errors.CheckFailed`: ``robot check`` NOT READY), its verdict and problems on
+stderr; 130 interrupted (Ctrl-C or SIGTERM), with one line on stderr; 1 an internal error (a bug),
+with one line on stderr (``GAITREF_DEBUG=1`` shows the traceback). This module imports only the
+standard library at the top, so that an interrupt during the start-up imports is handled like any
+other; heavy modules (MuJoCo, torch, matplotlib) are imported only inside the commands that need them.
 """
 
 from __future__ import annotations
@@ -122,7 +123,7 @@ def _ignore_interrupts() -> None:
 def _run(argv: list[str] | None) -> None:
     import click
 
-    from gaitref.errors import GaitrefError
+    from gaitref.errors import EXIT_CHECK_FAILED, CheckFailed, GaitrefError
 
     try:
         _invoke(argv)
@@ -134,6 +135,12 @@ def _run(argv: list[str] | None) -> None:
         _interrupted()
     except click.exceptions.Exit as e:
         raise SystemExit(e.exit_code) from None
+    except CheckFailed as e:  # the check ran; its verdict is a failure: the verdict and its problems, exit 3
+        if _SIGNALLED:
+            _interrupted()
+        for line in (e.verdict, *(f"problem: {p}" for p in e.problems)):
+            print(f"gaitref: {_one_line(line)}", file=sys.stderr)
+        raise SystemExit(EXIT_CHECK_FAILED) from None
     except GaitrefError as e:
         if getattr(e, "interrupted", False):
             _interrupted(str(e))

@@ -18,18 +18,20 @@ def check(
 ) -> None:
     """List every problem of a robot at once, what the MuJoCo import repaired, its reach, and whether it stands.
 
-    The first line is the verdict (READY / NOT READY and what to do); exit code 0 whenever the check ran.
+    Exit code 0 when the robot is READY (the verdict is the first line of stdout); 3 when it is NOT READY
+    (the verdict and every problem on stderr, the rest of the report on stdout and in --json); 2 when the
+    spec cannot be read at all.
     """
     from gaitref.atomic import check_writable, write_json_atomic
+    from gaitref.errors import CheckFailed
     from gaitref.robot_check import check_robot
     from gaitref_cli.reference_cmds import print_summary
 
     if json_out is not None:
         check_writable(json_out)
     rep = check_robot(spec, reach=reach)
-    print(rep.verdict)
-    for p in rep.problems:
-        print(f"problem: {p}")
+    if rep.ready:
+        print(rep.verdict)
     for n in rep.notes:
         print(f"note: {n}")
     rows = {}
@@ -53,6 +55,8 @@ def check(
     if json_out is not None:
         write_json_atomic(json_out, rep.to_dict())
         print(f"wrote {json_out}")
+    if not rep.ready:
+        raise CheckFailed(rep.verdict, rep.problems)
 
 
 def register(app: typer.Typer) -> None:

@@ -139,6 +139,11 @@ class MimicEnv(VecEnv):
                               f"(terms: {', '.join(t.name for t in ACTOR_TERMS)})")
         self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, index=self.index,
                                      timestep=physics.timestep, rng=self.rng)
+        latency = cfg.randomization.latency_s[1]
+        if 0 < latency < physics.timestep / 2:
+            raise ConfigError(f"randomization latency_s up to {latency:g} s rounds to no delay at the "
+                              f"{physics.timestep * 1000:g} ms physics step: use 0 or at least "
+                              f"{physics.timestep / 2:g} s")
         # joint targets of the last control steps, newest first (for action latency)
         max_lag = int(np.ceil(round(cfg.randomization.latency_s[1] / physics.timestep) / physics.substeps))
         self._target_history = np.zeros((max_lag + 1, cfg.num_envs, robot.nj))

@@ -42,17 +42,31 @@ MAX_LATENCY_S = 0.2
 MAX_COM_OFFSET_M = 0.5
 MAX_PUSH_MPS = 10.0
 
-_SCALES = ("link_mass_scale", "kp_scale", "kd_scale", "motor_strength_scale", "joint_friction_scale",
-           "armature_scale")
+#: Each range's physical bounds: name -> (lowest, whether the lowest itself is excluded, highest, unit, why).
+#: Masses, inertias, gains, motor strength, armature and floor friction must stay positive for the physics to
+#: mean anything (a robot of no mass, a servo of no stiffness); dry friction may vanish.
+_RANGES: dict[str, tuple[float, bool, float, str, str]] = {
+    "link_mass_scale": (0.0, True, MAX_SCALE, "[-]", "link masses and inertias must stay positive"),
+    "kp_scale": (0.0, True, MAX_SCALE, "[-]", "servo stiffness must stay positive"),
+    "kd_scale": (0.0, True, MAX_SCALE, "[-]", "servo damping must stay positive"),
+    "motor_strength_scale": (0.0, True, MAX_SCALE, "[-]", "stall torque must stay positive"),
+    "joint_friction_scale": (0.0, False, MAX_SCALE, "[-]", "dry friction cannot be negative"),
+    "armature_scale": (0.0, True, MAX_SCALE, "[-]", "armature keeps the servos stable at the physics step"),
+    "floor_friction": (0.0, True, MAX_FRICTION, "[-]", "a frictionless floor cannot be walked on"),
+    "latency_s": (0.0, False, MAX_LATENCY_S, "s", "the control loop holds the targets of up to "
+                  f"{MAX_LATENCY_S:g} s"),
+}
 
 
-def _range_problem(name: str, value: Any, lo: float, hi: float, unit: str) -> str | None:
+def _range_problem(name: str, value: Any) -> str | None:
+    lo, lo_open, hi, unit, why = _RANGES[name]
     if (not isinstance(value, tuple) or len(value) != 2 or not all(is_number(v) for v in value)
             or not all(math.isfinite(v) for v in value)):
         return f"randomization {name} must be a range [low, high] of two numbers (got {value!r})"
     a, b = value
-    if not lo <= a <= b <= hi:
-        return f"randomization {name} must satisfy {lo} <= low <= high <= {hi} {unit} (got [{a}, {b}])"
+    if not ((lo < a) if lo_open else (lo <= a)) or not a <= b <= hi:
+        return (f"randomization {name} must satisfy {lo:g} {'<' if lo_open else '<='} low <= high <= {hi:g} {unit}: "
+                f"{why} (got [{a:g}, {b:g}])")
     return None
 
 
@@ -93,11 +107,9 @@ class RandomizationConfig:
     push_velocity_mps: float = 0.0
 
     def __post_init__(self) -> None:
-        problems = [_range_problem(n, getattr(self, n), 0.0, MAX_SCALE, "[-]") for n in _SCALES]
-        if self.floor_friction is not None:
-            problems.append(_range_problem("floor_friction", self.floor_friction, 0.0, MAX_FRICTION, "[-]"))
+        problems = [_range_problem(n, getattr(self, n)) for n in _RANGES
+                    if n != "floor_friction" or self.floor_friction is not None]
         problems += [
-            _range_problem("latency_s", self.latency_s, 0.0, MAX_LATENCY_S, "s"),
             _amount_problem("base_com_offset_m", self.base_com_offset_m, MAX_COM_OFFSET_M, "m"),
             _amount_problem("push_interval_s", self.push_interval_s, 3600.0, "s"),
             _amount_problem("push_velocity_mps", self.push_velocity_mps, MAX_PUSH_MPS, "m/s"),

@@ -440,20 +440,29 @@ def run_sweep(spec: SweepSpec, folder: str | Path, *, only: str | None = None, r
     or with ``ray`` (``"local"``: a Ray instance on this machine; ``"auto"`` or ``host:port``: a cluster) as
     one Ray task per run, each with ``spec.threads`` threads (2 if 0). ``best-dm`` runs wait for their
     task's dm* runs. Returns the summaries of the runs, in the sweep's order."""
+    from gaitref.atomic import new_folder
+
     folder = Path(folder)
     say = notify or (lambda _t: None)
     runs = selected(spec, only)
-    open_sweep(spec, folder)
-    make_references(spec, folder, say)
-    if ray is not None:
-        return _run_with_ray(spec, folder, runs, ray, say)
-    out = []
-    for i, run in enumerate(runs):
-        run = resolve(spec, folder, run)
-        state = run_state(folder / "runs" / run.name)
-        say(f"[{i + 1}/{len(runs)}] {run.name}: " + ("done, skipped" if state == "done" else state))
-        out.append(run_one(spec, folder, run, threads=spec.threads, notify=say, on_iteration=on_iteration))
-    return out
+    with new_folder(folder, holds_work=_holds_runs):  # a sweep refused before its first run leaves no folder
+        open_sweep(spec, folder)
+        make_references(spec, folder, say)
+        if ray is not None:
+            return _run_with_ray(spec, folder, runs, ray, say)
+        out = []
+        for i, run in enumerate(runs):
+            run = resolve(spec, folder, run)
+            state = run_state(folder / "runs" / run.name)
+            say(f"[{i + 1}/{len(runs)}] {run.name}: " + ("done, skipped" if state == "done" else state))
+            out.append(run_one(spec, folder, run, threads=spec.threads, notify=say, on_iteration=on_iteration))
+        return out
+
+
+def _holds_runs(folder: Path) -> bool:
+    """Whether a sweep folder holds a run with a checkpoint (work a failure must not remove)."""
+    runs = folder / "runs"
+    return runs.is_dir() and any(run_state(d) != "new" for d in runs.iterdir() if d.is_dir())
 
 
 def _ray_task(spec_text: str, base_dir: str, folder: str, run: dict[str, Any], threads: int) -> dict[str, Any]:

@@ -36,7 +36,7 @@ from typing import Any
 
 import torch
 
-from gaitref.atomic import atomic_output, check_creatable_folder, write_json_atomic, write_text_atomic
+from gaitref.atomic import atomic_output, check_creatable_folder, new_folder, write_json_atomic, write_text_atomic
 from gaitref.errors import GaitrefError
 from gaitref.library import GaitLibrary
 from gaitref.reference import Reference
@@ -282,12 +282,6 @@ def check_minutes(minutes: float | None) -> float | None:
     return minutes
 
 
-def _remove_new_run(run: Path) -> None:
-    """Remove a run folder this call created, if it holds no checkpoint (nothing of value is lost)."""
-    if run.is_dir() and not checkpoints(run):
-        shutil.rmtree(run, ignore_errors=True)
-
-
 def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Path, *, resume: bool = False,
           reference_path: Path | None = None,
           on_iteration: Callable[[dict[str, float], int, int], bool | None] | None = None,
@@ -357,15 +351,6 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         start_it = last + 1
     else:
         check_creatable_folder(run, what="run folder")  # the parent exists and is writable
-        (run / "checkpoints").mkdir(parents=True, exist_ok=True)
-        ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
-        write_text_atomic(run / "config.json", json.dumps(
-            {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
-             **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
-        if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and the player)
-            from gaitref import library
-
-            library.save(ref, run / "library.npz")
         start_it = 0
     stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked)
     curriculum = None
@@ -375,12 +360,19 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
                                        lead=cfg.env.target_curriculum_lead), progress)
         say(f"target curriculum (rl.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
             f"{g.wz:+.2f}) to the target, {progress:.0%} of the way now")
-    try:
-        return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
-    except BaseException:
+    # a fresh run that fails or is interrupted before its first checkpoint leaves no run folder behind
+    with contextlib.nullcontext() if resume else new_folder(run, holds_work=lambda r: bool(checkpoints(r))):
         if not resume:
-            _remove_new_run(run)
-        raise
+            (run / "checkpoints").mkdir(parents=True, exist_ok=True)
+            ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
+            write_text_atomic(run / "config.json", json.dumps(
+                {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
+                 **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
+            if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and player)
+                from gaitref import library
+
+                library.save(ref, run / "library.npz")
+        return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
 
 
 @dataclass

@@ -145,3 +145,28 @@ kd = 1.0
     spec = folder / "biped.toml"
     spec.write_text(text)
     return spec
+
+
+def write_quadruped(folder: Path) -> Path:
+    """Write ``quadruped.urdf`` (a 4 kg trunk box and four legs of hip roll, hip pitch and knee, 0.15 m
+    thigh and shank, a sphere foot, legs at +-0.15 m x and +-0.08 m y) into ``folder``; returns its path."""
+    folder.mkdir(parents=True, exist_ok=True)
+    links = ['<link name="trunk">' + _inertial(4.0, 0.02)
+             + '<collision><geometry><box size="0.4 0.2 0.08"/></geometry></collision></link>']
+    joints = []
+    corners = {"FL": (0.15, 0.08), "FR": (0.15, -0.08), "RL": (-0.15, 0.08), "RR": (-0.15, -0.08)}
+    for leg, (x, y) in corners.items():
+        parent = "trunk"
+        for j, axis, xyz in (("hip", "1 0 0", f"{x} {y} 0"), ("thigh", "0 1 0", "0 0 0"),
+                             ("calf", "0 1 0", "0 0 -0.15")):
+            child = f"{leg}_{j}_link"
+            joints.append(f'<joint name="{leg}_{j}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                          f'<origin xyz="{xyz}"/><axis xyz="{axis}"/>'
+                          '<limit lower="-1.5" upper="1.5" effort="10" velocity="10"/></joint>')
+            geom = ('<collision><origin xyz="0 0 -0.15"/><geometry><sphere radius="0.02"/></geometry></collision>'
+                    if j == "calf" else "")
+            links.append(f'<link name="{child}">{_inertial(0.3, 1e-4)}{geom}</link>')
+            parent = child
+    path = folder / "quadruped.urdf"
+    path.write_text('<?xml version="1.0"?>\n<robot name="quadruped">\n' + "\n".join(links + joints) + "\n</robot>\n")
+    return path
