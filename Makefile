@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 OUT    ?= out
 DEMO_MINUTES ?= 6
 
-.PHONY: install demo test lint bench examples clean
+.PHONY: install demo test test-fast lint bench examples clean
 
 $(VENV)/.installed: pyproject.toml
 	@# Offscreen rendering (gaitref check --video) uses Mesa's EGL; install it if it is missing.
@@ -37,9 +37,15 @@ demo: install
 	@echo "  right: the learned policy) with demo_frame.png, demo_curves.png (learning curves), and"
 	@echo "  demo_play.json (the ONNX policy played without torch in other physics: the sim-to-sim check)"
 
+# everything (about 3-4 minutes on 2 cores), with the 20 slowest tests listed
 test: install
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --durations=20
+
+# the edit loop: everything but the tests marked slow (about a minute)
+test-fast: install
+	$(BIN)/ruff check .
+	$(BIN)/python -m pytest -m "not slow" --durations=10
 
 lint: install
 	$(BIN)/ruff check .

@@ -10,7 +10,6 @@ import json
 import math
 import os
 import sys
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -52,10 +51,6 @@ def _read_rewards(path: Path):  # noqa: ANN202
     return read_toml(path, GaitrefError, "rewards file")
 
 
-def _given(**values: Any) -> dict[str, Any]:
-    return {k: v for k, v in values.items() if v is not None}
-
-
 def train(
     ref_path: Annotated[Path, typer.Argument(metavar="REF", help="Reference file (.npz) to imitate, or a gait "
                                                                    "library (gaitref make --grid) with --commands.")],
@@ -91,6 +86,10 @@ def train(
     save_interval: Annotated[int | None, typer.Option(help="Write a checkpoint every this many iterations.")] = None,
     eval_interval: Annotated[
         int | None, typer.Option(help="Evaluate the walking criterion every this many iterations.")
+    ] = None,
+    eval_seconds: Annotated[
+        float | None, typer.Option(help="Length of each periodic walking evaluation [s] (16 robots). Default: the "
+                                        "preset's.")
     ] = None,
     bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's (default "
                                                   "and robust: on where the CPU has bf16 instructions).")
@@ -139,7 +138,7 @@ def train(
     """Learn a walking policy with PPO (rsl-rl) in MuJoCo, weighting imitation of REF by AdaMimic."""
     from gaitref.atomic import check_creatable_folder
     from rl.config import TrainConfig
-    from rl.presets import preset_config
+    from rl.presets import TrainOptions, build_config
     from rl.train import check_minutes, load_run_config
     from rl.weights import parse_weighting
 
@@ -148,9 +147,6 @@ def train(
         cfg = TrainConfig.from_dict({**saved["train"], "iterations": iterations})
         run = resume
     else:
-        base = preset_config(preset)
-        if randomization is not None:
-            base = replace(base, env=replace(base.env, randomization=_read_randomization(randomization)))
         dims = _parse_hidden(hidden) if hidden is not None else None
         from gaitref.library import is_library
 
@@ -164,22 +160,13 @@ def train(
             from rl.commands import parse_box
 
             box = parse_box(commands)
-        cfg = replace(
-            base,
-            env=replace(base.env, target=_parse_target(target), weighting=weights, commands=box,
-                        **_given(num_envs=envs, cadence=cadence, target_curriculum=target_curriculum,
-                                 target_curriculum_lead=curriculum_lead)),
-            ppo=replace(base.ppo, **_given(num_steps_per_env=steps, actor_hidden=dims, critic_hidden=dims,
-                                           mixed_precision=bf16, entropy_coef=entropy_coef,
-                                           symmetry=symmetry)),
-            iterations=iterations, **_given(save_interval=save_interval, seed=seed, eval_interval=eval_interval),
-        )
-        if box is not None:
-            from rl.presets import on_command_box
-
-            cfg = on_command_box(cfg)
-        if rewards is not None:
-            cfg = replace(cfg, env=replace(cfg.env, rewards=cfg.env.rewards.with_groups(_read_rewards(rewards))))
+        cfg = build_config(preset, TrainOptions(
+            target=_parse_target(target), weighting=weights, commands=box, num_envs=envs, num_steps_per_env=steps,
+            hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
+            eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, cadence=cadence,
+            target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
+            randomization=_read_randomization(randomization) if randomization is not None else None,
+            reward_groups=_read_rewards(rewards) if rewards is not None else None))
         tgt = "box" if box is not None else "_".join(f"{x:g}" for x in cfg.env.target)
         run = out or Path("runs") / f"{ref_path.stem}_{parse_weighting(weights).name}_{tgt}"
         if run.exists() and (not run.is_dir() or any(run.iterdir())):

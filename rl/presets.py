@@ -10,11 +10,12 @@ change is listed there with its figures.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, fields, replace
+from typing import Any
 
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.randomization import robust_randomization
+from rl.randomization import RandomizationConfig, robust_randomization
 from rl.rewards import default_rewards, with_fine_tracking
 
 
@@ -77,3 +78,70 @@ def preset_config(name: str) -> TrainConfig:
         return PRESETS[name]()
     except KeyError:
         raise ConfigError(f"unknown preset {name!r} (presets: {', '.join(PRESETS)})") from None
+
+
+@dataclass(frozen=True)
+class TrainOptions:
+    """What a user sets on top of a preset (``gaitref train``'s options, a sweep's keys); None keeps the
+    preset's value. Units as in :class:`rl.config.EnvConfig`, :class:`rl.config.PPOConfig` and
+    :class:`rl.config.TrainConfig`.
+
+    Attributes:
+        target: the target (vx [m/s], vy [m/s], wz [rad/s]).
+        weighting: ``ada``, ``dm0.2`` ... ``ni``, ``dm:<w>``.
+        commands: a box of commands (training on a gait library; :func:`on_command_box` follows).
+        randomization: replaces the preset's randomisation.
+        reward_groups: reward group name -> {term: scale}, each replacing the preset's group.
+        hidden: hidden layer sizes of both actor and critic.
+        bf16: bf16 autocast in the PPO update.
+    """
+
+    target: tuple[float, float, float] | None = None
+    weighting: str | None = None
+    commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
+    num_envs: int | None = None
+    num_steps_per_env: int | None = None
+    hidden: tuple[int, ...] | None = None
+    iterations: int | None = None
+    seed: int | None = None
+    save_interval: int | None = None
+    eval_interval: int | None = None
+    eval_seconds: float | None = None
+    threads: int | None = None
+    bf16: bool | None = None
+    symmetry: bool | None = None
+    entropy_coef: float | None = None
+    cadence: str | None = None
+    target_curriculum: bool | None = None
+    target_curriculum_lead: float | None = None
+    randomization: RandomizationConfig | None = None
+    reward_groups: dict[str, dict[str, Any]] | None = None
+
+    def given(self) -> dict[str, Any]:
+        """The options that are set (not None)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
+
+
+_ENV_OPTIONS = {"target": "target", "weighting": "weighting", "commands": "commands", "num_envs": "num_envs",
+                "threads": "threads", "cadence": "cadence", "target_curriculum": "target_curriculum",
+                "target_curriculum_lead": "target_curriculum_lead", "randomization": "randomization"}
+_PPO_OPTIONS = {"num_steps_per_env": "num_steps_per_env", "bf16": "mixed_precision", "symmetry": "symmetry",
+                "entropy_coef": "entropy_coef"}
+_RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")
+
+
+def build_config(preset: str, options: TrainOptions = TrainOptions()) -> TrainConfig:
+    """The one way from a preset name and a user's options to a :class:`TrainConfig` (the CLI and sweeps):
+    the preset, the options over it, then the command box's reward change (:func:`on_command_box`) and the
+    reward groups given. Every value is validated by the config dataclasses."""
+    cfg = preset_config(preset)
+    o = options.given()
+    env = replace(cfg.env, **{k: o[name] for name, k in _ENV_OPTIONS.items() if name in o})
+    ppo = replace(cfg.ppo, **{k: o[name] for name, k in _PPO_OPTIONS.items() if name in o},
+                  **({"actor_hidden": o["hidden"], "critic_hidden": o["hidden"]} if "hidden" in o else {}))
+    cfg = replace(cfg, env=env, ppo=ppo, **{k: o[k] for k in _RUN_OPTIONS if k in o})
+    if cfg.env.commands is not None:
+        cfg = on_command_box(cfg)
+    if options.reward_groups is not None:
+        cfg = replace(cfg, env=replace(cfg.env, rewards=cfg.env.rewards.with_groups(options.reward_groups)))
+    return cfg

@@ -9,6 +9,8 @@ A sweep is described by a small TOML file (``examples/paper_grid.toml`` is the p
     until_walks = false        # optional: stop a run at its first confirmed walk
     seeds = [1]                # default seeds of every task
     threads = 0                # optional: threads per run (0: all cores; with Ray: 2)
+    eval_seconds = 10.0        # optional: length of the periodic walking evaluation [s] (the preset's)
+    final_eval_seconds = 20.0  # optional: length of each run's final evaluation [s]
 
     [references.vx0_4]         # made by `gaitref make` into SWEEP/references/vx0_4.npz ...
     vx = 0.4
@@ -61,7 +63,8 @@ FINAL_EVAL = "final_eval.json"
 REFERENCE_KEYS = ("vx", "vy", "wz", "period", "double_support", "swing_height", "body_height", "foot_spacing",
                   "cycles")
 TOP_KEYS = ("robot", "preset", "samples", "minutes", "until_walks", "seeds", "threads", "envs", "steps",
-            "eval_interval", "save_interval", "hidden", "references", "tasks", "extra")
+            "eval_interval", "save_interval", "hidden", "references", "tasks", "extra", "eval_seconds",
+            "final_eval_seconds")
 TASK_KEYS = ("reference", "target", "weightings", "seeds")
 EXTRA_KEYS = ("task", "weighting", "seeds")
 BEST_DM = "best-dm"
@@ -109,6 +112,8 @@ class SweepSpec:
     eval_interval: int | None
     save_interval: int | None
     hidden: tuple[int, ...] | None
+    eval_seconds: float | None  # the periodic evaluation's length [s]; None: the preset's
+    final_eval_seconds: float  # the final evaluation's length [s]
     references: dict[str, dict[str, Any]]
     runs: tuple[RunSpec, ...]
     text: str  # the file as given (stored in the sweep folder)
@@ -159,6 +164,12 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
         if v is not None and not (isinstance(v, int) and not isinstance(v, bool) and v >= lo):
             p.append(f"{key} must be a whole number >= {lo} (got {v!r})")
         ints[key] = v
+    seconds = {}
+    for key, default in (("eval_seconds", None), ("final_eval_seconds", FINAL_EVAL_SECONDS)):
+        v = raw.get(key, default)
+        if v is not None and not (is_number(v) and math.isfinite(v) and 0 < v <= 600):
+            p.append(f"{key} must be a number of seconds in (0, 600] (got {v!r})")
+        seconds[key] = v
     hidden = raw.get("hidden")
     if hidden is not None and not (isinstance(hidden, list) and hidden and
                                    all(isinstance(h, int) and not isinstance(h, bool) and h >= 1 for h in hidden)):
@@ -254,7 +265,8 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
                      threads=ints["threads"] or 0, envs=ints["envs"], steps=ints["steps"],
                      eval_interval=ints["eval_interval"], save_interval=ints["save_interval"],
                      hidden=tuple(hidden) if hidden else None, references=refs, runs=tuple(runs), text=text,
-                     base_dir=base_dir)
+                     base_dir=base_dir, eval_seconds=seconds["eval_seconds"],
+                     final_eval_seconds=seconds["final_eval_seconds"])
 
 
 def read_sweep(path: str | Path) -> SweepSpec:
@@ -272,19 +284,18 @@ def read_sweep(path: str | Path) -> SweepSpec:
 
 
 def train_config(spec: SweepSpec, run: RunSpec, threads: int):  # noqa: ANN201  (rl.config.TrainConfig)
-    """The :class:`rl.config.TrainConfig` of one run: the preset, the sweep's overrides, the run's task,
-    weighting and seed, and ``iterations`` enough for the sample budget."""
-    from rl.presets import preset_config
+    """The :class:`rl.config.TrainConfig` of one run (:func:`rl.presets.build_config`): the preset, the sweep's
+    overrides, the run's task, weighting and seed, and ``iterations`` enough for the sample budget."""
+    from rl.presets import TrainOptions, build_config, preset_config
 
     base = preset_config(spec.preset)
-    env = replace(base.env, target=run.task.target, weighting=run.weighting, threads=threads,
-                  **({"num_envs": spec.envs} if spec.envs else {}))
-    ppo = replace(base.ppo, **({"num_steps_per_env": spec.steps} if spec.steps else {}),
-                  **({"actor_hidden": spec.hidden, "critic_hidden": spec.hidden} if spec.hidden else {}))
-    iterations = max(1, math.ceil(spec.samples / (env.num_envs * ppo.num_steps_per_env)))
-    return replace(base, env=env, ppo=ppo, iterations=iterations, seed=run.seed,
-                   eval_interval=spec.eval_interval or base.eval_interval,
-                   save_interval=spec.save_interval or min(base.save_interval, 20))
+    envs = spec.envs or base.env.num_envs
+    steps = spec.steps or base.ppo.num_steps_per_env
+    return build_config(spec.preset, TrainOptions(
+        target=run.task.target, weighting=run.weighting, threads=threads, num_envs=spec.envs,
+        num_steps_per_env=spec.steps, hidden=spec.hidden, seed=run.seed,
+        iterations=max(1, math.ceil(spec.samples / (envs * steps))), eval_interval=spec.eval_interval,
+        eval_seconds=spec.eval_seconds, save_interval=spec.save_interval or min(base.save_interval, 20)))
 
 
 def reference_path(spec: SweepSpec, folder: Path, name: str) -> Path:
@@ -415,7 +426,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
         else:
             export_checkpoint(robot, ref, run_dir, threads=threads)
     if before != "done":
-        rep = evaluate(robot, ref, run_dir, FINAL_EVAL_SECONDS)
+        rep = evaluate(robot, ref, run_dir, spec.final_eval_seconds)
         from gaitref.atomic import write_json_atomic
 
         write_json_atomic(run_dir / FINAL_EVAL, rep.to_dict())

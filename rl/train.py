@@ -551,24 +551,48 @@ def export_checkpoint(robot: Robot, ref: Reference, run: Path, *, threads: int =
     return ckpt
 
 
+def _export_onnx(policy: Any, path: Path) -> None:
+    """rsl-rl's ONNX view of ``policy`` (``as_onnx()``: input ``obs``, output ``actions``, the normaliser
+    folded in) as one self-contained ONNX file, opset 18.
+
+    rsl-rl's own ``export_policy_to_onnx`` takes torch's dynamo exporter, about 5 s for these small MLPs
+    here; the TorchScript-based exporter writes the same graph in a few milliseconds
+    (``tests/test_player.py`` checks the ONNX actions against the torch actor's). It is deprecated in torch
+    2.13, so the dynamo exporter remains the fallback."""
+    import warnings
+
+    model = policy.as_onnx()
+    model.to("cpu")
+    model.eval()
+    args = dict(export_params=True, opset_version=18, input_names=model.input_names,
+                output_names=model.output_names)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            torch.onnx.export(model, model.get_dummy_inputs(), str(path), dynamo=False, **args)
+    except Exception:  # noqa: BLE001 - the legacy exporter is gone or failed: the slow, supported one
+        onnx_log = logging.getLogger("torch.onnx")
+        level = onnx_log.level
+        onnx_log.setLevel(logging.ERROR)  # the exporter warns about torchvision ops this policy does not use
+        try:
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                torch.onnx.export(model, model.get_dummy_inputs(), str(path), **args)
+        finally:
+            onnx_log.setLevel(level)
+        import onnx
+
+        single = path.with_name(path.stem + "_single.onnx")  # the dynamo exporter may split weights off
+        onnx.save_model(onnx.load(str(path)), str(single), save_as_external_data=False)
+        os.replace(single, path)
+        path.with_name(path.name + ".data").unlink(missing_ok=True)
+
+
 def export_policy(runner: Any, run: Path, meta: dict[str, Any]) -> None:
     """TorchScript ``policy.pt``, ONNX ``policy.onnx`` (input ``obs``, output ``actions``) and ``policy.json``."""
     tmp = run / ".export"
     shutil.rmtree(tmp, ignore_errors=True)
     runner.export_policy_to_jit(str(tmp), "policy.pt")
-    onnx_log = logging.getLogger("torch.onnx")
-    level = onnx_log.level
-    onnx_log.setLevel(logging.ERROR)  # the exporter warns about torchvision ops this policy does not use
-    try:
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            runner.export_policy_to_onnx(str(tmp), "policy.onnx")
-    finally:
-        onnx_log.setLevel(level)
-    import onnx
-
-    model = onnx.load(str(tmp / "policy.onnx"))  # the exporter may split weights into policy.onnx.data
-    onnx.save_model(model, str(tmp / "policy_single.onnx"), save_as_external_data=False)
-    os.replace(tmp / "policy_single.onnx", tmp / "policy.onnx")
+    _export_onnx(runner.alg.get_policy(), tmp / "policy.onnx")
     (tmp / "policy.json").write_text(json.dumps(meta, indent=2))
     for name in ("policy.pt", "policy.onnx", "policy.json"):
         os.replace(tmp / name, run / name)

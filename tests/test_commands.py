@@ -144,6 +144,7 @@ def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
     np.testing.assert_array_equal(menv.commands, np.repeat(grid, 2, axis=0))
 
 
+@pytest.mark.slow
 def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_04, cli):
     from gaitref import reference
 
@@ -164,8 +165,12 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     code, out, err = cli(["eval", run, "--seconds", "0.5", "--schedule", sched, "--plot", tmp_path / "s.png",
                           "--json", tmp_path / "e.json"])
     assert code == 0, err
-    assert "TRACK" in out and "command (+0.10, +0.00, +0.00)" in out
     rep = json.loads((tmp_path / "e.json").read_text())
+    tracking = rep["schedule"]
+    verdict = next(line for line in out.splitlines() if "TRACK" in line)  # after the walking verdict at the target
+    assert verdict == ("TRACKS the schedule" if tracking["tracks"] else
+                       "DOES NOT TRACK: " + "; ".join(tracking["failed_checks"]))
+    assert "command (+0.10, +0.00, +0.00)" in out
     assert len(rep["schedule"]["segments"]) == 2 and rep["target"]["target"] == [0.1, 0.0, 0.0]
     assert (tmp_path / "s.png").stat().st_size > 10_000
     assert (run / "library.npz").is_file()  # the player needs it beside policy.json

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import copy_run
 
 from gaitref import reference
 from gaitref.errors import ReferenceFileError
@@ -40,34 +41,35 @@ def assert_one_line_error(code: int, err: str, expected_code: int = 2, match: st
         assert match in lines[0], lines[0]
 
 
-def run_gaitref(args: list, timeout: float = 120) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    return subprocess.run([*GAITREF, *map(str, args)], capture_output=True, text=True, timeout=timeout, env=env)
+def _main(args: list) -> int:
+    """``gaitref args`` in this process (the CLI's entry point, exactly as the command runs it); its exit code."""
+    from gaitref_cli.main import main
+
+    try:
+        main([str(a) for a in args])
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    return 0
+
+
+@pytest.fixture
+def run_gaitref(capfd):
+    """Run ``gaitref`` in process, capturing file descriptors 1 and 2 (so output that C++ libraries write
+    there is seen too): returns a CompletedProcess. Fresh interpreters are kept for the signal tests."""
+
+    def run(args: list) -> subprocess.CompletedProcess:
+        capfd.readouterr()
+        code = _main(args)
+        out, err = capfd.readouterr()
+        return subprocess.CompletedProcess(args, code, out, err)
+
+    return run
 
 
 def start_gaitref(args: list) -> subprocess.Popen:
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     return subprocess.Popen([*GAITREF, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env)
-
-
-@pytest.fixture(scope="module")
-def ref_file(tmp_path_factory, mos) -> Path:
-    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
-    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory, ref_file) -> Path:
-    """A finished 3-iteration run (checkpoints 0, 1, 2), made once; tests copy it."""
-    run = tmp_path_factory.mktemp("runs") / "run"
-    res = run_gaitref(["train", ref_file, "--iterations", "3", "--out", run, *TINY])
-    assert res.returncode == 0, res.stderr
-    return run
-
-
-def copy_run(run: Path, dest: Path) -> Path:
-    return Path(shutil.copytree(run, dest / "run"))
 
 
 # -- reference files -------------------------------------------------------------------------------------
@@ -124,7 +126,7 @@ def test_fields_added_by_a_later_version_are_ignored(tmp_path, ref_file):
     assert reference.load(extra).meta["future"] == {"x": 1}
 
 
-def test_crafted_metadata_gives_one_line_error_in_info_and_check(tmp_path, ref_file):
+def test_crafted_metadata_gives_one_line_error_in_info_and_check(run_gaitref, tmp_path, ref_file):
     """`info` and `check` on crafted metadata: exit 2, one line, no traceback (was: info fine, check crashed)."""
     bad = rewrite(ref_file, tmp_path / "bad.npz", meta_edit=CRAFTED_META["steady cycle past the end"])
     for cmd in (["info", bad], ["check", bad, "--duration", "1"]):
@@ -187,7 +189,7 @@ def test_bit_flips_and_truncation_never_escape_as_other_errors(tmp_path, ref_fil
     assert outcomes["rejected"] > 150
 
 
-def test_bit_flipped_compressed_data_is_one_line_in_the_cli(tmp_path, ref_file):
+def test_bit_flipped_compressed_data_is_one_line_in_the_cli(run_gaitref, tmp_path, ref_file):
     """A flip inside compressed data (a zlib or CRC error) gives exit 2 and one line, not a traceback."""
     raw = bytearray(ref_file.read_bytes())
     with zipfile.ZipFile(ref_file) as z:
@@ -202,7 +204,7 @@ def test_bit_flipped_compressed_data_is_one_line_in_the_cli(tmp_path, ref_file):
 
 @pytest.mark.parametrize("option", ["--vx=1e308", "--swing-height=1e300", "--body-height=1e300",
                                     "--foot-spacing=1e300", "--period=1e9", "--cycles=100000000"])
-def test_make_never_replaces_a_good_file_with_a_bad_one(tmp_path, ref_file, option):
+def test_make_never_replaces_a_good_file_with_a_bad_one(run_gaitref, tmp_path, ref_file, option):
     """Absurd parameters: exit 2 and one line; the good file at --out is unchanged, no temporary remains."""
     out = tmp_path / "ref.npz"
     shutil.copy(ref_file, out)
@@ -250,7 +252,7 @@ def test_absurd_command_reports_the_true_reachable_range(mos):
     (["train", "{ref}", "--envs", "10000000", "--out", "{tmp}/run"], "--envs"),
     (["train", "{ref}", "--out", "{tmp}/afile"], "is not empty"),
 ])
-def test_bad_options_fail_before_any_work(tmp_path, ref_file, args, match):
+def test_bad_options_fail_before_any_work(run_gaitref, tmp_path, ref_file, args, match):
     """Bad options and paths: exit 2, one line naming the problem, and nothing created."""
     (tmp_path / "afile").write_text("x")
     args = [a.replace("{tmp}", str(tmp_path)).replace("{ref}", str(ref_file)) for a in args]
@@ -259,7 +261,7 @@ def test_bad_options_fail_before_any_work(tmp_path, ref_file, args, match):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
 
 
-def test_check_refuses_a_bad_figure_type_before_writing_its_json(tmp_path, ref_file):
+def test_check_refuses_a_bad_figure_type_before_writing_its_json(run_gaitref, tmp_path, ref_file):
     """--plot x.txt is refused up front: the JSON is not written either."""
     res = run_gaitref(["check", ref_file, "--json", tmp_path / "c.json", "--plot", tmp_path / "x.txt"])
     assert_one_line_error(res.returncode, res.stderr, match="unsupported file type")
@@ -268,7 +270,7 @@ def test_check_refuses_a_bad_figure_type_before_writing_its_json(tmp_path, ref_f
 
 # -- robot specs and URDFs ------------------------------------------------------------------------------
 
-def test_spec_with_wrong_types_lists_every_problem_at_once(tmp_path):
+def test_spec_with_wrong_types_lists_every_problem_at_once(run_gaitref, tmp_path):
     """fall_height = "high", kp = "stiff" and an int where a list goes: one error naming all three."""
     from gaitref.robot import ROBOTS_DIR
 
@@ -284,7 +286,7 @@ def test_spec_with_wrong_types_lists_every_problem_at_once(tmp_path):
     assert not (tmp_path / "x.npz").exists()
 
 
-def test_garbage_urdf_is_one_line_without_urdfdom_output(tmp_path):
+def test_garbage_urdf_is_one_line_without_urdfdom_output(run_gaitref, tmp_path):
     """A URDF that does not parse: exit 2 and exactly one line (urdfdom's own printing is captured)."""
     from gaitref.robot import ROBOTS_DIR
 
@@ -305,11 +307,11 @@ class _Evil:
         return (os.system, (f"touch {self.marker}",))
 
 
-def test_resume_never_unpickles_a_crafted_checkpoint(tmp_path, tiny_run, ref_file):
+def test_resume_never_unpickles_a_crafted_checkpoint(run_gaitref, tmp_path, tiny_run, ref_file):
     """A crafted model_99.pt that would run code is skipped (named in a message); resume uses model_2."""
     import pickle
 
-    run = copy_run(tiny_run, tmp_path)
+    run = copy_run(tiny_run.path, tmp_path)
     marker = tmp_path / "pwned"
     (run / "checkpoints" / "model_99.pt").write_bytes(pickle.dumps({"iter": _Evil(marker)}))
     res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
@@ -320,11 +322,11 @@ def test_resume_never_unpickles_a_crafted_checkpoint(tmp_path, tiny_run, ref_fil
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3]
 
 
-def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(tmp_path, tiny_run):
+def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(run_gaitref, tmp_path, tiny_run):
     """eval loads the checkpoint with weights_only: a garbage policy.pt and a crafted pickle change nothing."""
     import pickle
 
-    run = copy_run(tiny_run, tmp_path)
+    run = copy_run(tiny_run.path, tmp_path)
     marker = tmp_path / "pwned"
     (run / "policy.pt").write_bytes(b"garbage")
     (run / "checkpoints" / "model_7.pt").write_bytes(pickle.dumps(_Evil(marker)))
@@ -334,9 +336,9 @@ def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(tmp_path, tiny_run):
     assert "velocity" in res.stdout and not marker.exists()
 
 
-def test_truncated_newest_checkpoint_falls_back_to_the_previous(tmp_path, tiny_run, ref_file):
+def test_truncated_newest_checkpoint_falls_back_to_the_previous(run_gaitref, tmp_path, tiny_run, ref_file):
     """A checkpoint cut short (a kill during a non-atomic write) is skipped; the previous one resumes."""
-    run = copy_run(tiny_run, tmp_path)
+    run = copy_run(tiny_run.path, tmp_path)
     ck = run / "checkpoints" / "model_2.pt"
     ck.write_bytes(ck.read_bytes()[: ck.stat().st_size // 2])
     res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
@@ -369,9 +371,9 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     (lambda run: (run / "config.json").write_text("{not json"), "cannot read"),
     (lambda run: (run / "config.json").write_text('{"train": {"seed": "x"}}'), "--seed"),
 ])
-def test_damaged_run_config_is_one_line(tmp_path, tiny_run, ref_file, damage, match):
+def test_damaged_run_config_is_one_line(run_gaitref, tmp_path, tiny_run, ref_file, damage, match):
     """A config.json without its train section, not JSON, or with bad types: exit 2 for eval and resume."""
-    run = copy_run(tiny_run, tmp_path)
+    run = copy_run(tiny_run.path, tmp_path)
     damage(run)
     for cmd in (["eval", run, "--seconds", "1", "--ref", ref_file], ["train", ref_file, "--resume", run]):
         res = run_gaitref(cmd)
@@ -384,16 +386,16 @@ def test_damaged_run_config_is_one_line(tmp_path, tiny_run, ref_file, damage, ma
     (["train", "{ref}", "--resume", "{run}", "--iterations", "-1"], "--iterations"),
     (["train", "{ref}", "--resume", "{run}", "--iterations", "0"], "--iterations"),
 ])
-def test_bad_run_options_are_one_line(tiny_run, ref_file, args, match):
+def test_bad_run_options_are_one_line(run_gaitref, tiny_run, ref_file, args, match):
     """eval --seconds nan|inf and resume --iterations -1|0: exit 2 with one line."""
-    args = [a.replace("{run}", str(tiny_run)).replace("{ref}", str(ref_file)) for a in args]
+    args = [a.replace("{run}", str(tiny_run.path)).replace("{ref}", str(ref_file)) for a in args]
     res = run_gaitref(args)
     assert_one_line_error(res.returncode, res.stderr, match=match)
 
 
-def test_garbage_progress_csv_in_plot_run(tmp_path, tiny_run):
+def test_garbage_progress_csv_in_plot_run(run_gaitref, tmp_path, tiny_run):
     """plot-run on a garbage or non-numeric progress.csv: exit 2 with one line."""
-    run = copy_run(tiny_run, tmp_path)
+    run = copy_run(tiny_run.path, tmp_path)
     for text in ("\x00\x01garbage", "iteration,performance\n1,2\n", (run / "progress.csv").read_text() + "x,y\n"):
         (run / "progress.csv").write_text(text)
         res = run_gaitref(["plot-run", run, "--out", tmp_path / "c.png"])
@@ -410,6 +412,7 @@ def _interrupt(proc: subprocess.Popen, delay: float) -> tuple[int, str]:
     return proc.returncode, err
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_make_exits_130_and_keeps_the_old_file(tmp_path, ref_file):
     """SIGINT at random moments of make: exit 130 with one line (or 0 if it finished); --out is never partial.
 
@@ -434,6 +437,7 @@ def test_ctrl_c_during_make_exits_130_and_keeps_the_old_file(tmp_path, ref_file)
     assert 130 in codes
 
 
+@pytest.mark.slow
 def test_ctrl_c_and_sigterm_during_check_leave_no_partial_output(tmp_path, ref_file):
     """SIGINT or SIGTERM during a long check: exit 130, one line, no JSON or figure written."""
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -446,29 +450,28 @@ def test_ctrl_c_and_sigterm_during_check_leave_no_partial_output(tmp_path, ref_f
         assert not list(tmp_path.iterdir())
 
 
-def test_ctrl_c_during_train_set_up_leaves_no_run_folder(tmp_path, ref_file):
-    """SIGINT before the first iteration completes: exit 130, no run folder, and the same command then works."""
+@pytest.mark.slow
+def test_ctrl_c_during_train_set_up_leaves_no_run_folder(run_gaitref, tmp_path, ref_file):
+    """SIGINT before the first iteration completes: exit 130, no run folder, and the same command then works.
+
+    The first iteration is made long (8 robots x 2000 steps, several seconds here) and the signal is sent as
+    soon as config.json exists (written just before it starts), so it lands inside it: one outcome only."""
     run = tmp_path / "run"
-    proc = start_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
+    slow = ["--envs", "8", "--steps", "2000", "--hidden", "8,8"]
+    proc = start_gaitref(["train", ref_file, "--iterations", "1", "--out", run, *slow])
     deadline = time.time() + 60
     while not (run / "config.json").exists() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.01)
+        time.sleep(0.005)
     code, err = _interrupt(proc, 0.0)
-    if code == 130:
-        assert_one_line_error(code, err, 130)
-        from rl.train import checkpoints
-
-        if run.exists():  # the signal landed after the first iteration: the run must then resume
-            assert checkpoints(run), "a half run folder without a checkpoint was left behind"
-            res = run_gaitref(["train", ref_file, "--resume", run, "--iterations", "1"])
-        else:  # before the first iteration: nothing left, the same command runs again
-            res = run_gaitref(["train", ref_file, "--iterations", "2", "--out", run, *TINY])
-        assert res.returncode == 0, res.stderr
-    else:  # finished before the signal arrived: still a complete run
-        assert code == 0 and (run / "policy.onnx").exists()
+    assert_one_line_error(code, err, 130, match="interrupted")
+    assert not run.exists()
+    res = run_gaitref(["train", ref_file, "--iterations", "1", "--out", run, *TINY])
+    assert res.returncode == 0, res.stderr
+    assert (run / "policy.onnx").exists()
 
 
-def test_ctrl_c_mid_training_loses_no_iteration(tmp_path, ref_file):
+@pytest.mark.slow
+def test_ctrl_c_mid_training_loses_no_iteration(run_gaitref, tmp_path, ref_file):
     """SIGINT after a few iterations: exit 130; the checkpoint holds the last completed iteration and the
     resumed progress.csv counts 0, 1, 2, ... without a gap or a repeat."""
     run = tmp_path / "run"
@@ -536,6 +539,7 @@ cli.main()
 '''
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["interrupted_inside_nested_code", "interrupt_turned_into_an_import_error"])
 def test_ctrl_c_that_an_extension_mishandles_still_exits_130_with_one_line(tmp_path, how):
     """A Ctrl-C inside an extension's code: exit 130 with one line, not -2 or an internal error.

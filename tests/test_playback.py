@@ -97,6 +97,7 @@ def _cli(args: list[str], **env) -> subprocess.CompletedProcess:
                           env={**os.environ, "PYTHONWARNINGS": "ignore", **env})
 
 
+@pytest.mark.slow
 def test_check_command_writes_json_plot_and_video(tmp_path, paper_refs):
     """The CLI prints the verdict first and writes JSON with every figure, a plot and a non-blank video."""
     path = reference.save(paper_refs[0.4], tmp_path / "ref.npz")

@@ -13,29 +13,11 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import player, reference
-from gaitref.gait import GaitParams
+from gaitref import player
 from rl.env import MimicEnv
-from rl.presets import default_config
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "examples" / "policies" / "mos_vx0.4"
-
-
-@pytest.fixture(scope="module")
-def tiny_run(mos, tmp_path_factory):
-    """A two-iteration run of the default preset: exports policy.onnx and policy.json."""
-    from rl.train import train
-
-    tmp = tmp_path_factory.mktemp("play")
-    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
-    ref_path = tmp / "ref.npz"
-    reference.save(ref, ref_path)
-    cfg = default_config()
-    cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1), ppo=replace(cfg.ppo, num_steps_per_env=4),
-                  iterations=2, eval_envs=2, eval_seconds=0.2)
-    run = train(mos, ref, cfg, tmp / "run", reference_path=ref_path)
-    return run, ref, cfg
 
 
 def _sensors(env: MimicEnv, e: int) -> player.Sensors:
@@ -44,7 +26,7 @@ def _sensors(env: MimicEnv, e: int) -> player.Sensors:
 
 
 def test_the_controller_builds_trainings_observation_and_targets(mos, tiny_run):
-    run, ref, cfg = tiny_run
+    run, ref, cfg = tiny_run.path, tiny_run.ref, tiny_run.cfg
     info = player.read_policy_info(run / "policy.json")
     env = MimicEnv(mos, ref, replace(cfg.env, num_envs=4), seed=5)
     ctrl = player.PolicyController(run / "policy.onnx", info)
@@ -65,7 +47,7 @@ def test_the_controller_builds_trainings_observation_and_targets(mos, tiny_run):
 def test_onnx_actions_equal_the_torch_actors(mos, tiny_run):
     from rl.evaluate import load_policy
 
-    run, ref, cfg = tiny_run
+    run, ref, cfg = tiny_run.path, tiny_run.ref, tiny_run.cfg
     env = MimicEnv(mos, ref, replace(cfg.env, num_envs=4), seed=2)
     actor = load_policy(run, env, cfg)
     info = player.read_policy_info(run / "policy.json")
@@ -87,7 +69,7 @@ def _run_without_torch(args: list[str], cwd: Path) -> subprocess.CompletedProces
 
 
 def test_play_runs_headless_without_torch(tiny_run, tmp_path):
-    run, _, _ = tiny_run
+    run = tiny_run.path
     out = tmp_path / "play.json"
     p = _run_without_torch(["play", str(run), "--seconds", "1", "--json", str(out), "--no-viewer"], tmp_path)
     assert p.returncode == 0, p.stderr
@@ -95,7 +77,12 @@ def test_play_runs_headless_without_torch(tiny_run, tmp_path):
     rep = json.loads(out.read_text())
     assert rep["physics"]["timestep"] == 0.0025 and rep["physics"]["solver_iterations"] == 50  # not training's
     assert rep["physics"]["solver"] == "newton"
-    assert rep["walk"]["seconds"] == pytest.approx(1.0) or rep["fell_at_s"] is not None
+    if rep["fell_at_s"] is None:  # the whole second was played ...
+        assert rep["walk"]["seconds"] == pytest.approx(1.0)
+    else:  # ... or the report says when it fell, and stops 0.5 s after that
+        assert 0 < rep["fell_at_s"] <= 1.0
+        assert min(1.0, rep["fell_at_s"] + 0.5) <= rep["walk"]["seconds"] <= min(1.0, rep["fell_at_s"] + 0.56)
+        assert f"FELL after {rep['fell_at_s']:.2f} s" in p.stdout
     # --training-physics: what policy.json says the policy was trained on (the default preset: PGS, 4 iterations)
     p = _run_without_torch(["play", str(run), "--seconds", "0.2", "--json", str(out), "--no-viewer",
                             "--training-physics"], tmp_path)

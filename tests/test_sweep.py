@@ -22,6 +22,8 @@ steps = 4
 hidden = [8, 8]
 eval_interval = 1
 save_interval = 1
+eval_seconds = 0.5
+final_eval_seconds = 0.5
 [references.r]
 vx = 0.4
 cycles = 3
@@ -76,6 +78,8 @@ def test_the_paper_grid_is_23_runs_plus_4_second_seeds():
     (tiny('["ada", "ada"]'), "listed twice"),
     (tiny(extra='\n[[extra]]\ntask = "zz"\n'), "extra\\[0\\].task"),
     ("robot = [", "not valid TOML"),
+    (tiny().replace("final_eval_seconds = 0.5", "final_eval_seconds = 0"), "final_eval_seconds"),
+    (tiny().replace("eval_seconds = 0.5\n", "eval_seconds = 'long'\n", 1), "eval_seconds"),
 ])
 def test_bad_sweep_files_are_one_error_naming_the_problem(tmp_path, text, match):
     with pytest.raises(SweepError, match=match):
@@ -89,6 +93,7 @@ def test_all_problems_of_a_sweep_file_at_once(tmp_path):
     assert "samples" in str(e.value) and "dm7" in str(e.value) and "bogus" in str(e.value)
 
 
+@pytest.mark.slow
 def test_sweep_runs_every_run_skips_finished_ones_and_picks_the_best_dm(tmp_path):
     extra = '\n[[extra]]\ntask = "t"\nweighting = "best-dm"\nseeds = [2]\n'
     spec = parse_sweep(tiny('["ada", "dm0.2", "dm0.5"]', extra), tmp_path)
@@ -104,7 +109,7 @@ def test_sweep_runs_every_run_skips_finished_ones_and_picks_the_best_dm(tmp_path
         cfg = json.loads((run / "config.json").read_text())["train"]
         assert cfg["env"]["weighting"] == r["name"].split("_")[1] and cfg["seed"] == int(r["name"][-1])
         ev = json.loads((run / "final_eval.json").read_text())
-        assert ev["seconds"] == 20.0 and ev["envs"] == 16 and "mechanical_power_w" in ev
+        assert ev["seconds"] == 0.5 and ev["envs"] == 16 and "mechanical_power_w" in ev  # final_eval_seconds
     assert (out / "sweep.toml").read_text() == spec.text
     stamps = {p: p.stat().st_mtime_ns for p in out.rglob("progress.csv")}
     again = run_sweep(spec, out)  # everything done: nothing retrained
@@ -132,6 +137,7 @@ def test_an_interrupted_sweep_resumes_the_interrupted_run_for_the_rest_of_its_bu
     assert [int(x["iteration"]) for x in rows(run)] == [0, 1, 2, 3, 4]
 
 
+@pytest.mark.slow
 def test_a_run_folder_without_checkpoint_starts_over_and_a_trained_run_is_only_evaluated(tmp_path):
     spec = parse_sweep(tiny('["ada", "dm0.5"]'), tmp_path)
     out = tmp_path / "sw"
@@ -164,6 +170,7 @@ def test_a_sweep_folder_is_only_resumed_with_its_own_spec(tmp_path):
         run_sweep(spec, tmp_path / "full")
 
 
+@pytest.mark.slow
 def test_cli_sweep_run_status_report_and_errors(tmp_path, cli):
     spec = write_spec(tmp_path, tiny('["ada", "ni"]'))
     out = tmp_path / "sw"
@@ -229,6 +236,7 @@ def test_report_claims_are_judged_from_the_runs():
     assert verdict(claims(walked), "Adaptive weighting learns to walk") == "holds"
 
 
+@pytest.mark.slow
 def test_ray_distributes_two_tiny_runs_on_a_local_instance(tmp_path):
     ray = pytest.importorskip("ray")
     spec = parse_sweep(tiny('["ada", "dm0.5"]').replace('hidden = [8, 8]', 'hidden = [8, 8]\nthreads = 1'), tmp_path)

@@ -75,12 +75,29 @@ def test_the_augmentation_doubles_the_batch_and_is_an_involution(env):
     np.testing.assert_allclose(o2["policy"][:2].numpy(), obs["policy"].numpy())
 
 
-def test_training_with_symmetry_runs(mos, env, tmp_path):
+def test_training_with_symmetry_mirrors_every_ppo_mini_batch(mos, env, tmp_path, monkeypatch):
+    """With ``symmetry`` on, rsl-rl's PPO update calls :func:`mirror_batch` on each mini-batch and learns from
+    twice the samples; with it off, never."""
+    import rl.symmetry
     from rl.train import train
 
+    sizes = []
+
+    def counting(env, obs, actions):  # noqa: ANN001, ANN202
+        o, a = mirror_batch(env, obs, actions)
+        sizes.append((None if obs is None else obs.batch_size[0], None if o is None else o.batch_size[0]))
+        return o, a
+
+    monkeypatch.setattr(rl.symmetry, "mirror_batch", counting)
     cfg = default_config()
     cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1),
                   ppo=replace(cfg.ppo, num_steps_per_env=4, symmetry=True), iterations=2, eval_envs=2,
                   eval_seconds=0.2)
-    run = train(mos, env.ref, cfg, tmp_path / "run")
-    assert (run / "policy.onnx").is_file()
+    train(mos, env.ref, cfg, tmp_path / "run")
+    batches = [(n, m) for n, m in sizes if n is not None]
+    per_update = cfg.ppo.num_learning_epochs * cfg.ppo.num_mini_batches
+    assert len(batches) >= 2 * per_update  # both iterations' updates, every mini-batch
+    assert all(m == 2 * n for n, m in batches)
+    sizes.clear()
+    train(mos, env.ref, replace(cfg, ppo=replace(cfg.ppo, symmetry=False)), tmp_path / "plain")
+    assert sizes == []

@@ -11,21 +11,15 @@ import pytest
 import torch
 
 from gaitref import reference
-from gaitref.gait import GaitParams
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.train import Interrupted, TrainingError, train
 
 TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
 
 
-@pytest.fixture(scope="module")
-def ref_file(tmp_path_factory, mos):
-    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
-    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
 
 
-
-
+@pytest.mark.slow
 def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_file, cli):
     """2 iterations, resume for 1 more, exported policies agree, eval reports velocity and gait."""
     run = tmp_path / "run"
@@ -59,8 +53,11 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
 
     code, out, err = cli(["eval", run, "--seconds", "1", "--json", tmp_path / "eval.json"])
     assert code == 0, err
-    assert "WALK" in out.splitlines()[0] and "target +0.600" in out
     rep = json.loads((tmp_path / "eval.json").read_text())
+    verdict = out.splitlines()[0]  # the printed verdict is the measured one (not a substring of both)
+    assert verdict == ("WALKS (docs/training.md, 'walks')" if rep["walks"] else
+                       "DOES NOT WALK: " + "; ".join(rep["failed_checks"]))
+    assert "target +0.600" in out
     assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and 0 <= rep["falls"] <= rep["envs"]
     assert rep["walks"] is (not rep["failed_checks"])
 

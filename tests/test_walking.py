@@ -10,7 +10,6 @@ import pytest
 
 from gaitref import reference
 from gaitref.contacts import touchdowns_and_clearance
-from gaitref.gait import GaitParams
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.walking import WalkCriterion, WalkReport, judge
 
@@ -62,12 +61,6 @@ def test_touchdowns_need_two_samples_in_the_air_and_swings_give_their_peak():
     assert sorted(peaks) == pytest.approx([0.03, 0.03, 0.05, 0.05])
 
 
-@pytest.fixture(scope="module")
-def ref_file(tmp_path_factory, mos):
-    ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
-    return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
-
-
 def _tiny_cfg(iterations: int = 6, eval_interval: int = 2) -> TrainConfig:
     return TrainConfig(env=EnvConfig(num_envs=8, threads=1), iterations=iterations, save_interval=100,
                        eval_interval=eval_interval, eval_envs=2, eval_seconds=0.2,
@@ -83,8 +76,24 @@ def test_evaluations_land_in_progress_csv_every_interval(tmp_path, mos, ref_file
     evaluated = [int(r["iteration"]) for r in rows if r["walks"] != ""]
     assert evaluated == [1, 3, 4]
     assert all(r["walks"] in ("0", "1") and r["eval_vx"] != "" for r in rows if r["walks"] != "")
-    assert not (tmp_path / "run" / "walking.json").exists() or json.loads(
-        (tmp_path / "run" / "walking.json").read_text())["time_to_walk"]["iteration"] in evaluated
+
+
+def test_the_first_confirmed_walk_is_recorded_at_its_evaluation(tmp_path, mos, ref_file, monkeypatch):
+    """Without --until-walks training goes on, and walking.json names the evaluation whose walk was confirmed."""
+    import rl.train as T
+
+    calls = []
+
+    def fake(env, policy, seconds, *, seed=0, **kw):
+        calls.append(seed)
+        return report(walks=len(calls) >= 2)  # iteration 1 does not walk; iteration 3 and its confirmation do
+
+    monkeypatch.setattr(T, "evaluate_walking", fake)
+    T.train(mos, reference.load(ref_file, mos), _tiny_cfg(5, 2), tmp_path / "run")
+    rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
+    assert [int(r["iteration"]) for r in rows if r["walks"] == "1"] == [3, 4]
+    assert len(calls) == 4  # iterations 1, 3 (+ its confirmation) and the last; no second confirmation
+    assert json.loads((tmp_path / "run" / "walking.json").read_text())["time_to_walk"]["iteration"] == 3
 
 
 def test_until_walks_stops_at_the_first_confirmed_walk_and_records_it(tmp_path, mos, ref_file, monkeypatch):
