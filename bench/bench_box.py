@@ -6,10 +6,10 @@ Trains nothing itself: give it a run folder made by (alone on the machine, nothi
     gaitref train lib.npz --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --target 0.3,0,0 --minutes 75 --out box
 
 and it runs up to ``--points`` of the run's checkpoints (spread over training) through the run's default
-60 s command schedule (rl.command_eval.default_schedule: forward, turns, sideways, backward, stop), 16
+60 s command schedule (rl.evaluation.box.default_schedule: forward, turns, sideways, backward, stop), 16
 robots, deterministically, and prints per checkpoint: iteration, samples, training wall time [min],
 time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clearance, and whether it tracks
-by the issue's criterion (rl.command_eval.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
+by the issue's criterion (rl.evaluation.box.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
 rad/s, no falls, the reference's rhythm). The last checkpoint is also evaluated over a 5 x 3 x 5 grid of the
 box (where in the box it fails). With ``--plot-dir`` it writes the tracking curve, the last checkpoint's
 schedule figure and its map.
@@ -35,11 +35,11 @@ def main() -> None:
     import numpy as np
 
     from gaitref.atomic import write_json_atomic
-    from gaitref.library import load_with_robot
-    from rl.command_eval import TrackingCriterion, plot_map, plot_schedule
-    from rl.curves import read_progress
-    from rl.evaluate import evaluate_box
-    from rl.train import checkpoints
+    from gaitref.authoring.library import load_with_robot
+    from rl.evaluation.box import TrackingCriterion, plot_map, plot_schedule
+    from rl.evaluation.policy import evaluate_box
+    from rl.runs.curves import read_progress
+    from rl.training.loop import checkpoints
 
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")

@@ -21,10 +21,10 @@ from pathlib import Path
 
 
 def main() -> None:
-    from gaitref import reference
-    from gaitref.gait import GaitParams
-    from gaitref.playback import check
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.robot import load_robot
+    from gaitref.simulation.playback import check
 
     gaitref_bin = str(Path(sys.executable).with_name("gaitref"))
     cases = [("mos", -0.4), ("mos", 0.15), ("mos", 0.4), ("g1", 0.4)]

@@ -1,4 +1,4 @@
-"""Learning benchmark: time-to-walk on the paper's tasks, MOS, by the walking criterion of rl/walking.py.
+"""Learning benchmark: time-to-walk on the paper's tasks, MOS, by the walking criterion of rl/evaluation/rollout.py.
 
 Each run trains from a reference toward a target with a preset, evaluates the walking criterion
 every ``eval_interval`` iterations, and stops at the first confirmed walk or at the budget. It
@@ -67,7 +67,7 @@ def main() -> None:
     ap.add_argument("--weights", default="ada")
     ap.add_argument("--minutes", type=float, default=None, help="budget per run (default: the task's target)")
     ap.add_argument("--fine-tracking", action="store_true",
-                    help="half of each velocity term's scale on its fine twin (rl.rewards.with_fine_tracking)")
+                    help="half of each velocity term's scale on its fine twin (rl.rewards.terms.with_fine_tracking)")
     ap.add_argument("--no-stop", action="store_true", help="train for the whole budget even after walking")
     ap.add_argument("--ppo", action="append", default=[], metavar="NAME=VALUE",
                     help="override a PPOConfig field of the preset, e.g. --ppo num_learning_epochs=3 (repeatable; "
@@ -81,13 +81,13 @@ def main() -> None:
 
     from dataclasses import replace
 
-    from gaitref import reference
-    from gaitref.gait import GaitParams
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.robot import load_robot
-    from rl.evaluate import evaluate
+    from rl.evaluation.policy import evaluate
     from rl.presets import preset_config
-    from rl.rewards import with_fine_tracking
-    from rl.train import train
+    from rl.rewards.terms import with_fine_tracking
+    from rl.training.loop import train
 
     robot = load_robot(args.robot)
     out = Path(args.out)

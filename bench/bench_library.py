@@ -27,9 +27,9 @@ GRID = "vx=-0.4:0.6:0.1,vy=-0.2:0.2:0.1,wz=-1:1:0.25"
 def main() -> None:
     import numpy as np
 
-    from gaitref import library, reference
+    from gaitref.authoring import library, reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.errors import GaitrefError
-    from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
 
     robot = load_robot("mos")

@@ -29,10 +29,10 @@ DURATION, VX = 10.0, 0.4
 
 
 def gaitref_in_process(robot_name: str, repeats: int = 5) -> tuple[float, float, int]:
-    from gaitref.gait import GaitParams
-    from gaitref.ik import solve_path
-    from gaitref.keyframes import interpolate, plan_keyframes
-    from gaitref.reference import make_reference
+    from gaitref.authoring.gait import GaitParams
+    from gaitref.authoring.ik import solve_path
+    from gaitref.authoring.keyframes import interpolate, plan_keyframes
+    from gaitref.authoring.reference import make_reference
     from gaitref.robot import load_robot
 
     r = load_robot(robot_name)
@@ -69,7 +69,7 @@ def main() -> None:
     gaitref_bin = str(Path(sys.executable).with_name("gaitref"))
     rows = []
     for name in args.robots.split(","):
-        from gaitref.gait import GaitParams
+        from gaitref.authoring.gait import GaitParams
         from gaitref.robot import load_robot_spec
 
         g = GaitParams.for_robot(load_robot_spec(name).gait_defaults)

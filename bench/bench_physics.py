@@ -81,13 +81,13 @@ def main() -> None:
                     "own scene is always measured)")
     args = ap.parse_args()
 
-    import rl.env as env_module
-    from gaitref import reference
+    import rl.env.mimic as env_module
+    from gaitref.authoring import reference
     from gaitref.robot import load_robot
     from rl.config import RandomizationConfig, TrainConfig
-    from rl.evaluate import load_policy, run_physics
-    from rl.train import load_run_config
-    from rl.walking import evaluate_walking
+    from rl.evaluation.policy import load_policy, run_physics
+    from rl.evaluation.rollout import evaluate_walking
+    from rl.training.loop import load_run_config
 
     robot = load_robot("mos")
     ref = reference.load(args.ref, robot)

@@ -29,10 +29,10 @@ def _row(v: float, r) -> dict:  # noqa: ANN001
 
 
 def measure(run: Path, envs: int, seconds: float) -> dict:
-    from gaitref import player
+    from gaitref.deploy import player
     from gaitref.robot import load_robot
-    from rl.randomization import robust_randomization
-    from rl.robustness import (
+    from rl.env.randomization import robust_randomization
+    from rl.evaluation.robustness import (
         PolicyUnderTest,
         contiguous_range,
         friction_sweep,

@@ -54,12 +54,12 @@ def main() -> None:
 
     from dataclasses import replace
 
-    from gaitref import reference
-    from gaitref.gait import GaitParams
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.robot import load_robot
-    from rl.env import MimicEnv
+    from rl.env.mimic import MimicEnv
     from rl.presets import preset_config
-    from rl.train import train
+    from rl.training.loop import train
 
     r = load_robot("mos")
     ref = reference.make_reference(r, GaitParams.for_robot(r.spec.gait_defaults, vx=0.4, cycles=4))
@@ -83,7 +83,7 @@ def main() -> None:
     bare = n * K / (time.perf_counter() - t0)
 
     # the cost of leg self-collision: the same batch with the legs colliding with the floor only
-    from gaitref.scene import COLLISION_BITS
+    from gaitref.simulation.scene import COLLISION_BITS
 
     m_free = env.model.__copy__()
     body = COLLISION_BITS["body"]

@@ -5,7 +5,7 @@
 Everything the loop needs comes from two files a training run exports: ``policy.onnx`` (the
 network, observation normalisation included) and ``policy.json`` (joint order, nominal posture,
 action scale and offset, the reference cycle, the observation layout). It imports neither torch
-nor gaitref's training code: only numpy, ONNX Runtime (inside ``gaitref.player.PolicyController``)
+nor gaitref's training code: only numpy, ONNX Runtime (inside ``gaitref.deploy.player.PolicyController``)
 and, for the stand-in robot below, MuJoCo.
 
 To run it on hardware, replace :class:`SimulatedRobot` with a class that has the same three
@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitref.player import PolicyController, Sensors, parse_command, policy_files, read_policy_info
+from gaitref.deploy.player import PolicyController, Sensors, parse_command, policy_files, read_policy_info
 
 #: Stop (and go limp) when the base tilts more than this from upright [rad].
 MAX_TILT_RAD = 1.0
@@ -45,9 +45,9 @@ class SimulatedRobot:
     def __init__(self, robot_name: str, info) -> None:  # noqa: ANN001
         import mujoco
 
-        from gaitref.player import SIM_TO_SIM_PHYSICS, start_state
+        from gaitref.deploy.player import SIM_TO_SIM_PHYSICS, start_state
         from gaitref.robot import load_robot
-        from gaitref.scene import SceneIndex, build_model
+        from gaitref.simulation.scene import SceneIndex, build_model
 
         robot = load_robot(robot_name)
         self._mujoco = mujoco

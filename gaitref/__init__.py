@@ -3,9 +3,9 @@
 Public API (heavy modules load on first use):
 
 - :func:`gaitref.robot.load_robot` -- a robot from a built-in name or a URDF + spec.
-- :class:`gaitref.gait.GaitParams` -- the command and the shape of a reference.
-- :func:`gaitref.reference.make_reference`, :func:`gaitref.reference.save`,
-  :func:`gaitref.reference.load` -- author, write and read reference files.
+- :class:`gaitref.authoring.gait.GaitParams` -- the command and the shape of a reference.
+- :func:`gaitref.authoring.reference.make_reference`, :func:`gaitref.authoring.reference.save`,
+  :func:`gaitref.authoring.reference.load` -- author, write and read reference files.
 - :mod:`gaitref.errors` -- the exception hierarchy.
 """
 

@@ -8,13 +8,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gaitref.atomic import atomic_output
-from gaitref.keyframes import APEX, BODY, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN
+from gaitref.authoring.keyframes import APEX, BODY, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from gaitref.library import GaitLibrary
-    from gaitref.reference import Reference
+    from gaitref.authoring.library import GaitLibrary
+    from gaitref.authoring.reference import Reference
 
 COLORS = {BODY: "tab:red", LEFT: "tab:blue", RIGHT: "tab:green"}
 MARKERS = {LIFT_OFF: "^", APEX: "o", TOUCH_DOWN: "v"}
@@ -83,9 +83,9 @@ def phase_average(x: np.ndarray, phase: np.ndarray, bins: int = 50) -> np.ndarra
 def plot_check(ref: Reference, runs: dict[str, object], fall_height: float, out: str | Path) -> Path:
     """Base height, forward progress vs the reference, and tracking error over time, falls marked.
 
-    ``runs`` maps a label ("reference", "control") to a :class:`gaitref.playback.Trace`.
+    ``runs`` maps a label ("reference", "control") to a :class:`gaitref.simulation.playback.Trace`.
     """
-    from gaitref.playback import reference_base_pose
+    from gaitref.simulation.playback import reference_base_pose
 
     plt = _pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)

@@ -2,7 +2,7 @@
 
 The spec names what the toolkit needs (base link, sole frames, leg joints, imitated joints,
 nominal posture, fall height, PD gains and joint dynamics, gait defaults). The URDF is the
-one source of kinematics, inertia and limits; :mod:`gaitref.scene` builds the MuJoCo model
+one source of kinematics, inertia and limits; :mod:`gaitref.simulation.scene` builds the MuJoCo model
 from the same files.
 
 Built-in robots: ``mos`` (the paper's 20-DoF humanoid, ``robots/mos``) and ``g1`` (Unitree G1
@@ -364,7 +364,7 @@ class Robot:
         try:
             with _captured_stderr():  # urdfdom prints its parse errors itself
                 if any(spec.base_rpy):  # the base link re-expressed in gaitref's base frame (x forward, z up)
-                    from gaitref.urdf_base import reoriented_urdf_text
+                    from gaitref.urdf import reoriented_urdf_text
 
                     model = pin.buildModelFromXML(reoriented_urdf_text(spec.urdf_path, spec.base_link, spec.base_rpy),
                                                   pin.JointModelFreeFlyer())

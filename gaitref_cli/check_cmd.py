@@ -1,4 +1,4 @@
-"""``gaitref check``: open-loop physics playback of a reference (see :mod:`gaitref.playback`)."""
+"""``gaitref check``: open-loop physics playback of a reference (see :mod:`gaitref.simulation.playback`)."""
 
 from __future__ import annotations
 
@@ -52,11 +52,12 @@ def check(
     """
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first import of mujoco
-    from gaitref import plotting, reference
+    from gaitref import plotting
     from gaitref.atomic import FIGURE_SUFFIXES, check_writable, write_json_atomic
+    from gaitref.authoring import reference
     from gaitref.errors import GaitrefError
-    from gaitref.playback import MAX_CHECK_S, check_duration
-    from gaitref.playback import check as run_check
+    from gaitref.simulation.playback import MAX_CHECK_S, check_duration
+    from gaitref.simulation.playback import check as run_check
     from gaitref_cli.reference_cmds import print_summary
 
     for out, suffixes in ((json_out, None), (plot, FIGURE_SUFFIXES), (video, (".mp4",))):
@@ -74,8 +75,8 @@ def check(
         duration = check_duration(cycles * ref.gait.cycle_period)
     recorder = None
     if video is not None:
-        from gaitref.scene import build_model
-        from gaitref.video import VideoRecorder
+        from gaitref.simulation.scene import build_model
+        from gaitref.simulation.video import VideoRecorder
 
         recorder = VideoRecorder(build_model(r), video, ref.dt)
     report, tr, ctrl = run_check(r, ref, duration, frame_callback=recorder)

@@ -1,4 +1,4 @@
-"""``gaitref play``: an exported ONNX policy in a plain single-robot loop (see :mod:`gaitref.player`).
+"""``gaitref play``: an exported ONNX policy in a plain single-robot loop (see :mod:`gaitref.deploy.player`).
 
 Imports neither torch nor the training code: what runs here is what a robot would run.
 """
@@ -57,8 +57,8 @@ def play(
         raise GaitrefError("--viewer needs a display (DISPLAY is not set): use --video out.mp4")
     if video is not None or not use_viewer:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    from gaitref import player
     from gaitref.atomic import check_writable
+    from gaitref.deploy import player
     from gaitref.robot import BUILTIN_ROBOTS, load_robot
 
     onnx_path, meta_path = player.policy_files(policy)
@@ -79,7 +79,7 @@ def play(
 
     recorder, viewer_handle, callback = None, None, None
     if video is not None:
-        from gaitref.video import VideoRecorder
+        from gaitref.simulation.video import VideoRecorder
 
         def callback(m, d, k):  # noqa: ANN001
             nonlocal recorder

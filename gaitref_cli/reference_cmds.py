@@ -44,17 +44,17 @@ def make(
     cycles: Annotated[int, typer.Option(help="Gait cycles (two steps each); the first step is a half step.")] = 10,
 ) -> None:
     """Make a casual gait reference: keyframes, quintic Bezier splines, Pinocchio IK (or a library with --grid)."""
-    from gaitref import reference
     from gaitref.atomic import check_writable
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.errors import GaitrefError
-    from gaitref.gait import GaitParams
     from gaitref.robot import load_robot
 
     check_writable(out, (".npz",))
     if grid is not None:
         if any(v is not None for v in (vx, vy, wz)):
             raise GaitrefError("--grid gives the commands: leave out --vx, --vy and --wz")
-        from gaitref import library
+        from gaitref.authoring import library
 
         axes = library.parse_grid(grid)
         r = load_robot(robot)
@@ -92,7 +92,7 @@ def make(
 
 def info(path: Annotated[Path, typer.Argument(help="Reference or gait library file (.npz).")]) -> None:
     """Print the summary of an existing reference or gait library file (validates it first)."""
-    from gaitref import library, reference
+    from gaitref.authoring import library, reference
 
     if library.is_library(path):
         lib = library.load(path)
@@ -110,11 +110,12 @@ def plot(
 ) -> None:
     """Plot a reference (body and feet in the sagittal x-z plane with their critical frames, and joint angles),
     or a gait library (its reachable grid points, one panel per yaw rate)."""
-    from gaitref import plotting, reference
+    from gaitref import plotting
     from gaitref.atomic import FIGURE_SUFFIXES, check_writable
+    from gaitref.authoring import reference
 
     check_writable(out, FIGURE_SUFFIXES)
-    from gaitref import library
+    from gaitref.authoring import library
 
     if library.is_library(path):
         plotting.plot_library(library.load(path), out)

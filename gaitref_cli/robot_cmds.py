@@ -24,7 +24,7 @@ def check(
     """
     from gaitref.atomic import check_writable, write_json_atomic
     from gaitref.errors import CheckFailed
-    from gaitref.robot_check import check_robot
+    from gaitref.onboarding.check import check_robot
     from gaitref_cli.reference_cmds import print_summary
 
     if json_out is not None:
@@ -73,7 +73,7 @@ def init(
     """Write a first spec for URDF (legs, soles, nominal posture, gains, fall height), commented."""
     from gaitref.atomic import check_writable, write_text_atomic
     from gaitref.errors import GaitrefError
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     check_writable(out, (".toml",))
     if out.exists() and not force:

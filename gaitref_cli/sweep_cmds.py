@@ -1,4 +1,4 @@
-"""``gaitref sweep run|status|report``: grids of training runs (rl.sweep) and their report (rl.sweep_report)."""
+"""``gaitref sweep run|status|report``: grids of training runs (rl.sweeps.sweep) and their report (rl.sweeps.report)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def run(
 ) -> None:
     """Train every run of a sweep (one after another here, or on Ray), each into SWEEP/runs/<name>/, and
     evaluate each final policy; finished runs are skipped, an interrupted one resumes."""
-    from rl.sweep import read_sweep, run_sweep
+    from rl.sweeps.sweep import read_sweep, run_sweep
 
     s = read_sweep(spec)
     print(f"sweep {spec}: {len(s.runs)} runs of {s.samples} samples each ({s.preset} preset) into {out}", flush=True)
@@ -58,7 +58,7 @@ def run(
         else:
             progress.console.print(f"gaitref: {text}")
 
-    from rl.train import Interrupted
+    from rl.training.loop import Interrupted
 
     try:
         with progress:
@@ -76,8 +76,8 @@ def run(
 @sweep_app.command("status")
 def status(sweep: Annotated[Path, typer.Argument(metavar="SWEEP", help="Sweep folder.")]) -> None:
     """List the runs of a sweep folder and their state (done, trained, partial, new)."""
-    from rl.sweep import SweepError, read_sweep
-    from rl.sweep import status as run_status
+    from rl.sweeps.sweep import SweepError, read_sweep
+    from rl.sweeps.sweep import status as run_status
 
     if not (sweep / "sweep.toml").is_file():
         raise SweepError(f"{sweep} is not a sweep folder (no sweep.toml)")
@@ -100,7 +100,7 @@ def report(
 
     if filmstrips:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    from rl.sweep_report import write_report
+    from rl.sweeps.report import write_report
 
     for path in write_report(sweep, out, filmstrips=filmstrips):
         print(f"wrote {path}")

@@ -40,7 +40,7 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
 
 def _read_randomization(path: Path):  # noqa: ANN202
     from gaitref.validate import read_toml
-    from rl.randomization import RandomizationConfig
+    from rl.env.randomization import RandomizationConfig
 
     return RandomizationConfig.from_dict(read_toml(path, GaitrefError, "randomization file"))
 
@@ -95,7 +95,7 @@ def train(
                                                   "and robust: on where the CPU has bf16 instructions).")
                     ] = None,
     symmetry: Annotated[
-        bool | None, typer.Option(help="Left/right mirror augmentation of the PPO batches (rl/symmetry.py). "
+        bool | None, typer.Option(help="Left/right mirror augmentation of the PPO batches (rl/env/symmetry.py). "
                                        "Default: the preset's (off).")
     ] = None,
     entropy_coef: Annotated[
@@ -103,13 +103,13 @@ def train(
     ] = None,
     cadence: Annotated[
         str | None, typer.Option(help="Rhythm imitated: 'reference' (the reference's own, the paper) or 'target' "
-                                      "(re-made with up to 25 % quicker steps for a faster target, rl/cadence.py). "
+                                      "(re-made with up to 25 % quicker steps for a faster target, rl/env/cadence.py). "
                                       "Default: the preset's (paper: reference; default, robust: target).")
     ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
                                   help="Command the training robots a velocity moving from the reference's to the "
-                                       "target as they track it (rl/curriculum.py; for a target far from the "
+                                       "target as they track it (rl/env/curriculum.py; for a target far from the "
                                        "reference, e.g. the other way). Default: off in every preset.")
     ] = None,
     curriculum_lead: Annotated[
@@ -124,7 +124,7 @@ def train(
     ] = None,
     rewards: Annotated[
         Path | None, typer.Option(help="TOML file of reward scales, tables [imitation], [performance], "
-                                       "[regularization], [other] of term = scale (rl/rewards.py); each table "
+                                       "[regularization], [other] of term = scale (rl/rewards/terms.py); each table "
                                        "given replaces the preset's group.")
     ] = None,
     out: Annotated[
@@ -139,8 +139,8 @@ def train(
     from gaitref.atomic import check_creatable_folder
     from rl.config import TrainConfig
     from rl.presets import TrainOptions, build_config
-    from rl.train import check_minutes, load_run_config
-    from rl.weights import parse_weighting
+    from rl.rewards.weights import parse_weighting
+    from rl.training.loop import check_minutes, load_run_config
 
     if resume is not None:  # every option is validated before any work starts
         saved = load_run_config(resume)
@@ -148,7 +148,7 @@ def train(
         run = resume
     else:
         dims = _parse_hidden(hidden) if hidden is not None else None
-        from gaitref.library import is_library
+        from gaitref.authoring.library import is_library
 
         if ref_path.is_file() and is_library(ref_path) != (commands is not None):
             raise GaitrefError(f"{ref_path} is a gait library: pass --commands (the box of commands to learn)"
@@ -157,7 +157,7 @@ def train(
                                "reference")
         box = None
         if commands is not None:
-            from rl.commands import parse_box
+            from rl.env.commands import parse_box
 
             box = parse_box(commands)
         cfg = build_config(preset, TrainOptions(
@@ -173,7 +173,7 @@ def train(
             raise GaitrefError(f"run folder {run} exists and is not empty: choose another --out or --resume it")
         check_creatable_folder(run, what="run folder")
     check_minutes(minutes)
-    from gaitref import library
+    from gaitref.authoring import library
 
     ref, r = library.load_with_robot(ref_path, robot)
     if isinstance(ref, library.GaitLibrary) != (cfg.env.commands is not None):
@@ -181,7 +181,7 @@ def train(
                            if isinstance(ref, library.GaitLibrary) else
                            "--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a reference")
     if isinstance(ref, library.GaitLibrary):
-        from rl.commands import check_box
+        from rl.env.commands import check_box
 
         note = check_box(cfg.env.commands, ref)
         if note:
@@ -195,7 +195,7 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
                   until_walks: bool) -> None:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from rl.train import train
+    from rl.training.loop import train
 
     progress = Progress(
         TextColumn("it {task.fields[it]:>5}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
@@ -227,7 +227,7 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
     print(f"training ({cfg.preset} preset, {cfg.env.weighting}, {what}) with "
           f"{cfg.env.num_envs} envs x {cfg.ppo.num_steps_per_env} steps per iteration into {run}; stops after "
           f"{' or '.join(stops)}", flush=True)
-    with progress:  # Ctrl-C: rl.train.Interrupted, which main() reports with exit code 130
+    with progress:  # Ctrl-C: rl.training.loop.Interrupted, which main() reports with exit code 130
         train(r, ref, cfg, run, resume=resume, reference_path=ref_path, on_iteration=on_iteration,
               notify=lambda text: print(f"gaitref: {text}", file=sys.stderr, flush=True), minutes=minutes,
               until_walks=until_walks)
@@ -242,7 +242,7 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
 
 
 def print_walk_report(title: str, rep: Any) -> None:
-    """The figures of a :class:`rl.walking.WalkReport`, verdict first."""
+    """The figures of a :class:`rl.evaluation.rollout.WalkReport`, verdict first."""
     from gaitref_cli.reference_cmds import print_summary
 
     t, a = rep.target, rep.achieved
@@ -295,9 +295,9 @@ def evaluate(
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")
     from gaitref.atomic import check_writable
-    from rl.evaluate import check_seconds
-    from rl.evaluate import evaluate as run_eval
-    from rl.train import load_run_config
+    from rl.evaluation.policy import check_seconds
+    from rl.evaluation.policy import evaluate as run_eval
+    from rl.training.loop import load_run_config
 
     check_seconds(seconds)
     if not 1 <= envs <= 1024:
@@ -315,7 +315,7 @@ def evaluate(
             check_writable(o, suffixes)
     if (side_by_side or frame is not None) and video is None:
         raise GaitrefError("--side-by-side and --frame go with --video")
-    from gaitref import library
+    from gaitref.authoring import library
 
     ref, r = library.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
@@ -325,7 +325,7 @@ def evaluate(
     if video is not None:
         import mujoco
 
-        from gaitref.video import VideoRecorder
+        from gaitref.simulation.video import VideoRecorder
 
         def cb(env, k):  # noqa: ANN001
             nonlocal recorder
@@ -341,7 +341,7 @@ def evaluate(
                            "(gaitref play --schedule plays any schedule with it)")
     segments = None
     if schedule is not None:
-        from gaitref.player import read_schedule
+        from gaitref.deploy.player import read_schedule
 
         segments = read_schedule(schedule)
     rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=cb)
@@ -354,14 +354,14 @@ def evaluate(
 
         write_json_atomic(json_out, result)
     if recorder is not None:
-        from gaitref.video import side_by_side as join
-        from gaitref.video import write_video
+        from gaitref.simulation.video import side_by_side as join
+        from gaitref.simulation.video import write_video
 
         frames = recorder.finish()
         if side_by_side:
-            from gaitref.playback import play
-            from gaitref.scene import build_model
-            from gaitref.video import VideoRecorder
+            from gaitref.simulation.playback import play
+            from gaitref.simulation.scene import build_model
+            from gaitref.simulation.video import VideoRecorder
 
             left = VideoRecorder(build_model(r), video, ref.dt)
             play(r, ref, seconds, frame_callback=left)
@@ -382,7 +382,7 @@ def _last_evaluation(run: Path) -> str:
     """``"; the last evaluation (iteration N) walks"`` (or ``does not walk``) from progress.csv, or ``""``."""
     import math
 
-    from rl.curves import read_progress
+    from rl.runs.curves import read_progress
 
     try:
         p = read_progress(run)
@@ -398,8 +398,8 @@ def _last_evaluation(run: Path) -> str:
 def _eval_box(r: Any, lib: Any, run: Path, segments: list | None, envs: int, plot: Path | None,
               map_out: Path | None) -> dict[str, Any]:
     """Schedule (and map) evaluation of a command-box run: prints the table, writes the figures."""
-    from rl.command_eval import plot_map, plot_schedule
-    from rl.evaluate import evaluate_box
+    from rl.evaluation.box import plot_map, plot_schedule
+    from rl.evaluation.policy import evaluate_box
 
     sched, grid = evaluate_box(r, lib, run, segments, envs=envs, map_counts=(5, 3, 5) if map_out else None)
     e = sched.mean_abs_error
@@ -427,7 +427,7 @@ def plot_run(
 ) -> None:
     """Learning curves (Performance, Imitation, mean w^P, episode length, gait); several runs overlaid."""
     from gaitref.atomic import FIGURE_SUFFIXES, check_writable
-    from rl.curves import plot_runs
+    from rl.runs.curves import plot_runs
 
     check_writable(out, FIGURE_SUFFIXES)
     plot_runs(runs, out)

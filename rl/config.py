@@ -11,12 +11,12 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from gaitref.errors import ConfigError
-from gaitref.scene import SOLVERS
+from gaitref.simulation.scene import SOLVERS
 from gaitref.validate import is_number, number_problem
-from rl.cadence import CADENCES
-from rl.curriculum import MAX_LEAD
-from rl.randomization import RandomizationConfig
-from rl.rewards import RewardConfig, paper_rewards
+from rl.env.cadence import CADENCES
+from rl.env.curriculum import MAX_LEAD
+from rl.env.randomization import RandomizationConfig
+from rl.rewards.terms import RewardConfig, paper_rewards
 
 #: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
 MAX_ENVS = 65_536
@@ -70,7 +70,7 @@ class EnvConfig:
         weighting: imitation/performance weighting (``ada``, ``dm0.2`` ... ``ni``, ``dm:<w>``).
         action_scale: joint target offset from the nominal posture per unit action [rad].
         solver_iterations: MuJoCo constraint-solver iterations (the check uses 10).
-        solver: MuJoCo's constraint solver in training (``gaitref.scene.SOLVERS``; the check uses Newton).
+        solver: MuJoCo's constraint solver in training (``gaitref.simulation.scene.SOLVERS``; the check uses Newton).
         threads: MuJoCo batch threads (0: one per CPU).
         rewards: reward terms and scales per group (default: the paper's Table 3).
         random_initial_episode_length: start the first episodes at random lengths so that time-outs
@@ -80,15 +80,15 @@ class EnvConfig:
             policy learns a residual on top of the casual reference).
         randomization: domain randomisation (physics, latency, noise, pushes); default: none.
         commands: with a gait library: the box of commands ((lo, hi) of vx [m/s], vy [m/s], wz [rad/s])
-            each environment samples from (:mod:`rl.commands`); ``target`` is then the command of the
+            each environment samples from (:mod:`rl.env.commands`); ``target`` is then the command of the
             periodic walking evaluation. None: one reference, one command (``target``).
         command_resample_s: with ``commands``: each environment draws a new command this often [s].
         zero_command_fraction: with ``commands``: share of draws that are (0, 0, 0).
         cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
             (a reference made for a slower walk re-made with quicker steps for a faster target,
-            :mod:`rl.cadence`; single references only).
+            :mod:`rl.env.cadence`; single references only).
         target_curriculum: command the training environments a point moving from the reference's
-            velocity to ``target`` as the robots track it (:mod:`rl.curriculum`; single references
+            velocity to ``target`` as the robots track it (:mod:`rl.env.curriculum`; single references
             only; the walking evaluation always commands ``target``). Off in every preset.
         target_curriculum_lead: with ``target_curriculum``: how far the command may lead the
             achieved velocity [m/s, rad/s] and still advance; 0: the walking criterion's tolerances.
@@ -121,7 +121,7 @@ class EnvConfig:
         target = self.target
         if not isinstance(target, tuple) or len(target) != 3 or not all(is_number(v) for v in target):
             raise ConfigError(f"target must be three numbers vx, vy, wz (got {target!r})")
-        from rl.weights import parse_weighting
+        from rl.rewards.weights import parse_weighting
 
         if not isinstance(self.weighting, str):
             raise ConfigError(f"weighting must be a name (got {self.weighting!r})")
@@ -184,7 +184,7 @@ class PPOConfig:
     critic_hidden: tuple[int, ...] = (256, 128, 64)
     activation: str = "elu"
     mixed_precision: bool = False  # bf16 autocast in the PPO update
-    symmetry: bool = False  # left/right mirror augmentation of every mini-batch (rsl-rl's Symmetry, rl/symmetry.py)
+    symmetry: bool = False  # left/right mirror augmentation of every mini-batch (rsl-rl's Symmetry, rl/env/symmetry.py)
 
     def __post_init__(self) -> None:
         _raise_first(
@@ -284,7 +284,7 @@ class TrainConfig:
                 "learning_rate": p.learning_rate, "max_grad_norm": p.max_grad_norm, "schedule": p.schedule,
                 "desired_kl": p.desired_kl, "use_mixed_precision": p.mixed_precision,
                 **({"symmetry_cfg": {"use_data_augmentation": True, "use_mirror_loss": False,
-                                     "data_augmentation_func": "rl.symmetry:mirror_batch"}} if p.symmetry else {}),
+                                     "data_augmentation_func": "rl.env.symmetry:mirror_batch"}} if p.symmetry else {}),
             },
             "actor": {
                 "class_name": "MLPModel", "hidden_dims": list(p.actor_hidden), "activation": p.activation,

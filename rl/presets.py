@@ -15,8 +15,8 @@ from typing import Any
 
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.randomization import RandomizationConfig, robust_randomization
-from rl.rewards import default_rewards, with_fine_tracking
+from rl.env.randomization import RandomizationConfig, robust_randomization
+from rl.rewards.terms import default_rewards, with_fine_tracking
 
 
 def cpu_has_native_bf16() -> bool:
@@ -38,7 +38,7 @@ def paper_config() -> TrainConfig:
 
 def default_config() -> TrainConfig:
     """The shipped default: the paper's reward plus the reference's rhythm (quickened for a target faster
-    than the reference, :mod:`rl.cadence`), residual actions, PPO settings for a CPU (a KL target of 0.03 for
+    than the reference, :mod:`rl.env.cadence`), residual actions, PPO settings for a CPU (a KL target of 0.03 for
     the adaptive learning rate, a bf16 update where the CPU computes bf16 natively), and MuJoCo's PGS solver
     in training (the same gait as Newton's on this scene, cheaper per step; ``bench/bench_physics.py``)."""
     return TrainConfig(
@@ -51,7 +51,7 @@ def default_config() -> TrainConfig:
 
 
 def robust_config() -> TrainConfig:
-    """The default plus domain randomisation (:func:`rl.randomization.robust_randomization`):
+    """The default plus domain randomisation (:func:`rl.env.randomization.robust_randomization`):
     friction, masses, gains, latency, observation noise and pushes (``docs/robustness.md``)."""
     base = default_config()
     return replace(base, env=replace(base.env, randomization=robust_randomization()), preset="robust")
@@ -59,7 +59,7 @@ def robust_config() -> TrainConfig:
 
 def on_command_box(cfg: TrainConfig) -> TrainConfig:
     """``cfg`` (its ``env.commands`` set: training on a gait library) with, except under the paper
-    preset, half of the velocity terms' scales on their fine twins (:func:`rl.rewards.with_fine_tracking`;
+    preset, half of the velocity terms' scales on their fine twins (:func:`rl.rewards.terms.with_fine_tracking`;
     measured in ``docs/parameterized.md``)."""
     if cfg.env.commands is None:
         raise ConfigError("on_command_box needs a config with a command box (env.commands)")

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from gaitref.gait import GaitParams
+from gaitref.authoring.gait import GaitParams
 from gaitref.robot import Robot, load_robot
 
 
@@ -28,7 +28,7 @@ def g1() -> Robot:
 @pytest.fixture(scope="session")
 def mos_ref_04(mos):
     """The paper's vx = 0.4 m/s reference on MOS (4 cycles)."""
-    from gaitref.reference import make_reference
+    from gaitref.authoring.reference import make_reference
 
     return make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=4))
 
@@ -36,7 +36,7 @@ def mos_ref_04(mos):
 @pytest.fixture(scope="session")
 def ref_file(tmp_path_factory, mos) -> Path:
     """The vx = 0.4 m/s reference on MOS (3 cycles), saved once; tests only read it."""
-    from gaitref import reference
+    from gaitref.authoring import reference
 
     ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
     return reference.save(ref, tmp_path_factory.mktemp("ref") / "ref.npz")
@@ -47,16 +47,16 @@ class TinyRun:
     """A finished default-preset run of 3 iterations (checkpoints 0, 1, 2) on :func:`ref_file`."""
 
     path: Path
-    ref: Any  # the gaitref.reference.Reference it was trained on
+    ref: Any  # the gaitref.authoring.reference.Reference it was trained on
     cfg: Any  # its rl.config.TrainConfig
 
 
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory, mos, ref_file) -> TinyRun:
     """8 robots x 4 steps, 8-8 networks, a 0.2 s evaluation of 2 robots; made once, read by many tests."""
-    from gaitref import reference
+    from gaitref.authoring import reference
     from rl.presets import default_config
-    from rl.train import train
+    from rl.training.loop import train
 
     cfg = default_config()
     cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 
 from gaitref.robot import Robot
-from gaitref.scene import SceneIndex, build_model, place_on_floor, set_state
+from gaitref.simulation.scene import SceneIndex, build_model, place_on_floor, set_state
 
 
 def standing(robot: Robot, *, on_floor: bool = True) -> tuple[mujoco.MjModel, mujoco.MjData, SceneIndex]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitref.bezier import QuinticSpline, hermite_to_bezier
+from gaitref.authoring.bezier import QuinticSpline, hermite_to_bezier
 
 
 def _random_spline(seed: int, d: int = 3) -> tuple[QuinticSpline, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -1,4 +1,4 @@
-"""The imitated rhythm (rl.cadence): a reference quickened for a faster target, same steps, and the
+"""The imitated rhythm (rl.env.cadence): a reference quickened for a faster target, same steps, and the
 walking criterion still measured against the reference as given."""
 
 from __future__ import annotations
@@ -9,11 +9,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.reference import retimed
 from gaitref.errors import ConfigError
-from gaitref.gait import GaitParams
-from gaitref.reference import retimed
-from rl.cadence import MAX_CADENCE_RATIO, cadence_ratio, reference_for_target, retimed_step_period
 from rl.config import EnvConfig, TrainConfig
+from rl.env.cadence import MAX_CADENCE_RATIO, cadence_ratio, reference_for_target, retimed_step_period
 from rl.presets import preset_config
 
 REF_04 = GaitParams(vx=0.4)
@@ -92,7 +92,7 @@ def test_cadence_is_a_checked_and_saved_setting_of_the_default_preset():
 
 
 def test_env_imitates_the_quickened_cycle_but_judges_against_the_given_reference(mos, mos_ref_04):
-    from rl.env import MimicEnv
+    from rl.env.mimic import MimicEnv
 
     cfg = preset_config("default").env
     fast = MimicEnv(mos, mos_ref_04, replace(cfg, num_envs=2, target=(0.6, 0.0, 0.0)))
@@ -108,7 +108,7 @@ def test_env_imitates_the_quickened_cycle_but_judges_against_the_given_reference
 
 
 def test_cli_rejects_an_unknown_cadence_in_one_line_before_any_run_folder(cli, mos_ref_04, tmp_path):
-    from gaitref import reference
+    from gaitref.authoring import reference
 
     ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
     code, _out, err = cli(["train", ref, "--target", "0.6,0,0", "--cadence", "fast", "--out", tmp_path / "run"])

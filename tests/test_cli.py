@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from gaitref import reference
+from gaitref.authoring import reference
 
 
 def test_make_writes_a_valid_reference_and_prints_a_summary(tmp_path, cli, mos):

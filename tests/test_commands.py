@@ -1,4 +1,4 @@
-"""Command-box training (rl.commands, the env on a gait library, rl.command_eval, `train --commands`)."""
+"""Command-box training (rl.env.commands, the env on a gait library, rl.evaluation.box, `train --commands`)."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import library as L
+from gaitref.authoring import library as L
 from gaitref.errors import ConfigError
-from rl.commands import CommandBox, check_box, parse_box
 from rl.config import EnvConfig
-from rl.env import MimicEnv
+from rl.env.commands import CommandBox, check_box, parse_box
+from rl.env.mimic import MimicEnv
 
 BOX = ((-0.2, 0.2), (-0.1, 0.1), (-0.5, 0.5))
 
@@ -121,8 +121,8 @@ def test_a_library_needs_a_box_and_a_box_needs_a_library(mos, lib, mos_ref_04):
 
 
 def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
-    from gaitref.player import Segment
-    from rl.command_eval import command_grid, evaluate_map, evaluate_schedule
+    from gaitref.deploy.player import Segment
+    from rl.evaluation.box import command_grid, evaluate_map, evaluate_schedule
 
     env = box_env(mos, lib, n=4)
     env = MimicEnv(mos, lib, replace(env.cfg, episode_s=3.0), seed=0)
@@ -146,7 +146,7 @@ def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
 
 @pytest.mark.slow
 def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_04, cli):
-    from gaitref import reference
+    from gaitref.authoring import reference
 
     run = tmp_path / "run"
     tiny = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--iterations", "2"]
@@ -198,11 +198,11 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
 def _evaluates_a_chosen_checkpoint(run, tmp_path):
     """bench/bench_box.py's path: evaluate_box on one checkpoint of the run, not the newest; a file that is not a
     checkpoint of it is a GaitrefError naming it."""
+    from gaitref.authoring.library import load_with_robot
+    from gaitref.deploy.player import Segment
     from gaitref.errors import GaitrefError
-    from gaitref.library import load_with_robot
-    from gaitref.player import Segment
-    from rl.evaluate import evaluate_box
-    from rl.train import checkpoints
+    from rl.evaluation.policy import evaluate_box
+    from rl.training.loop import checkpoints
 
     lib, robot = load_with_robot(run / "library.npz")
     found = checkpoints(run)
@@ -222,7 +222,7 @@ def test_a_command_box_adds_fine_tracking_except_under_the_paper_preset():
 
     from gaitref.errors import ConfigError
     from rl.presets import on_command_box, preset_config
-    from rl.rewards import paper_rewards
+    from rl.rewards.terms import paper_rewards
 
     def boxed(name):
         base = preset_config(name)

@@ -8,11 +8,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gaitref import reference
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ConfigError
-from gaitref.gait import GaitParams
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.curriculum import TargetCurriculum
+from rl.env.curriculum import TargetCurriculum
 
 
 def test_commands_run_from_the_reference_velocity_to_the_target():
@@ -68,8 +68,8 @@ def test_the_curriculum_needs_one_reference():
 def test_training_commands_the_curriculum_and_the_evaluation_the_target(tmp_path, mos, monkeypatch):
     """Iteration 0 commands the reference's velocity; a tracked iteration moves the next one's command one
     increment (5 %) of the way on; the periodic evaluation commands the target throughout; a resume goes on."""
-    import rl.curriculum as C
-    import rl.train as T
+    import rl.env.curriculum as C
+    import rl.training.loop as T
 
     ref = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=-0.2, cycles=3))
     tracked = iter([False, True, True, True])
@@ -97,7 +97,7 @@ def test_training_commands_the_curriculum_and_the_evaluation_the_target(tmp_path
 
 
 def test_without_the_curriculum_progress_has_no_curriculum_columns():
-    from rl.train import CURRICULUM_COLUMNS, progress_columns
+    from rl.training.loop import CURRICULUM_COLUMNS, progress_columns
 
     assert not set(CURRICULUM_COLUMNS) & set(progress_columns(TrainConfig()))
     on = replace(TrainConfig(), env=EnvConfig(target_curriculum=True))
@@ -105,12 +105,12 @@ def test_without_the_curriculum_progress_has_no_curriculum_columns():
 
 
 def test_the_fine_tracking_example_is_the_library_s_fine_tracking():
-    """examples/fine_tracking.toml, given with --rewards, is rl.rewards.with_fine_tracking of the default."""
+    """examples/fine_tracking.toml, given with --rewards, is rl.rewards.terms.with_fine_tracking of the default."""
     import tomllib
     from pathlib import Path
 
     from rl.presets import default_config
-    from rl.rewards import with_fine_tracking
+    from rl.rewards.terms import with_fine_tracking
 
     text = (Path(__file__).parents[1] / "examples" / "fine_tracking.toml").read_text()
     base = default_config().env.rewards

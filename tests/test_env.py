@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import reference
-from gaitref.gait import GaitParams
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 from rl.config import EnvConfig
-from rl.env import MimicEnv
+from rl.env.mimic import MimicEnv
 
 
 @pytest.fixture(scope="module")
@@ -97,8 +97,8 @@ def test_reference_state_initialisation_starts_in_the_reference(mos, ref):
 
 def test_reward_is_eq2_with_the_ada_weight_of_eq6(mos, ref):
     """reward = (1 - w^P) r^I + w^P r^P + r^R + r^O with w^P from Eq. 6: a swapped w^P / (1 - w^P) fails."""
-    from rl import rewards as R
-    from rl.weights import adamimic_weight
+    from rl.rewards import terms as R
+    from rl.rewards.weights import adamimic_weight
 
     env = make(mos, ref, n=16, seed=3)
     rng = np.random.default_rng(0)
@@ -132,8 +132,8 @@ def test_velocity_reward_is_in_the_base_frame(mos, ref):
 
 
 def test_imitation_compares_the_state_with_the_frame_the_step_ends_on(mos, ref):
-    """r^I uses reference frame k + 1 after the step from frame k (gaitref.timing): frame k would differ."""
-    from rl import rewards as R
+    """r^I uses reference frame k + 1 after the step from frame k (gaitref.simulation.timing): frame k would differ."""
+    from rl.rewards import terms as R
 
     env = make(mos, ref, n=4, seed=0)
     phases = np.array([3, 10, 17, 25])
@@ -149,8 +149,8 @@ def test_imitation_compares_the_state_with_the_frame_the_step_ends_on(mos, ref):
 
 def test_check_and_training_share_the_step_timing(mos, ref):
     """check's tracking compares step k's end state with frame k + 1, as training does."""
-    from gaitref.playback import joint_targets, play
-    from gaitref.timing import compared_frame, target_frame
+    from gaitref.simulation.playback import joint_targets, play
+    from gaitref.simulation.timing import compared_frame, target_frame
 
     tr = play(mos, ref, 1.0)
     frames = joint_targets(ref, len(tr.time) + 1)
@@ -161,8 +161,8 @@ def test_check_and_training_share_the_step_timing(mos, ref):
 
 def test_a_non_finite_reward_from_a_finite_state_names_the_term(mos, ref, monkeypatch):
     """A reward term returning NaN is an error naming it, not a silent fall."""
-    from rl import rewards as R
-    from rl.env import RewardError
+    from rl.env.mimic import RewardError
+    from rl.rewards import terms as R
 
     env = make(mos, ref, n=4)
     original = R.TERMS["joint_pos"]
@@ -194,7 +194,7 @@ def test_a_diverged_simulation_counts_as_a_fall(mos, ref, monkeypatch):
 
 def test_observation_layout_and_arrays_come_from_one_list(mos, ref):
     """Every observation block has the declared size at its declared offset; policy.json lists the same."""
-    from rl.env import ACTOR_TERMS, CRITIC_TERMS
+    from rl.env.mimic import ACTOR_TERMS, CRITIC_TERMS
 
     env = make(mos, ref, n=3)
     obs = env.get_observations()

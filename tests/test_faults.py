@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 from conftest import copy_run
 
-from gaitref import reference
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ReferenceFileError
-from gaitref.gait import GaitParams
 
 GAITREF = [sys.executable, "-m", "gaitref_cli.main"]
 TINY = ["--envs", "8", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
@@ -227,7 +227,7 @@ def test_save_refuses_nan_arrays(tmp_path, mos_ref_04):
 
 def test_absurd_command_reports_the_true_reachable_range(mos):
     """vx = 9 m/s (inside the sane bound) reports about +-0.55 m/s, not [0, 0]."""
-    from gaitref.reference import reachable_range
+    from gaitref.authoring.reference import reachable_range
 
     lo, hi = reachable_range(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=9.0), "vx")
     assert -0.7 < lo < -0.4 and 0.4 < hi < 0.7
@@ -352,7 +352,7 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     """A failure inside torch.save leaves no model_N.pt and no temporary."""
     import torch
 
-    from rl.train import save_checkpoint
+    from rl.training.loop import save_checkpoint
 
     (tmp_path / "checkpoints").mkdir()
 
@@ -485,7 +485,7 @@ def test_ctrl_c_mid_training_loses_no_iteration(run_gaitref, tmp_path, ref_file)
         time.sleep(0.02)
     code, err = _interrupt(proc, 0.0)
     assert_one_line_error(code, err, 130, match="--resume")
-    from rl.train import checkpoints
+    from rl.training.loop import checkpoints
 
     (last, _), *_ = checkpoints(run)
     rows = [int(r["iteration"]) for r in csv.DictReader((run / "progress.csv").open())]

@@ -86,7 +86,7 @@ def test_robot_init_refuses_a_quadruped_and_says_what_it_found(cli, tmp_path):
 
 def test_robot_init_still_onboards_a_biped_with_toes(tmp_path):
     """A foot's second leaf (a toe link below the ankle) is the same limb, not a third leg."""
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     write_biped(tmp_path)
     urdf = tmp_path / "biped.urdf"
@@ -128,8 +128,8 @@ TINY_TRAIN = ["--envs", "4", "--steps", "2", "--hidden", "8,8", "--iterations", 
     ("latency_s = [0.001, 0.002]", "rounds to no delay"),
 ])
 def test_physically_invalid_randomisation_is_refused_before_a_run_folder_exists(cli, tmp_path, line, match):
-    from gaitref import reference
-    from gaitref.gait import GaitParams
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.robot import load_robot
 
     mos = load_robot("mos")
@@ -143,7 +143,7 @@ def test_physically_invalid_randomisation_is_refused_before_a_run_folder_exists(
 
 
 def test_zero_dry_friction_is_valid():
-    from rl.randomization import RandomizationConfig
+    from rl.env.randomization import RandomizationConfig
 
     assert RandomizationConfig(joint_friction_scale=(0.0, 0.0)).enabled
 
@@ -211,8 +211,8 @@ def test_play_phase_out_of_the_cycle_is_an_error_naming_the_range(cli, tmp_path,
 
 
 def test_play_takes_the_last_frame_of_the_cycle():
+    from gaitref.deploy.player import check_phase
     from gaitref.errors import GaitrefError
-    from gaitref.player import check_phase
 
     assert check_phase(29, 30) == 29
     with pytest.raises(GaitrefError, match="0 to 29"):

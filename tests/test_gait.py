@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from gaitref.authoring.gait import GaitParams
 from gaitref.errors import GaitParamError
-from gaitref.gait import GaitParams
 
 
 @pytest.mark.parametrize(

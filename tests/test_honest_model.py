@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from gaitref.scene import COLLISION_BITS, SceneIndex, build_model
+from gaitref.simulation.scene import COLLISION_BITS, SceneIndex, build_model
 
 
 def _collide(m: mujoco.MjModel, g1: int, g2: int) -> bool:
@@ -92,7 +92,7 @@ def test_envelope_none_gives_full_torque_at_speed(tmp_path):
 
 def test_check_reports_envelope_time_and_peak_joint_speed(mos, mos_ref_04):
     """check's figures include the time at the envelope and the peak joint speed with its joint."""
-    from gaitref.playback import check
+    from gaitref.simulation.playback import check
 
     report, _, _ = check(mos, mos_ref_04, 2.0)
     run = report.reference_run

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.ik import IKSettings, solve_path
+from gaitref.authoring.keyframes import interpolate, plan_keyframes
 from gaitref.errors import IKError
-from gaitref.gait import GaitParams
-from gaitref.ik import IKSettings, solve_path
-from gaitref.keyframes import interpolate, plan_keyframes
 from gaitref.rotations import rot_z, yaw_quat_xyzw
 
 

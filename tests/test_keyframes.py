@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitref.gait import GaitParams
-from gaitref.keyframes import APEX, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN, interpolate, plan_keyframes
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.keyframes import APEX, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN, interpolate, plan_keyframes
 
 
 def _params(**kw) -> GaitParams:
@@ -46,7 +46,7 @@ def test_each_step_has_lift_off_apex_touch_down():
 
 def test_feet_touch_down_with_zero_vertical_velocity_and_stay_in_bounds():
     """Swing z lies in [0, swing height]; vertical velocity vanishes at touch-down."""
-    from gaitref.keyframes import _foot_spline
+    from gaitref.authoring.keyframes import _foot_spline
 
     p = _params(vx=0.4)
     kf = plan_keyframes(p)

@@ -1,4 +1,4 @@
-"""Gait libraries (gaitref.library, `gaitref make --grid`): grid, build, interpolation, file format."""
+"""Gait libraries (gaitref.authoring.library, `gaitref make --grid`): grid, build, interpolation, file format."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from gaitref import library as L
-from gaitref import reference
-from gaitref.gait import GaitParams
+from gaitref.authoring import library as L
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 
 GRID = "vx=-0.2:0.6:0.4,vy=-0.1:0.1:0.1,wz=-0.5:0.5:0.5"  # 3 x 3 x 3; vx 0.6 is out of MOS's reach
 

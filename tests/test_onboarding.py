@@ -11,10 +11,10 @@ import pytest
 from scenes import standing
 from synthetic_biped import write_biped
 
-from gaitref.gait import GaitParams
-from gaitref.reference import make_reference
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.reference import make_reference
 from gaitref.robot import gait_from_geometry, load_robot
-from gaitref.scene import SceneIndex, build_model, model_notes, place_on_floor, set_state
+from gaitref.simulation.scene import SceneIndex, build_model, model_notes, place_on_floor, set_state
 
 
 @pytest.mark.parametrize("n", [5, 6, 7])
@@ -205,7 +205,7 @@ def test_a_base_whose_x_axis_points_backwards_is_turned_by_base_rpy(tmp_path):
 
 
 def test_the_turned_base_stands_and_faces_forward_in_mujoco(tmp_path):
-    from gaitref.playback import play
+    from gaitref.simulation.playback import play
 
     fwd = load_robot(write_biped(tmp_path / "fwd"))
     turned = load_robot(write_biped(tmp_path / "turned", backwards=True))
@@ -224,7 +224,7 @@ def test_base_rpy_re_expresses_the_base_links_origins_and_base_frames(tmp_path):
 
     import pinocchio as pin
 
-    from gaitref.urdf_base import matrix_rpy, reorient_base, rpy_matrix
+    from gaitref.urdf import matrix_rpy, reorient_base, rpy_matrix
 
     rng = np.random.default_rng(0)
     for _ in range(20):
@@ -256,7 +256,7 @@ def test_collada_meshes_are_read_in_metres_and_z_up(tmp_path, monkeypatch):
     foot came out turned 90 degrees (long sideways) and the robot tipped over."""
     trimesh = pytest.importorskip("trimesh")
     pytest.importorskip("collada")
-    from gaitref.scene import _converted_mesh
+    from gaitref.simulation.scene import _converted_mesh
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     text = trimesh.exchange.dae.export_collada(trimesh.creation.box(extents=(0.1, 0.02, 0.3)))

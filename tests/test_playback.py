@@ -11,10 +11,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from gaitref import reference
-from gaitref.gait import GaitParams
-from gaitref.playback import check, count_touchdowns, joint_targets, play
-from gaitref.scene import SceneIndex, _geom_bottom, build_model, place_on_floor, set_state
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
+from gaitref.simulation.playback import check, count_touchdowns, joint_targets, play
+from gaitref.simulation.scene import SceneIndex, _geom_bottom, build_model, place_on_floor, set_state
 
 
 @pytest.fixture(scope="module")

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import player
-from rl.env import MimicEnv
+from gaitref.deploy import player
+from rl.env.mimic import MimicEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "examples" / "policies" / "mos_vx0.4"
@@ -45,7 +45,7 @@ def test_the_controller_builds_trainings_observation_and_targets(mos, tiny_run):
 
 
 def test_onnx_actions_equal_the_torch_actors(mos, tiny_run):
-    from rl.evaluate import load_policy
+    from rl.evaluation.policy import load_policy
 
     run, ref, cfg = tiny_run.path, tiny_run.ref, tiny_run.cfg
     env = MimicEnv(mos, ref, replace(cfg.env, num_envs=4), seed=2)

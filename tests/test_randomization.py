@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import reference
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ConfigError
-from gaitref.gait import GaitParams
-from gaitref.scene import PhysicsConfig, build_model
+from gaitref.simulation.scene import PhysicsConfig, build_model
 from rl.config import EnvConfig, TrainConfig
-from rl.env import MimicEnv
+from rl.env.mimic import MimicEnv
+from rl.env.randomization import RandomizationConfig, robust_randomization
 from rl.presets import preset_config
-from rl.randomization import RandomizationConfig, robust_randomization
 
 
 @pytest.fixture(scope="module")
@@ -233,7 +233,7 @@ def test_the_config_survives_config_json_and_refuses_unknown_keys():
 
 def test_training_evaluations_run_on_nominal_physics(mos, ref, tmp_path, monkeypatch):
     """The walking criterion is judged without randomisation, whatever the training uses."""
-    import rl.train as T
+    import rl.training.loop as T
 
     built = []
     real = T.MimicEnv
@@ -264,7 +264,7 @@ def test_the_example_file_is_the_robust_preset():
     ("kp_scale = [0.9\n", "not valid TOML"),
 ])
 def test_train_refuses_a_bad_randomization_file(cli, tmp_path, text, message):
-    from gaitref.reference import make_reference, save
+    from gaitref.authoring.reference import make_reference, save
     from gaitref.robot import load_robot
 
     mos = load_robot("mos")

@@ -8,9 +8,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from gaitref import reference
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
 from gaitref.errors import IKError, ReferenceFileError
-from gaitref.gait import GaitParams
 
 
 def test_round_trip_preserves_arrays_and_metadata(tmp_path, mos, mos_ref_04):

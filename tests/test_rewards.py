@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gaitref.errors import ConfigError
-from rl import rewards as R
+from rl.rewards import terms as R
 
 DT = 0.02
 PAPER = R.paper_rewards()

@@ -6,7 +6,7 @@ import json
 
 from synthetic_biped import write_biped
 
-from gaitref.robot_check import check_robot, suggested_leg_kp
+from gaitref.onboarding.check import check_robot, suggested_leg_kp
 
 
 def test_mos_is_ready_with_its_reach(cli, tmp_path):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from synthetic_biped import write_biped
 
+from gaitref.onboarding.check import check_robot
 from gaitref.robot import ROBOTS_DIR, example_robot_data_dir, load_robot
-from gaitref.robot_check import check_robot
 
 
 @pytest.mark.parametrize("kw", [{}, {"leg_joints": 5}, {"leg_joints": 7}, {"foot_mesh": "meshes/foot.stl"},
@@ -28,7 +28,7 @@ def test_init_then_check_is_ready_on_the_synthetic_biped(cli, tmp_path, kw):
 
 
 def test_the_sole_frame_is_the_middle_of_the_lowest_collision_geometry(tmp_path):
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     write_biped(tmp_path)
     text, _ = init_spec(tmp_path / "biped.urdf")
@@ -37,7 +37,7 @@ def test_the_sole_frame_is_the_middle_of_the_lowest_collision_geometry(tmp_path)
 
 
 def test_init_on_the_g1_urdf_matches_the_hand_written_spec(tmp_path):
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     urdf = example_robot_data_dir() / "g1_description" / "urdf" / "g1_29dof_rev_1_0.urdf"
     text, notes = init_spec(urdf, spec_dir=tmp_path)
@@ -51,7 +51,7 @@ def test_init_on_the_g1_urdf_matches_the_hand_written_spec(tmp_path):
 
 def test_a_urdf_frame_named_like_the_sole_is_not_redefined(tmp_path):
     """MOS's URDF has left_sole links already: the spec's frames get other names (a clash used to be a bug)."""
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     text, _ = init_spec(ROBOTS_DIR / "mos" / "mos.urdf", spec_dir=tmp_path)
     assert "[frames.gaitref_left_sole]" in text and 'left = "gaitref_left_sole"' in text
@@ -84,7 +84,7 @@ def test_init_refuses_what_it_cannot_use(cli, tmp_path):
 def test_init_on_talos_stands_without_a_hand_edit(tmp_path):
     """A 90 kg humanoid from example-robot-data: the spec robot init writes stands in robot check
     (it needs more damping than kp / 50, which init finds by its standing test)."""
-    from gaitref.robot_init import init_spec
+    from gaitref.onboarding.init import init_spec
 
     urdf = example_robot_data_dir() / "talos_data" / "robots" / "talos_reduced.urdf"
     text, notes = init_spec(urdf, spec_dir=tmp_path)

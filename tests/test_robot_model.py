@@ -14,7 +14,7 @@ from scenes import standing
 
 from gaitref.errors import RobotSpecError
 from gaitref.robot import ROBOTS_DIR, load_robot, load_robot_spec
-from gaitref.scene import SceneIndex, build_model, geom_top, place_on_floor, set_state
+from gaitref.simulation.scene import SceneIndex, build_model, geom_top, place_on_floor, set_state
 
 SERVO = {"MX28": (2.5, 5.76), "MX64": (6.0, 6.60), "MX106": (8.4, 4.71)}
 MOS_SERVOS = {
@@ -118,7 +118,7 @@ def test_committed_urdf_matches_its_generator():
 
 def test_committed_scene_matches_the_built_scene(mos):
     """robots/mos/scene.xml (for viewers) is the scene gaitref builds, not a second source."""
-    from gaitref.scene import scene_xml
+    from gaitref.simulation.scene import scene_xml
 
     assert (ROBOTS_DIR / "mos" / "scene.xml").read_text() == scene_xml(mos)
 

@@ -1,4 +1,4 @@
-"""Sweeps (rl.sweep, rl.sweep_report, `gaitref sweep`): the spec, the runner, resuming, Ray, the report."""
+"""Sweeps (rl.sweeps.sweep, rl.sweeps.report, `gaitref sweep`): the spec, the runner, resuming, Ray, the report."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from rl.sweep import BEST_DM, SweepError, parse_sweep, read_sweep, run_state, run_sweep, train_config
+from rl.sweeps.sweep import BEST_DM, SweepError, parse_sweep, read_sweep, run_state, run_sweep, train_config
 
 TINY = """
 robot = "mos"
@@ -118,7 +118,7 @@ def test_sweep_runs_every_run_skips_finished_ones_and_picks_the_best_dm(tmp_path
 
 
 def test_an_interrupted_sweep_resumes_the_interrupted_run_for_the_rest_of_its_budget(tmp_path):
-    from rl.train import Interrupted
+    from rl.training.loop import Interrupted
 
     spec = parse_sweep(tiny('["ada"]').replace("samples = 192", "samples = 320"), tmp_path)  # 5 iterations
     out = tmp_path / "sw"
@@ -198,7 +198,7 @@ def test_cli_sweep_run_status_report_and_errors(tmp_path, cli):
 
 
 def test_report_claims_are_judged_from_the_runs():
-    from rl.sweep_report import RunResult, claims
+    from rl.sweeps.report import RunResult, claims
 
     def run(task, w, seed, perf, *, step_hz=3.3, clearance=0.03, falls=0, vx=0.4):
         n, h = 20, 10

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref import reference
-from gaitref.gait import GaitParams
-from rl.env import MimicEnv
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
+from rl.env.mimic import MimicEnv
+from rl.env.symmetry import Mirror, joint_mirror, mirror_batch
 from rl.presets import default_config
-from rl.symmetry import Mirror, joint_mirror, mirror_batch
 
 
 @pytest.fixture(scope="module")
@@ -78,8 +78,8 @@ def test_the_augmentation_doubles_the_batch_and_is_an_involution(env):
 def test_training_with_symmetry_mirrors_every_ppo_mini_batch(mos, env, tmp_path, monkeypatch):
     """With ``symmetry`` on, rsl-rl's PPO update calls :func:`mirror_batch` on each mini-batch and learns from
     twice the samples; with it off, never."""
-    import rl.symmetry
-    from rl.train import train
+    import rl.env.symmetry
+    from rl.training.loop import train
 
     sizes = []
 
@@ -88,7 +88,7 @@ def test_training_with_symmetry_mirrors_every_ppo_mini_batch(mos, env, tmp_path,
         sizes.append((None if obs is None else obs.batch_size[0], None if o is None else o.batch_size[0]))
         return o, a
 
-    monkeypatch.setattr(rl.symmetry, "mirror_batch", counting)
+    monkeypatch.setattr(rl.env.symmetry, "mirror_batch", counting)
     cfg = default_config()
     cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1),
                   ppo=replace(cfg.ppo, num_steps_per_env=4, symmetry=True), iterations=2, eval_envs=2,

@@ -10,9 +10,9 @@ import onnx
 import pytest
 import torch
 
-from gaitref import reference
+from gaitref.authoring import reference
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.train import Interrupted, TrainingError, train
+from rl.training.loop import Interrupted, TrainingError, train
 
 TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
 
@@ -138,7 +138,7 @@ def test_ctrl_c_writes_a_checkpoint(tmp_path, mos, ref_file):
 
 def test_nan_in_observations_names_the_block(tmp_path, mos, ref_file, monkeypatch):
     """A NaN appearing in the joint velocities stops training with a message naming that block."""
-    from rl.env import MimicEnv
+    from rl.env.mimic import MimicEnv
 
     ref = reference.load(ref_file, mos)
     original = MimicEnv._observe

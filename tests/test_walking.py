@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from gaitref import reference
-from gaitref.contacts import touchdowns_and_clearance
+from gaitref.authoring import reference
+from gaitref.simulation.contacts import touchdowns_and_clearance
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.walking import WalkCriterion, WalkReport, judge
+from rl.evaluation.rollout import WalkCriterion, WalkReport, judge
 
 
 def report(**kw) -> WalkReport:
@@ -69,7 +69,7 @@ def _tiny_cfg(iterations: int = 6, eval_interval: int = 2) -> TrainConfig:
 
 def test_evaluations_land_in_progress_csv_every_interval(tmp_path, mos, ref_file):
     """Every eval_interval iterations (and the last) a row carries the eval columns and a walks flag."""
-    from rl.train import train
+    from rl.training.loop import train
 
     train(mos, reference.load(ref_file, mos), _tiny_cfg(5, 2), tmp_path / "run")
     rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
@@ -80,7 +80,7 @@ def test_evaluations_land_in_progress_csv_every_interval(tmp_path, mos, ref_file
 
 def test_the_first_confirmed_walk_is_recorded_at_its_evaluation(tmp_path, mos, ref_file, monkeypatch):
     """Without --until-walks training goes on, and walking.json names the evaluation whose walk was confirmed."""
-    import rl.train as T
+    import rl.training.loop as T
 
     calls = []
 
@@ -98,7 +98,7 @@ def test_the_first_confirmed_walk_is_recorded_at_its_evaluation(tmp_path, mos, r
 
 def test_until_walks_stops_at_the_first_confirmed_walk_and_records_it(tmp_path, mos, ref_file, monkeypatch):
     """A walking evaluation confirmed by a second one stops training and writes walking.json with time and samples."""
-    import rl.train as T
+    import rl.training.loop as T
 
     calls = []
 
@@ -119,7 +119,7 @@ def test_until_walks_stops_at_the_first_confirmed_walk_and_records_it(tmp_path, 
 
 def test_an_unconfirmed_walk_does_not_count(tmp_path, mos, ref_file, monkeypatch):
     """One lucky evaluation whose confirmation fails records nothing and training goes on."""
-    import rl.train as T
+    import rl.training.loop as T
 
     calls = []
 
@@ -135,7 +135,7 @@ def test_an_unconfirmed_walk_does_not_count(tmp_path, mos, ref_file, monkeypatch
 
 def test_minutes_budget_stops_training(tmp_path, mos, ref_file, monkeypatch):
     """--minutes stops after the wall-clock budget (with a final evaluation), well before the iteration count."""
-    import rl.train as T
+    import rl.training.loop as T
 
     clock = iter(np.arange(0.0, 1e6, 7.0))
     monkeypatch.setattr(T.time, "perf_counter", lambda: float(next(clock)))
@@ -147,8 +147,8 @@ def test_minutes_budget_stops_training(tmp_path, mos, ref_file, monkeypatch):
 
 def test_physics_settings_are_saved_and_used_by_eval(tmp_path, mos, ref_file):
     """config.json records the physics; eval rebuilds the environment from it, not from today's defaults."""
-    from rl.evaluate import run_physics
-    from rl.train import train
+    from rl.evaluation.policy import run_physics
+    from rl.training.loop import train
 
     train(mos, reference.load(ref_file, mos), _tiny_cfg(1, 1), tmp_path / "run")
     saved = json.loads((tmp_path / "run" / "config.json").read_text())
@@ -181,7 +181,7 @@ def test_cli_defaults_are_the_presets(tmp_path, ref_file, cli):
 def test_paper_preset_is_the_papers_setting():
     """--preset paper: Table 3, legged_gym's PPO (entropy 0.01, std 1.0), actions around the nominal posture."""
     from rl.presets import paper_config
-    from rl.rewards import paper_rewards
+    from rl.rewards.terms import paper_rewards
 
     p = paper_config()
     assert p.env.rewards == paper_rewards() and p.env.action_offset == "nominal"
@@ -194,9 +194,9 @@ def test_default_preset_triples_the_kl_target_of_the_adaptive_learning_rate(mos,
     (legged_gym's) at 0.01; the setting reaches rsl-rl's PPO."""
     from dataclasses import replace
 
-    from rl.env import MimicEnv
+    from rl.env.mimic import MimicEnv
     from rl.presets import default_config, paper_config, robust_config
-    from rl.train import make_runner
+    from rl.training.loop import make_runner
 
     assert paper_config().ppo.desired_kl == 0.01
     assert default_config().ppo.desired_kl == 0.03 == robust_config().ppo.desired_kl
@@ -226,7 +226,7 @@ def test_residual_actions_play_the_reference_at_zero(mos, ref_file):
     """With action_offset = reference, a zero action sends the reference frame of the step as the target."""
     import torch
 
-    from rl.env import MimicEnv
+    from rl.env.mimic import MimicEnv
 
     ref = reference.load(ref_file, mos)
     env = MimicEnv(mos, ref, EnvConfig(num_envs=3, threads=1, action_offset="reference"), seed=0)
@@ -239,7 +239,7 @@ def test_residual_actions_play_the_reference_at_zero(mos, ref_file):
 
 def test_side_by_side_frames_hold_the_shorter_video_on_its_last_frame():
     """The reference (falls, stops early) and the policy videos join frame by frame, the shorter one held."""
-    from gaitref.video import side_by_side
+    from gaitref.simulation.video import side_by_side
 
     left = [np.full((4, 5, 3), i, np.uint8) for i in range(2)]
     right = [np.full((4, 6, 3), 10 + i, np.uint8) for i in range(4)]

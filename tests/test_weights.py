@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitref.errors import GaitrefError
-from rl.weights import ADA_CAP, adamimic_weight, parse_weighting
+from rl.rewards.weights import ADA_CAP, adamimic_weight, parse_weighting
 
 R_STAR = 0.02  # 1 dt at 50 Hz
 

@@ -11,8 +11,8 @@ checks pass:
 - mean swing clearance (the highest sole height of each swing) >= 50 % of the reference's swing height.
 
 :func:`summarize` turns per-step samples of any number of robots into a :class:`WalkReport`; the
-training evaluation (:func:`rl.walking.evaluate_walking`) and the ONNX player
-(:mod:`gaitref.player`) both record those samples and call it.
+training evaluation (:func:`rl.evaluation.rollout.evaluate_walking`) and the ONNX player
+(:mod:`gaitref.deploy.player`) both record those samples and call it.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitref.contacts import touchdowns_and_clearance
+from gaitref.simulation.contacts import touchdowns_and_clearance
 
 #: |force| >= this fraction of the limit counts as saturated (the joint is on its torque-speed envelope).
 SATURATION = 0.999

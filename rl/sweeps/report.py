@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rl.curves import read_progress
-from rl.sweep import FINAL_EVAL, SweepError, read_sweep
+from rl.runs.curves import read_progress
+from rl.sweeps.sweep import FINAL_EVAL, SweepError, read_sweep
 
 STRATEGIES = ("ada", "dm0.2", "dm0.5", "dm0.8", "ni")
 LABELS = {"ada": "Ada", "dm0.2": "DM0.2", "dm0.5": "DM0.5", "dm0.8": "DM0.8", "ni": "NI"}
@@ -204,9 +204,9 @@ def filmstrip_frames(run: RunResult, *, count: int = 6, start_s: float = 2.0, ev
     every ``every_s`` from ``start_s`` on, from the scene's tracking camera."""
     import mujoco
 
-    from gaitref import reference
-    from gaitref.video import VideoRecorder
-    from rl.evaluate import evaluate
+    from gaitref.authoring import reference
+    from gaitref.simulation.video import VideoRecorder
+    from rl.evaluation.policy import evaluate
 
     cfg = json.loads((run.path / "config.json").read_text())
     ref, robot = reference.load_with_robot(cfg["reference_path"])
@@ -383,7 +383,7 @@ def claims(results: list[RunResult]) -> list[Claim]:
                       f"{f:.3f}" for t, _, _, e, la, p, f in fig8)))
     hi = [r for r in results if r.final("performance") > 0.5]
     if hi:
-        from gaitref.walking import WalkCriterion
+        from gaitref.criterion import WalkCriterion
 
         c = WalkCriterion()
         on = [r for r in hi if all(abs(a - t) <= tol for a, t, tol in zip(

@@ -12,7 +12,7 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
 - a nominal posture from IK: the feet flat under the hips with the hips 4 % of the leg length lower
   than with straight legs; its standing height, and a fall height at 60 % of it;
 - armature kp x (5 ms)^2 per group, so that the PD stays stable at the physics step on light links;
-- one actuator group for the legs with kp from the m g h rule (:func:`gaitref.robot_check.suggested_leg_kp`),
+- one actuator group for the legs with kp from the m g h rule (:func:`gaitref.onboarding.check.suggested_leg_kp`),
   one for everything else at half of it; kd the first of kp / 50, kp x 0.13 sqrt(h / g) (a damping
   time that scales with the pendulum's) and kp / 12 with which a 3 s standing test stands;
 - no ``[gait]``: its values come from the leg length (:func:`gaitref.robot.gait_from_geometry`).
@@ -30,9 +30,9 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import RobotSpecError
-from gaitref.urdf_base import matrix_rpy as _matrix_rpy
-from gaitref.urdf_base import read_urdf_xml
-from gaitref.urdf_base import rpy_matrix as _rpy_matrix
+from gaitref.urdf import matrix_rpy as _matrix_rpy
+from gaitref.urdf import read_urdf_xml
+from gaitref.urdf import rpy_matrix as _rpy_matrix
 
 #: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
 CROUCH = 0.02
@@ -172,7 +172,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     import pinocchio as pin
 
     from gaitref.robot import _captured_stderr
-    from gaitref.scene import _geom_bottom, prepare_urdf_file
+    from gaitref.simulation.scene import _geom_bottom, prepare_urdf_file
 
     urdf_path = Path(urdf_path).resolve()
     root = read_urdf_xml(urdf_path)
@@ -384,7 +384,7 @@ def _draft_robot(text: str, spec_dir: Path) -> Any:
 
 
 def _stands(text: str, spec_dir: Path) -> bool:
-    from gaitref.robot_check import standing_test
+    from gaitref.onboarding.check import standing_test
 
     try:
         return standing_test(_draft_robot(text, spec_dir)).stands
@@ -395,8 +395,8 @@ def _stands(text: str, spec_dir: Path) -> bool:
 def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_length: float,  # noqa: ANN001
                    notes: list[str], spec_dir: Path) -> tuple[dict[str, float], float | None]:
     """Crouched posture with the soles flat under the hips, by the reference IK."""
-    from gaitref.ik import IKSettings, solve_path
-    from gaitref.keyframes import TaskPath
+    from gaitref.authoring.ik import IKSettings, solve_path
+    from gaitref.authoring.keyframes import TaskPath
 
     robot = _draft_robot(spec_text({}, kp_leg, 0.1, None), spec_dir)
     q_straight = robot.standing_configuration()

@@ -21,9 +21,9 @@ import numpy as np
 
 from gaitref._version import __version__
 from gaitref.atomic import atomic_output, check_writable
+from gaitref.authoring.gait import MAX_FRAMES, GaitParams
+from gaitref.authoring.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
 from gaitref.errors import GaitParamError, IKError, ReferenceFileError
-from gaitref.gait import MAX_FRAMES, GaitParams
-from gaitref.keyframes import KEYFRAME_COLUMNS, interpolate, plan_keyframes
 from gaitref.robot import Robot
 from gaitref.validate import number_problem, string_list_problem
 
@@ -139,7 +139,7 @@ def _ik_stats(robot: Robot, q: np.ndarray, qd: np.ndarray, residual: np.ndarray,
 
 
 def _solve(robot: Robot, params: GaitParams) -> tuple[Any, Any, Any]:
-    from gaitref.ik import solve_path
+    from gaitref.authoring.ik import solve_path
 
     kf = plan_keyframes(params)
     path = interpolate(params, kf)

@@ -20,16 +20,16 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from gaitref.contacts import touchdowns_and_clearance
+from gaitref.authoring.keyframes import body_pose
+from gaitref.authoring.reference import Reference
+from gaitref.criterion import SATURATION
 from gaitref.errors import ReferenceFileError, SimulationError
-from gaitref.keyframes import body_pose
-from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.rotations import quat_wxyz_to_rpy
-from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.timing import compared_frame, target_frame
+from gaitref.simulation.contacts import touchdowns_and_clearance
+from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.simulation.timing import compared_frame, target_frame
 from gaitref.validate import number_problem
-from gaitref.walking import SATURATION
 
 #: Longest check [s]: ten minutes of simulated walking is far more than a reference needs to fall.
 MAX_CHECK_S = 600.0
@@ -43,7 +43,7 @@ class Trace:
         time: [s], at the end of each control step. base_pos: world [m]. base_rpy: roll, pitch,
         yaw [rad]. q: joint positions [rad]; qd: joint velocities [rad/s]. q_target: the target
         held during the step; q_ref: the reference frame the state is compared with
-        (:func:`gaitref.timing.compared_frame`) [rad]. torque: actuator (PD) forces [N m].
+        (:func:`gaitref.simulation.timing.compared_frame`) [rad]. torque: actuator (PD) forces [N m].
         saturated: the PD at its clip, i.e. the joint on its torque-speed envelope. contact: feet
         on the floor. foot_pos: sole sites, world [m]. fall_index: first fallen sample or None.
     """
@@ -294,7 +294,7 @@ def check(robot: Robot, ref: Reference, duration: float | None = None, *,
     tr = play(robot, ref, duration, physics=physics, frame_callback=frame_callback, model=model)
     ctrl = play(robot, ref, duration, hold_first=True, physics=physics, model=model)
     run, control = analyse(robot, ref, tr, hold_first=False), analyse(robot, ref, ctrl, hold_first=True)
-    from gaitref.scene import model_notes
+    from gaitref.simulation.scene import model_notes
 
     notes = [f"model: {n}" for n in model_notes(robot)]
     if control.fell:

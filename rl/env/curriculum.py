@@ -10,7 +10,7 @@ iteration whose robots kept up with the current command (on the iteration's per-
 velocity), in the components the curriculum moves (those where the target differs from the start;
 the others are the walking evaluation's business). Keeping up means: within ``lead`` of the
 command (m/s for vx, vy; rad/s for wz), or, with ``lead`` 0, within the walking criterion's
-tolerances (:class:`gaitref.walking.WalkCriterion`: 0.05 m/s at low speeds). A lead near the
+tolerances (:class:`gaitref.criterion.WalkCriterion`: 0.05 m/s at low speeds). A lead near the
 velocity kernel's steepest slope (sigma / sqrt(2) = 0.28 m/s for Table 3's sigma^2 0.16) keeps the
 command where a little more speed pays the most: on task 2.3 it reversed the gait in half the
 samples, but the policies stepped at two to three times the reference's rhythm (docs/training.md), so
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitref.criterion import WalkCriterion
 from gaitref.errors import ConfigError
 from gaitref.validate import number_problem
-from gaitref.walking import WalkCriterion
 
 #: Fraction of the way from the reference's velocity to the target per tracked iteration.
 DEFAULT_INCREMENT = 0.05

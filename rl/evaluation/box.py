@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 import torch
 
-from gaitref.player import Segment, SegmentReport
-from gaitref.walking import Samples, summarize
-from rl.env import MimicEnv
-from rl.walking import record_step
+from gaitref.criterion import Samples, summarize
+from gaitref.deploy.player import Segment, SegmentReport
+from rl.env.mimic import MimicEnv
+from rl.evaluation.rollout import record_step
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ reference's phase keeps that rhythm: to reach a faster target it can only length
 what the legs reach at the default gait (about 0.165 m: ``gaitref make`` reaches vx 0.55 m/s). People
 walking faster raise both their cadence and their step length, each by about the square root of the
 speed ratio. So with ``cadence = "target"`` the environment imitates the reference re-made
-(:func:`gaitref.reference.retimed`: the same steps, a shorter step period) with its step frequency
+(:func:`gaitref.authoring.reference.retimed`: the same steps, a shorter step period) with its step frequency
 raised by ``sqrt(v* / v_ref)``, at most :data:`MAX_CADENCE_RATIO` (inside the walking criterion's
 +-30 % rhythm window, which still measures against the reference the user gave). Measured in
 ``docs/training.md`` (task 1.2).
@@ -18,8 +18,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from gaitref.gait import GaitParams
-from gaitref.reference import Reference, retimed
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.reference import Reference, retimed
 from gaitref.robot import Robot
 
 #: ``"reference"``: imitate the reference at its own rhythm (the paper); ``"target"``: quicken it for

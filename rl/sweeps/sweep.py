@@ -136,7 +136,7 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
     import tomllib
 
     from rl.presets import PRESETS
-    from rl.weights import parse_weighting
+    from rl.rewards.weights import parse_weighting
 
     try:
         raw = tomllib.loads(text)
@@ -309,8 +309,8 @@ def reference_path(spec: SweepSpec, folder: Path, name: str) -> Path:
 
 def make_references(spec: SweepSpec, folder: Path, say: Callable[[str], None]) -> None:
     """Make every reference the sweep describes by parameters (skipping those already made); check the files."""
-    from gaitref import reference
-    from gaitref.gait import GaitParams
+    from gaitref.authoring import reference
+    from gaitref.authoring.gait import GaitParams
     from gaitref.robot import load_robot
 
     robot = None
@@ -349,7 +349,7 @@ def open_sweep(spec: SweepSpec, folder: Path) -> None:
 
 def run_state(run_dir: Path) -> str:
     """``done`` (final evaluation written), ``trained`` (policy exported), ``partial`` (checkpoints), or ``new``."""
-    from rl.train import checkpoints
+    from rl.training.loop import checkpoints
 
     if (run_dir / FINAL_EVAL).exists():
         return "done"
@@ -362,7 +362,7 @@ def run_state(run_dir: Path) -> str:
 
 def best_performance(run_dir: Path) -> float:
     """The best mean episode Performance in a run's ``progress.csv`` (-inf if none)."""
-    from rl.curves import read_progress
+    from rl.runs.curves import read_progress
 
     try:
         perf = read_progress(run_dir).get("performance", [])
@@ -395,9 +395,9 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
     Returns the run's summary: name, state before (:func:`run_state`), the final evaluation (a
     WalkReport dict) and the id of the process that ran it.
     """
-    from gaitref import reference
-    from rl.evaluate import evaluate
-    from rl.train import checkpoints, export_checkpoint, train
+    from gaitref.authoring import reference
+    from rl.evaluation.policy import evaluate
+    from rl.training.loop import checkpoints, export_checkpoint, train
 
     say = notify or (lambda _t: None)
     run_dir = folder / "runs" / run.name
@@ -418,7 +418,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
         if left > 0 and not (spec.until_walks and walked):
             say(f"{run.name}: resuming after iteration {last} for {left} more")
             from rl.config import TrainConfig
-            from rl.train import load_run_config
+            from rl.training.loop import load_run_config
 
             resumed = replace(TrainConfig.from_dict(load_run_config(run_dir)["train"]), iterations=left)
             train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,

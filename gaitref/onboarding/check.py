@@ -68,7 +68,7 @@ def standing_test(robot: Any, seconds: float = STAND_S, *, model: Any = None) ->
     (``model``: the robot's scene with the default physics, if already built)."""
     import mujoco
 
-    from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+    from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 
     physics = PhysicsConfig()
     m = model if model is not None else build_model(robot, physics)
@@ -125,7 +125,7 @@ def _geometry_below_the_feet(robot: Any, model: Any) -> list[str]:
     (it starts inside the floor, and the first contact step explodes; e.g. a test cylinder of 1 m radius)."""
     import mujoco
 
-    from gaitref.scene import SceneIndex, _geom_bottom, place_on_floor, set_state
+    from gaitref.simulation.scene import SceneIndex, _geom_bottom, place_on_floor, set_state
 
     d = mujoco.MjData(model)
     idx = SceneIndex(model, robot)
@@ -208,7 +208,7 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
     narrow = [n for n, lo, hi in zip(robot.joint_names, robot.q_min, robot.q_max, strict=True) if not hi - lo > 1e-6]
     if narrow:
         rep.problems.append(f"joints without a range of motion (lower >= upper limit): {narrow}")
-    from gaitref.scene import build_model, model_notes
+    from gaitref.simulation.scene import build_model, model_notes
 
     model = _stage(rep, "MuJoCo cannot build the scene", build_model, robot)
     if model is None:
@@ -227,7 +227,7 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
     if rep.standing is not None and not rep.standing.stands:
         import mujoco
 
-        from gaitref.scene import SceneIndex, set_state
+        from gaitref.simulation.scene import SceneIndex, set_state
 
         d = mujoco.MjData(model)
         q0 = robot.standing_configuration()
@@ -238,8 +238,8 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
 
 
 def _reach(robot: Any, rep: RobotCheckReport) -> dict[str, list[float]]:
-    from gaitref.gait import GaitParams
-    from gaitref.reference import reachable_range
+    from gaitref.authoring.gait import GaitParams
+    from gaitref.authoring.reference import reachable_range
 
     try:
         params = GaitParams.for_robot(robot.spec.gait_defaults)

@@ -2,7 +2,7 @@
 
 Each test runs the run's deterministic policy in a few robots from random phases of the reference
 (as the walking evaluation does), under one fixed perturbation set through
-:class:`rl.randomization.RandomizationConfig` with a single value per range, and reports the
+:class:`rl.env.randomization.RandomizationConfig` with a single value per range, and reports the
 largest (or the range of) perturbation it survives or walks under. ``bench/bench_robustness.py``
 prints the table of ``docs/robustness.md`` from these functions.
 """
@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from gaitref import reference
+from gaitref.authoring import reference
 from rl.config import TrainConfig
-from rl.env import MimicEnv
-from rl.randomization import RandomizationConfig
-from rl.walking import WalkReport, evaluate_walking
+from rl.env.mimic import MimicEnv
+from rl.env.randomization import RandomizationConfig
+from rl.evaluation.rollout import WalkReport, evaluate_walking
 
 #: Push directions in the base frame: "front" pushes backwards (the push comes from ahead), "side" to the left.
 PUSH_DIRECTIONS = {"front": (-1.0, 0.0), "back": (1.0, 0.0), "side": (0.0, 1.0)}
@@ -39,8 +39,8 @@ class PolicyUnderTest:
 
     @classmethod
     def load(cls, run: str | Path) -> PolicyUnderTest:
-        from rl.evaluate import load_policy, run_physics
-        from rl.train import load_run_config
+        from rl.evaluation.policy import load_policy, run_physics
+        from rl.training.loop import load_run_config
 
         run = Path(run)
         saved = load_run_config(run)
@@ -51,7 +51,7 @@ class PolicyUnderTest:
         return cls(run=run, cfg=cfg, saved=saved, robot=robot, ref=ref, policy=load_policy(run, probe, cfg))
 
     def env(self, rnd: RandomizationConfig, envs: int, seconds: float) -> MimicEnv:
-        from rl.evaluate import run_physics
+        from rl.evaluation.policy import run_physics
 
         c = replace(self.cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
                     randomization=rnd)
@@ -102,7 +102,7 @@ def stays_up(r: WalkReport) -> bool:
 
 
 def walks(r: WalkReport) -> bool:
-    """Walks by the criterion of :mod:`gaitref.walking`."""
+    """Walks by the criterion of :mod:`gaitref.criterion`."""
     return r.walks
 
 

@@ -9,7 +9,7 @@ output into joint targets, advancing the reference phase one frame per control s
 :func:`play` runs that controller in a single-robot MuJoCo simulation with physics settings other
 than training's (:data:`SIM_TO_SIM_PHYSICS`: a 2.5 ms step and 50 solver iterations instead of
 5 ms and 4): the sim-to-sim check. It follows a command schedule and reports falls, tracking per
-segment and the gait statistics of :mod:`gaitref.walking`.
+segment and the gait statistics of :mod:`gaitref.criterion`.
 """
 
 from __future__ import annotations
@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from gaitref.criterion import Samples, WalkReport, summarize
 from gaitref.errors import GaitrefError
 from gaitref.rotations import quat_rotate_inverse
-from gaitref.scene import PhysicsConfig
+from gaitref.simulation.scene import PhysicsConfig
 from gaitref.validate import is_number, read_toml
-from gaitref.walking import Samples, WalkReport, summarize
 
 #: The sim-to-sim setting: PD at 400 Hz and a converged constraint solver (training: 200 Hz, 4 iterations).
 SIM_TO_SIM_PHYSICS = PhysicsConfig(timestep=0.0025, control_dt=0.02, solver_iterations=50, ls_iterations=50)
@@ -161,7 +161,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
     target = _array(meta, "target", (3,), where)
     lib = init = None
     if "library" in meta:  # a command-box policy: its reference comes from the library beside it
-        from gaitref import library
+        from gaitref.authoring import library
 
         lib_path = path.parent / "library.npz"
         try:
@@ -206,7 +206,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
 def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Joint positions ``(F, nj)`` and initial states of a library's cycle at ``command`` (velocities in
     each frame's heading frame, as training's reference state initialisation)."""
-    from gaitref.library import in_heading_frame
+    from gaitref.authoring.library import in_heading_frame
 
     c = lib.at(*lib.reference_commands(np.asarray(command, dtype=float)[None])[0])
     return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "joint_vel": c.joint_vel,
@@ -426,7 +426,7 @@ def start_state(model: Any, data: Any, index: Any, info: PolicyInfo, frame: int 
     """Put a MuJoCo robot in the reference's posture at cycle ``frame``, feet on the floor: with the
     reference's velocities (``"reference"``, as training's episodes start) or at rest (``"rest"``, and for
     a policy.json without initial states)."""
-    from gaitref.scene import place_on_floor, set_state
+    from gaitref.simulation.scene import place_on_floor, set_state
 
     init = info.initial_state if start == "reference" else None
     up = np.array([0, 0, 0, 1.0])
@@ -451,7 +451,7 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     """
     import mujoco
 
-    from gaitref.scene import SceneIndex, build_model
+    from gaitref.simulation.scene import SceneIndex, build_model
 
     if robot.model_hash != info.model_hash:
         raise PlayerError(f"the policy was trained on another model of {info.robot!r} (model hash differs): "

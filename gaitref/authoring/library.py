@@ -32,9 +32,9 @@ import numpy as np
 
 from gaitref._version import __version__
 from gaitref.atomic import atomic_output, check_writable
+from gaitref.authoring.gait import GaitParams
+from gaitref.authoring.reference import content_hash
 from gaitref.errors import GaitParamError, GaitrefError, IKError
-from gaitref.gait import GaitParams
-from gaitref.reference import content_hash
 from gaitref.robot import Robot
 
 LIBRARY_KIND = "gaitref-library"
@@ -125,8 +125,8 @@ def parse_grid(text: str) -> dict[str, np.ndarray]:
 def _cycle_of(robot: Robot, params: GaitParams) -> dict[str, np.ndarray]:
     """The steady cycle of the reference for ``params``, starting at the left foot's lift-off, in the
     frame of the cycle's first frame; raises IKError / GaitParamError when it cannot be realised."""
-    from gaitref.ik import solve_path
-    from gaitref.keyframes import RIGHT, first_swing_side, interpolate, plan_keyframes
+    from gaitref.authoring.ik import solve_path
+    from gaitref.authoring.keyframes import RIGHT, first_swing_side, interpolate, plan_keyframes
     from gaitref.rotations import rot_z
 
     p = params.with_(cycles=3)
@@ -510,7 +510,7 @@ def is_library(path: str | Path) -> bool:
 
 def load(path: str | Path) -> GaitLibrary:
     """Read and validate a library file; never unpickles; any problem is a one-line LibraryError."""
-    from gaitref.reference import _read_arrays
+    from gaitref.authoring.reference import _read_arrays
 
     path = Path(path)
     if not path.is_file():
@@ -532,7 +532,7 @@ def load(path: str | Path) -> GaitLibrary:
 def load_with_robot(path: str | Path, robot: str | Path | None = None) -> tuple[Any, Robot]:
     """A reference or a gait library (whichever ``path`` is) and its robot: ``robot`` (name or spec path),
     else the built-in robot the file names; the robot model must be the one the file was made for."""
-    from gaitref import reference
+    from gaitref.authoring import reference
     from gaitref.robot import BUILTIN_ROBOTS, load_robot
 
     if not is_library(path):

@@ -9,7 +9,7 @@ in the reference's state (reference state initialisation). An episode ends when 
 below the fall height (the ``fell`` term, -50 in the paper, reported as a failure) or after
 ``episode_s`` (reported as a time-out). A simulation MuJoCo reports as diverged counts as a fall;
 a non-finite reward from a finite state is an error that names the term. With
-``EnvConfig.randomization`` (:mod:`rl.randomization`), each environment gets its own physics,
+``EnvConfig.randomization`` (:mod:`rl.env.randomization`), each environment gets its own physics,
 action latency, observation noise and pushes, redrawn at every reset.
 
 Observations are built from one ordered list of named terms (:data:`ACTOR_TERMS`,
@@ -28,19 +28,19 @@ from mujoco import batch as mjbatch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from gaitref.authoring.library import GaitLibrary
+from gaitref.authoring.reference import Reference
 from gaitref.errors import ConfigError, GaitrefError
-from gaitref.library import GaitLibrary
-from gaitref.reference import Reference
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
-from gaitref.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.timing import compared_frame, target_frame
-from rl import rewards as R
-from rl.cadence import reference_for_target
-from rl.commands import CommandBox
+from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.simulation.timing import compared_frame, target_frame
 from rl.config import EnvConfig
-from rl.randomization import Randomizer
-from rl.weights import parse_weighting
+from rl.env.cadence import reference_for_target
+from rl.env.commands import CommandBox
+from rl.env.randomization import Randomizer
+from rl.rewards import terms as R
+from rl.rewards.weights import parse_weighting
 
 ACTION_CLIP = 100.0  # legged_gym's clip_actions
 
@@ -162,7 +162,7 @@ class MimicEnv(VecEnv):
             self.fpc = stop - start
             self.imitated = ref.imitated_index
             self._init_qpos, self._init_qvel = self._reference_states(start, stop)
-        else:  # per-environment cycles of the commands (rl.commands)
+        else:  # per-environment cycles of the commands (rl.env.commands)
             lib = self.library
             self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction)
             self.fpc = lib.frames
@@ -394,7 +394,7 @@ class MimicEnv(VecEnv):
 
     def action_offset(self) -> np.ndarray:
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, or the reference frame
-        held during this step (:func:`gaitref.timing.target_frame`)."""
+        held during this step (:func:`gaitref.simulation.timing.target_frame`)."""
         if self.cfg.action_offset == "reference":
             return self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
         return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))

@@ -3,7 +3,7 @@
 Following the paper's "Gait References": the body moves at the commanded twist at a fixed
 height; each step has three critical frames for its swing foot (lift-off, apex, touch-down)
 and two for the body (at lift-off and at touch-down); the feet follow symmetric trajectories
-and the first step is a half step. Fifth-order Bezier splines (:mod:`gaitref.bezier`)
+and the first step is a half step. Fifth-order Bezier splines (:mod:`gaitref.authoring.bezier`)
 interpolate the frames.
 
 Conventions: world frame x forward (at t = 0), y left, z up; yaw about z [rad]. The steady
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitref.bezier import QuinticSpline
-from gaitref.gait import GaitParams
+from gaitref.authoring.bezier import QuinticSpline
+from gaitref.authoring.gait import GaitParams
 
 BODY, LEFT, RIGHT = 0, 1, 2
 LIFT_OFF, APEX, TOUCH_DOWN, BODY_KNOT = 0, 1, 2, 3

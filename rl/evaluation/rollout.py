@@ -3,7 +3,7 @@
 :func:`evaluate_walking` runs a policy deterministically in a few environments for a few
 seconds, each starting in the reference's state at a random phase of its steady cycle (no
 resets: a robot that falls is counted and left out of the statistics from then on), records
-velocity and gait samples, and judges them by :class:`gaitref.walking.WalkCriterion` (the
+velocity and gait samples, and judges them by :class:`gaitref.criterion.WalkCriterion` (the
 thresholds of "walks", in one place).
 """
 
@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from gaitref.walking import Samples, WalkCriterion, WalkReport, judge, summarize
-from rl.env import MimicEnv
+from gaitref.criterion import Samples, WalkCriterion, WalkReport, judge, summarize
+from rl.env.mimic import MimicEnv
 
 __all__ = ["WalkCriterion", "WalkReport", "evaluate_walking", "judge", "record_step"]
 

@@ -240,7 +240,7 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
                       ) -> tuple[str, list[str]]:
     """The URDF text MuJoCo compiles, and notes on what was changed to make it compile.
 
-    - with a ``base_rpy``, the base link is re-expressed in gaitref's base frame (:mod:`gaitref.urdf_base`);
+    - with a ``base_rpy``, the base link is re-expressed in gaitref's base frame (:mod:`gaitref.urdf`);
     - visuals are removed (the scene collides and renders with the collision geometry);
     - every collision mesh is resolved by its own path (:func:`resolve_mesh`), formats MuJoCo cannot
       read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
@@ -249,11 +249,11 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     - a moving link with no mass, or any link with an inertia that is not positive definite, gets a solid
       sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
-    from gaitref.urdf_base import read_urdf_xml
+    from gaitref.urdf import read_urdf_xml
 
     root = read_urdf_xml(urdf_path)
     if any(base_rpy) and base_link is not None:
-        from gaitref.urdf_base import reorient_base
+        from gaitref.urdf import reorient_base
 
         reorient_base(root, base_link, base_rpy)
     notes: list[str] = []
@@ -372,7 +372,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
         if body is not None:
             body.add_site(name=f"{side}_sole", pos=[0, 0, 0], size=[0.005, 0.005, 0.005])
         elif frame in extra:
-            from gaitref.urdf_base import rpy_matrix
+            from gaitref.urdf import rpy_matrix
 
             fr = extra[frame]
             R, pos = rpy_matrix(fr.rpy), np.array(fr.xyz)

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from gaitref.authoring.keyframes import TaskPath
 from gaitref.errors import IKError
-from gaitref.keyframes import TaskPath
 from gaitref.robot import Robot
 from gaitref.rotations import rot_z, yaw_quat_xyzw
 

@@ -37,15 +37,15 @@ from typing import Any
 import torch
 
 from gaitref.atomic import atomic_output, check_creatable_folder, new_folder, write_json_atomic, write_text_atomic
+from gaitref.authoring.library import GaitLibrary
+from gaitref.authoring.reference import Reference
 from gaitref.errors import GaitrefError
-from gaitref.library import GaitLibrary
-from gaitref.reference import Reference
 from gaitref.robot import Robot
 from rl.config import TrainConfig
-from rl.curriculum import TargetCurriculum
-from rl.env import MimicEnv
-from rl.randomization import RandomizationConfig
-from rl.walking import WalkCriterion, WalkReport, evaluate_walking
+from rl.env.curriculum import TargetCurriculum
+from rl.env.mimic import MimicEnv
+from rl.env.randomization import RandomizationConfig
+from rl.evaluation.rollout import WalkCriterion, WalkReport, evaluate_walking
 
 COLUMNS = (
     "iteration", "samples", "wall_s", "samples_per_s", "performance", "imitation", "omega_mean",
@@ -65,7 +65,7 @@ CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "comman
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
     episode sum (``term_<group>_<term>``)."""
-    from rl.rewards import GROUPS
+    from rl.rewards.terms import GROUPS
 
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
     curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
@@ -255,8 +255,8 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         meta["library"] = {"content_hash": ref.meta.get("content_hash"),
                            "commands": [list(b) for b in cfg.env.commands]}
         if cfg.env.action_offset == "reference":
-            meta["action"] = ("joint target = the gait library's joint_pos blended at the command (gaitref.library."
-                              "GaitLibrary.at), frame i + action_scale * action [rad]")
+            meta["action"] = ("joint target = the gait library's joint_pos blended at the command "
+                              "(gaitref.authoring.library.GaitLibrary.at), frame i + action_scale * action [rad]")
         return meta
     return {
         **meta,
@@ -290,7 +290,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     """Train for ``cfg.iterations`` iterations into ``run``; with ``resume``, continue the run there.
 
     Every ``cfg.eval_interval`` iterations (and at the end) the policy is evaluated
-    deterministically by :func:`rl.walking.evaluate_walking`; the first evaluation that walks is
+    deterministically by :func:`rl.evaluation.rollout.evaluate_walking`; the first evaluation that walks is
     confirmed at once by a second one from other phases, and the pair's time and samples are the
     run's time-to-walk (``walking.json``). Training stops after ``cfg.iterations``, after
     ``minutes`` of wall time (counted over all sessions of the run), at the first confirmed walk
@@ -316,7 +316,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     check_minutes(minutes)
     physics = None
     if resume:
-        from rl.evaluate import run_physics
+        from rl.evaluation.policy import run_physics
 
         physics = run_physics(load_run_config(run))
     env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed, physics=physics)
@@ -327,7 +327,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
                         physics=env.physics)
     if env.imitated_step_period_s != env.step_period_s:
         g = env.ref.gait
-        say(f"imitating the reference re-made with quicker steps for the target (cadence \"target\", rl.cadence): "
+        say(f"imitating the reference re-made with quicker steps for the target (cadence \"target\", rl.env.cadence): "
             f"step period {env.step_period_s:.2f} -> {g.step_period:.2f} s, {1 / env.step_period_s:.2f} -> "
             f"{1 / g.step_period:.2f} steps/s, vx {g.vx:+.2f} m/s")
     runner = make_runner(env, cfg)
@@ -358,7 +358,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         g = env.ref.gait
         curriculum = (TargetCurriculum(start=(g.vx, g.vy, g.wz), target=cfg.env.target,
                                        lead=cfg.env.target_curriculum_lead), progress)
-        say(f"target curriculum (rl.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
+        say(f"target curriculum (rl.env.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
             f"{g.wz:+.2f}) to the target, {progress:.0%} of the way now")
     # a fresh run that fails or is interrupted before its first checkpoint leaves no run folder behind
     with contextlib.nullcontext() if resume else new_folder(run, holds_work=lambda r: bool(checkpoints(r))):
@@ -369,7 +369,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
                 {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
                  **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
             if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and player)
-                from gaitref import library
+                from gaitref.authoring import library
 
                 library.save(ref, run / "library.npz")
         return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
@@ -402,7 +402,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
            curriculum: tuple[TargetCurriculum, float] | None = None) -> Path:
     """The PPO loop of rsl-rl-lib 5.5's ``OnPolicyRunner.learn`` (act, step, process, returns, update)
     with gaitref's book-keeping: CSV and TensorBoard rows, evaluations, checkpoints, Ctrl-C, NaN checks;
-    with ``curriculum`` (the curriculum, its progress), the training command follows it (:mod:`rl.curriculum`)."""
+    with ``curriculum`` (the curriculum, its progress), the training command follows it (:mod:`rl.env.curriculum`)."""
     from torch.utils.tensorboard import SummaryWriter
 
     alg = runner.alg
@@ -539,7 +539,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
 def export_checkpoint(robot: Robot, ref: Reference, run: Path, *, threads: int = 0) -> Path:
     """Export the newest checkpoint of ``run`` as its policy (for a run stopped between its last
     checkpoint and its export); returns the checkpoint exported."""
-    from rl.evaluate import run_physics
+    from rl.evaluation.policy import run_physics
 
     saved = load_run_config(run)
     cfg = TrainConfig.from_dict(saved["train"])

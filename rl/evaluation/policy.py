@@ -1,4 +1,4 @@
-"""Deterministic evaluation of a trained run: the walking criterion of :mod:`rl.walking` on its target."""
+"""Deterministic evaluation of a trained run: the walking criterion of :mod:`rl.evaluation.rollout` on its target."""
 
 from __future__ import annotations
 
@@ -9,15 +9,15 @@ from typing import Any
 
 import torch
 
+from gaitref.authoring.reference import Reference
 from gaitref.errors import GaitrefError
-from gaitref.reference import Reference
 from gaitref.robot import Robot
-from gaitref.scene import PhysicsConfig
+from gaitref.simulation.scene import PhysicsConfig
 from gaitref.validate import number_problem
 from rl.config import TrainConfig
-from rl.env import MimicEnv
-from rl.randomization import RandomizationConfig
-from rl.walking import WalkReport, evaluate_walking
+from rl.env.mimic import MimicEnv
+from rl.env.randomization import RandomizationConfig
+from rl.evaluation.rollout import WalkReport, evaluate_walking
 
 #: Longest evaluation [s].
 MAX_EVAL_S = 600.0
@@ -39,7 +39,7 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
     runs code from a file and also works on an interrupted run.
     """
-    from rl.train import load_checkpoint, make_runner, restore_latest
+    from rl.training.loop import load_checkpoint, make_runner, restore_latest
 
     runner = make_runner(env, cfg)
     if checkpoint is None:
@@ -65,7 +65,7 @@ def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, c
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
     nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
     ``checkpoint``), and its config."""
-    from rl.train import load_run_config
+    from rl.training.loop import load_run_config
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
@@ -86,11 +86,11 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, 
 def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = 16,
                  map_counts: tuple[int, int, int] | None = None, map_robots: int = 4,
                  checkpoint: Path | None = None) -> tuple[Any, Any]:
-    """A command-box run over a schedule (default: :func:`rl.command_eval.default_schedule` of its box) and,
+    """A command-box run over a schedule (default: :func:`rl.evaluation.box.default_schedule` of its box) and,
     with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). The policy is the
     run's newest checkpoint, or ``checkpoint``."""
-    from rl.command_eval import command_grid, default_schedule, evaluate_map, evaluate_schedule
-    from rl.train import load_run_config
+    from rl.evaluation.box import command_grid, default_schedule, evaluate_map, evaluate_schedule
+    from rl.training.loop import load_run_config
 
     box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
     if box is None:

@@ -3,8 +3,8 @@
 :class:`CommandBox` draws a command per environment, uniformly in the box, with a share of zero
 commands (stand and step in place), and turns commands into the per-environment reference cycle
 that the environment imitates: the gait library's multilinear blend at equal phase
-(:meth:`gaitref.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
-reachable reference, :meth:`~gaitref.library.GaitLibrary.reference_commands`), with the base
+(:meth:`gaitref.authoring.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
+reachable reference, :meth:`~gaitref.authoring.library.GaitLibrary.reference_commands`), with the base
 velocities expressed in each frame's heading frame, as the reference state initialisation needs them.
 """
 
@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitref.authoring.library import AXES, UNITS, GaitLibrary, format_box, in_heading_frame
 from gaitref.errors import ConfigError
-from gaitref.library import AXES, UNITS, GaitLibrary, format_box, in_heading_frame
 
 #: A command box: (lo, hi) per axis vx [m/s], vy [m/s], wz [rad/s].
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
@@ -51,7 +51,7 @@ def parse_box(text: str) -> Box:
 def check_box(box: Box, lib: GaitLibrary) -> str | None:
     """A ConfigError unless ``box`` lies inside the library's grid; returns a note when part of it lies
     beyond the reachable box (those commands imitate the nearest reachable reference,
-    :meth:`gaitref.library.GaitLibrary.reference_commands`), else None."""
+    :meth:`gaitref.authoring.library.GaitLibrary.reference_commands`), else None."""
     for k, a in enumerate(AXES):
         vals = lib.axes[a]
         lo, hi = box[k]

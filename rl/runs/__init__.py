@@ -1,0 +1,2 @@
+"""The run folder: config, checkpoints, progress and physics, and the exported policy; its learning
+curves (:mod:`.curves`)."""

@@ -1,0 +1,1 @@
+"""The PPO training loop over rsl-rl-lib (:mod:`.loop`)."""
