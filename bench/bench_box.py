@@ -39,7 +39,7 @@ def main() -> None:
     from rl.evaluation.box import TrackingCriterion, plot_map, plot_schedule
     from rl.evaluation.policy import evaluate_box
     from rl.runs.curves import read_progress
-    from rl.training.loop import checkpoints
+    from rl.runs.folder import checkpoints
 
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")

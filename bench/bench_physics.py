@@ -85,9 +85,9 @@ def main() -> None:
     from gaitref.authoring import reference
     from gaitref.robot import load_robot
     from rl.config import RandomizationConfig, TrainConfig
-    from rl.evaluation.policy import load_policy, run_physics
+    from rl.evaluation.policy import load_policy
     from rl.evaluation.rollout import evaluate_walking
-    from rl.training.loop import load_run_config
+    from rl.runs.folder import load_run_config, run_physics
 
     robot = load_robot("mos")
     ref = reference.load(args.ref, robot)

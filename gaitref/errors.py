@@ -6,6 +6,8 @@ turns it into a one-line message and exit code 2. Errors keep their evidence as 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 
 class GaitrefError(Exception):
     """Base class of all expected gaitref errors (bad input, unreachable targets, bad files)."""
@@ -77,3 +79,17 @@ class OutputError(GaitrefError):
 
 class ConfigError(GaitrefError, ValueError):
     """A training or command-line setting is out of its valid range or of the wrong type."""
+
+
+class TrainingError(GaitrefError):
+    """Training cannot go on (NaN, bad run folder, ...)."""
+
+
+class Interrupted(GaitrefError):
+    """Training stopped by Ctrl-C or SIGTERM; ``checkpoint`` is the newest checkpoint (None if nothing was saved)."""
+
+    interrupted = True
+
+    def __init__(self, message: str, checkpoint: Path | None) -> None:
+        super().__init__(message)
+        self.checkpoint = checkpoint

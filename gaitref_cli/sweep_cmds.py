@@ -58,7 +58,7 @@ def run(
         else:
             progress.console.print(f"gaitref: {text}")
 
-    from rl.training.loop import Interrupted
+    from gaitref.errors import Interrupted
 
     try:
         with progress:

@@ -140,7 +140,8 @@ def train(
     from rl.config import TrainConfig
     from rl.presets import TrainOptions, build_config
     from rl.rewards.weights import parse_weighting
-    from rl.training.loop import check_minutes, load_run_config
+    from rl.runs.folder import load_run_config
+    from rl.training.loop import check_minutes
 
     if resume is not None:  # every option is validated before any work starts
         saved = load_run_config(resume)
@@ -297,7 +298,7 @@ def evaluate(
     from gaitref.atomic import check_writable
     from rl.evaluation.policy import check_seconds
     from rl.evaluation.policy import evaluate as run_eval
-    from rl.training.loop import load_run_config
+    from rl.runs.folder import load_run_config
 
     check_seconds(seconds)
     if not 1 <= envs <= 1024:

@@ -202,7 +202,7 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     from gaitref.deploy.player import Segment
     from gaitref.errors import GaitrefError
     from rl.evaluation.policy import evaluate_box
-    from rl.training.loop import checkpoints
+    from rl.runs.folder import checkpoints
 
     lib, robot = load_with_robot(run / "library.npz")
     found = checkpoints(run)

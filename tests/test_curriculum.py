@@ -97,7 +97,7 @@ def test_training_commands_the_curriculum_and_the_evaluation_the_target(tmp_path
 
 
 def test_without_the_curriculum_progress_has_no_curriculum_columns():
-    from rl.training.loop import CURRICULUM_COLUMNS, progress_columns
+    from rl.runs.folder import CURRICULUM_COLUMNS, progress_columns
 
     assert not set(CURRICULUM_COLUMNS) & set(progress_columns(TrainConfig()))
     on = replace(TrainConfig(), env=EnvConfig(target_curriculum=True))

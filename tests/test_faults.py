@@ -352,7 +352,7 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     """A failure inside torch.save leaves no model_N.pt and no temporary."""
     import torch
 
-    from rl.training.loop import save_checkpoint
+    from rl.runs.folder import save_checkpoint
 
     (tmp_path / "checkpoints").mkdir()
 
@@ -485,7 +485,7 @@ def test_ctrl_c_mid_training_loses_no_iteration(run_gaitref, tmp_path, ref_file)
         time.sleep(0.02)
     code, err = _interrupt(proc, 0.0)
     assert_one_line_error(code, err, 130, match="--resume")
-    from rl.training.loop import checkpoints
+    from rl.runs.folder import checkpoints
 
     (last, _), *_ = checkpoints(run)
     rows = [int(r["iteration"]) for r in csv.DictReader((run / "progress.csv").open())]

@@ -118,7 +118,7 @@ def test_sweep_runs_every_run_skips_finished_ones_and_picks_the_best_dm(tmp_path
 
 
 def test_an_interrupted_sweep_resumes_the_interrupted_run_for_the_rest_of_its_budget(tmp_path):
-    from rl.training.loop import Interrupted
+    from gaitref.errors import Interrupted
 
     spec = parse_sweep(tiny('["ada"]').replace("samples = 192", "samples = 320"), tmp_path)  # 5 iterations
     out = tmp_path / "sw"

@@ -11,8 +11,9 @@ import pytest
 import torch
 
 from gaitref.authoring import reference
+from gaitref.errors import Interrupted, TrainingError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
-from rl.training.loop import Interrupted, TrainingError, train
+from rl.training.loop import train
 
 TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
 

@@ -147,7 +147,7 @@ def test_minutes_budget_stops_training(tmp_path, mos, ref_file, monkeypatch):
 
 def test_physics_settings_are_saved_and_used_by_eval(tmp_path, mos, ref_file):
     """config.json records the physics; eval rebuilds the environment from it, not from today's defaults."""
-    from rl.evaluation.policy import run_physics
+    from rl.runs.folder import run_physics
     from rl.training.loop import train
 
     train(mos, reference.load(ref_file, mos), _tiny_cfg(1, 1), tmp_path / "run")
@@ -196,7 +196,7 @@ def test_default_preset_triples_the_kl_target_of_the_adaptive_learning_rate(mos,
 
     from rl.env.mimic import MimicEnv
     from rl.presets import default_config, paper_config, robust_config
-    from rl.training.loop import make_runner
+    from rl.training.runner import make_runner
 
     assert paper_config().ppo.desired_kl == 0.01
     assert default_config().ppo.desired_kl == 0.03 == robust_config().ppo.desired_kl

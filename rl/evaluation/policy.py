@@ -12,12 +12,13 @@ import torch
 from gaitref.authoring.reference import Reference
 from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
-from gaitref.simulation.scene import PhysicsConfig
 from gaitref.validate import number_problem
 from rl.config import TrainConfig
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
 from rl.evaluation.rollout import WalkReport, evaluate_walking
+from rl.runs.folder import load_checkpoint, load_run_config, restore_latest, run_physics
+from rl.training.runner import make_runner
 
 #: Longest evaluation [s].
 MAX_EVAL_S = 600.0
@@ -39,7 +40,6 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
     runs code from a file and also works on an interrupted run.
     """
-    from rl.training.loop import load_checkpoint, make_runner, restore_latest
 
     runner = make_runner(env, cfg)
     if checkpoint is None:
@@ -51,21 +51,11 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     return actor
 
 
-def run_physics(saved: dict[str, Any]) -> PhysicsConfig:
-    """The physics settings a run was trained with (from its config.json; older runs: the defaults)."""
-    physics = saved.get("physics", {})
-    try:
-        return PhysicsConfig(**physics) if isinstance(physics, dict) else PhysicsConfig()
-    except (TypeError, ValueError) as e:
-        raise GaitrefError(f"invalid physics settings in config.json: {e}") from e
-
-
 def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None
               ) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
     nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
     ``checkpoint``), and its config."""
-    from rl.training.loop import load_run_config
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
@@ -90,7 +80,6 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
     with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). The policy is the
     run's newest checkpoint, or ``checkpoint``."""
     from rl.evaluation.box import command_grid, default_schedule, evaluate_map, evaluate_schedule
-    from rl.training.loop import load_run_config
 
     box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
     if box is None:

@@ -39,8 +39,8 @@ class PolicyUnderTest:
 
     @classmethod
     def load(cls, run: str | Path) -> PolicyUnderTest:
-        from rl.evaluation.policy import load_policy, run_physics
-        from rl.training.loop import load_run_config
+        from rl.evaluation.policy import load_policy
+        from rl.runs.folder import load_run_config, run_physics
 
         run = Path(run)
         saved = load_run_config(run)
@@ -51,7 +51,7 @@ class PolicyUnderTest:
         return cls(run=run, cfg=cfg, saved=saved, robot=robot, ref=ref, policy=load_policy(run, probe, cfg))
 
     def env(self, rnd: RandomizationConfig, envs: int, seconds: float) -> MimicEnv:
-        from rl.evaluation.policy import run_physics
+        from rl.runs.folder import run_physics
 
         c = replace(self.cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
                     randomization=rnd)

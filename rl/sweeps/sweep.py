@@ -349,7 +349,7 @@ def open_sweep(spec: SweepSpec, folder: Path) -> None:
 
 def run_state(run_dir: Path) -> str:
     """``done`` (final evaluation written), ``trained`` (policy exported), ``partial`` (checkpoints), or ``new``."""
-    from rl.training.loop import checkpoints
+    from rl.runs.folder import checkpoints
 
     if (run_dir / FINAL_EVAL).exists():
         return "done"
@@ -397,7 +397,9 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
     """
     from gaitref.authoring import reference
     from rl.evaluation.policy import evaluate
-    from rl.training.loop import checkpoints, export_checkpoint, train
+    from rl.runs.export import export_checkpoint
+    from rl.runs.folder import checkpoints
+    from rl.training.loop import train
 
     say = notify or (lambda _t: None)
     run_dir = folder / "runs" / run.name
@@ -418,7 +420,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
         if left > 0 and not (spec.until_walks and walked):
             say(f"{run.name}: resuming after iteration {last} for {left} more")
             from rl.config import TrainConfig
-            from rl.training.loop import load_run_config
+            from rl.runs.folder import load_run_config
 
             resumed = replace(TrainConfig.from_dict(load_run_config(run_dir)["train"]), iterations=left)
             train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,

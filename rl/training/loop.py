@@ -21,13 +21,9 @@ from __future__ import annotations
 import contextlib
 import copy
 import csv
-import io
 import json
-import logging
 import math
 import os
-import re
-import shutil
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
@@ -36,54 +32,28 @@ from typing import Any
 
 import torch
 
-from gaitref.atomic import atomic_output, check_creatable_folder, new_folder, write_json_atomic, write_text_atomic
+from gaitref.atomic import check_creatable_folder, new_folder, write_json_atomic, write_text_atomic
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
-from gaitref.errors import GaitrefError
+from gaitref.errors import Interrupted, TrainingError
 from gaitref.robot import Robot
 from rl.config import TrainConfig
 from rl.env.curriculum import TargetCurriculum
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
 from rl.evaluation.rollout import WalkCriterion, WalkReport, evaluate_walking
-
-COLUMNS = (
-    "iteration", "samples", "wall_s", "samples_per_s", "performance", "imitation", "omega_mean",
-    "performance_step", "imitation_step", "episode_length_s", "fall_fraction", "vx", "vy", "wz", "episodes",
-    "value_loss", "surrogate_loss", "entropy", "learning_rate", "action_std", "collect_s", "learn_s",
+from rl.runs.export import export_policy, policy_metadata
+from rl.runs.folder import (
+    CURRICULUM_COLUMNS,
+    checkpoints,
+    load_run_config,
+    progress_columns,
+    restore_latest,
+    run_physics,
+    save_checkpoint,
+    truncate_progress,
 )
-#: Columns of the periodic deterministic evaluation (empty on rows without one); ``walks`` is 1 or 0.
-EVAL_COLUMNS = (
-    "eval_vx", "eval_vy", "eval_wz", "eval_falls", "eval_step_hz", "eval_clearance_m", "eval_double_support",
-    "eval_imitation_rms", "walks",
-)
-#: Columns of the target curriculum (``EnvConfig.target_curriculum``): its progress in [0, 1] and the command
-#: the training environments had in the iteration.
-CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "command_wz")
-
-
-def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
-    """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
-    episode sum (``term_<group>_<term>``)."""
-    from rl.rewards.terms import GROUPS
-
-    terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
-    curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + terms
-
-
-class TrainingError(GaitrefError):
-    """Training cannot go on (NaN, bad run folder, ...)."""
-
-
-class Interrupted(GaitrefError):
-    """Training stopped by Ctrl-C or SIGTERM; ``checkpoint`` is the newest checkpoint (None if nothing was saved)."""
-
-    interrupted = True
-
-    def __init__(self, message: str, checkpoint: Path | None) -> None:
-        super().__init__(message)
-        self.checkpoint = checkpoint
+from rl.training.runner import make_runner
 
 
 def _check_finite(obs: Any, rewards: torch.Tensor, env: MimicEnv, it: int, step: int) -> None:
@@ -105,170 +75,6 @@ def _check_finite(obs: Any, rewards: torch.Tensor, env: MimicEnv, it: int, step:
     if bad.any():
         raise TrainingError(f"NaN/inf reward in environment {int(torch.nonzero(bad)[0, 0])}, iteration {it}, "
                             f"step {step}: a reward term is computed wrongly")
-
-
-# -- checkpoints -------------------------------------------------------------------------------
-# model_<N>.pt holds the state after iteration N completed ("iter": N); a resumed run starts at
-# N + 1. Files are written to a temporary and renamed, and read with torch.load(weights_only=True):
-# tensors, numbers, strings and containers only, never arbitrary pickled objects.
-_CHECKPOINT_NAME = re.compile(r"model_(\d+)\.pt")
-_CHECKPOINT_KEYS = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
-
-
-def checkpoints(run: Path) -> list[tuple[int, Path]]:
-    """``(iteration, path)`` of every ``checkpoints/model_<N>.pt`` in ``run``, newest first (other names ignored)."""
-    folder = Path(run) / "checkpoints"
-    found = []
-    for p in folder.glob("model_*.pt") if folder.is_dir() else ():
-        m = _CHECKPOINT_NAME.fullmatch(p.name)
-        if m and p.is_file():
-            found.append((int(m.group(1)), p))
-    return sorted(found, reverse=True)
-
-
-def save_checkpoint(state: dict[str, Any], iteration: int, run: Path) -> Path:
-    """Write ``state`` (PPO's state dicts) as ``checkpoints/model_<iteration>.pt``, atomically."""
-    path = Path(run) / "checkpoints" / f"model_{iteration}.pt"
-    with atomic_output(path) as tmp, tmp.open("wb") as f:
-        torch.save({**state, "iter": int(iteration)}, f)
-        f.flush()
-        os.fsync(f.fileno())
-    return path
-
-
-def read_checkpoint(path: Path) -> dict[str, Any]:
-    """Load a checkpoint safely (``weights_only=True``) and check its layout; raises TrainingError."""
-    try:
-        d = torch.load(path, weights_only=True, map_location="cpu")
-    except Exception as e:  # noqa: BLE001 - truncated, corrupt or crafted files fail in many ways
-        raise TrainingError(f"{path.name} is unreadable ({e.__class__.__name__}: {' '.join(str(e).split())[:120]})"
-                            ) from e
-    if not isinstance(d, dict) or any(k not in d for k in _CHECKPOINT_KEYS):
-        raise TrainingError(f"{path.name} is not a gaitref checkpoint (keys {sorted(d) if isinstance(d, dict) else d})")
-    if not isinstance(d["iter"], int) or isinstance(d["iter"], bool) or d["iter"] < 0:
-        raise TrainingError(f"{path.name}: iteration {d['iter']!r} is not a whole number")
-    return d
-
-
-def load_checkpoint(path: Path, alg: Any, iteration: int | None = None) -> int:
-    """Load checkpoint ``path`` into ``alg`` (strictly: every tensor must fit); with ``iteration``, the file must
-    hold that iteration. Returns the checkpoint's iteration; raises TrainingError naming the file."""
-    d = read_checkpoint(path)
-    if iteration is not None and d["iter"] != iteration:
-        raise TrainingError(f"{path.name} says it holds iteration {d['iter']}")
-    try:
-        alg.load(d, None, strict=True)
-    except (RuntimeError, KeyError, TypeError, ValueError) as e:
-        raise TrainingError(f"{path.name} does not fit this run: {' '.join(str(e).split())[:160]}") from e
-    return d["iter"]
-
-
-def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
-    """Load the newest checkpoint of ``run`` that reads and fits ``alg``; returns (iteration, path, skipped).
-
-    ``skipped`` says which newer files were passed over and why. Raises TrainingError if none loads.
-    """
-    skipped: list[str] = []
-    for it, path in checkpoints(run):
-        try:
-            load_checkpoint(path, alg, it)
-        except TrainingError as e:
-            skipped.append(" ".join(str(e).split())[:200])
-            continue
-        return it, path, skipped
-    why = f" ({'; '.join(skipped)})" if skipped else ""
-    raise TrainingError(f"{run}: no usable checkpoint in {Path(run) / 'checkpoints'}{why}")
-
-
-def load_run_config(run: Path) -> dict[str, Any]:
-    """The run's ``config.json``, with its ``train`` section validated (a :class:`TrainConfig` builds from it)."""
-    run = Path(run)
-    if not run.is_dir():
-        raise TrainingError(f"{run} is not a training run folder" + (" (it is a file)" if run.exists() else ""))
-    path = run / "config.json"
-    try:
-        d = json.loads(path.read_text())
-    except FileNotFoundError as e:
-        raise TrainingError(f"{run} is not a training run (no config.json)") from e
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
-        raise TrainingError(f"cannot read {path}: {' '.join(str(e).split())}") from e
-    if not isinstance(d, dict) or not isinstance(d.get("train"), dict):
-        raise TrainingError(f"{path} has no 'train' section: not a gaitref run, or damaged")
-    try:
-        TrainConfig.from_dict(d["train"])
-    except (GaitrefError, TypeError) as e:
-        raise TrainingError(f"{path}: invalid training settings: {e}") from e
-    return d
-
-
-def _truncate_progress(path: Path, last_iteration: int, fieldnames: tuple[str, ...]) -> dict[str, str] | None:
-    """Keep only the well-formed rows of ``progress.csv`` up to ``last_iteration`` (rows past the checkpoint
-    were lost with the state that produced them); returns the last row kept."""
-    if not path.exists():
-        return None
-    try:
-        rows = list(csv.DictReader(path.open(newline="")))
-    except (OSError, csv.Error, UnicodeDecodeError):
-        rows = []
-    keep = []
-    for r in rows:
-        try:
-            if None not in r and None not in r.values() and int(r["iteration"]) <= last_iteration:
-                keep.append(r)
-        except (KeyError, TypeError, ValueError):
-            continue
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=fieldnames, extrasaction="ignore")
-    w.writeheader()
-    w.writerows(keep)
-    write_text_atomic(path, buf.getvalue())
-    return keep[-1] if keep else None
-
-
-def make_runner(env: MimicEnv, cfg: TrainConfig):
-    from rsl_rl.runners import OnPolicyRunner
-
-    with contextlib.redirect_stdout(io.StringIO()):  # the runner prints its networks
-        return OnPolicyRunner(env, cfg.rsl_rl_dict(), log_dir=None, device="cpu")
-
-
-def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, cfg: TrainConfig) -> dict[str, Any]:
-    """``policy.json``: what a controller needs to run the policy without gaitref's training code."""
-    meta = {
-        "robot": robot.name, "model_hash": robot.model_hash, "reference_hash": ref.meta.get("content_hash"),
-        "joint_names": list(robot.joint_names), "q_nominal": robot.q_nominal.tolist(),
-        "action_scale": cfg.env.action_scale, "action_offset": cfg.env.action_offset,
-        "action": ("joint target = q_nominal + action_scale * action [rad]" if cfg.env.action_offset == "nominal"
-                   else "joint target = reference_cycle_joint_pos[i] + action_scale * action [rad], i = the frame "
-                        "of the current phase"),
-        "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
-        "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
-        "training_physics": asdict(env.physics),
-        "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
-        "target": list(cfg.env.target), "weighting": cfg.env.weighting,
-        "reference_cycle_frames": env.fpc,
-        "gait": {"step_period_s": env.step_period_s, "swing_height_m": env.swing_height_m,
-                 "imitated_step_period_s": env.imitated_step_period_s},
-        "imitated_joints": [int(i) for i in env.imitated],
-    }
-    if env.library is not None:  # the offsets depend on the command: the controller needs the library
-        meta["library"] = {"content_hash": ref.meta.get("content_hash"),
-                           "commands": [list(b) for b in cfg.env.commands]}
-        if cfg.env.action_offset == "reference":
-            meta["action"] = ("joint target = the gait library's joint_pos blended at the command "
-                              "(gaitref.authoring.library.GaitLibrary.at), frame i + action_scale * action [rad]")
-        return meta
-    return {
-        **meta,
-        "reference_cycle_joint_pos": env.cycle_q.tolist(),
-        # training's reference state initialisation, per cycle frame (base-heading frame velocities)
-        "reference_cycle_state": {
-            "base_height_m": env._init_qpos[:, 2].tolist(),
-            "base_lin_vel": env._init_qvel[:, 0:3].tolist(),
-            "base_ang_vel": env._init_qvel[:, 3:6].tolist(),
-            "joint_vel": env._init_qvel[:, env.index.dof].tolist(),
-        },
-    }
 
 
 #: Longest wall-clock budget of ``--minutes``: a week.
@@ -316,7 +122,6 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     check_minutes(minutes)
     physics = None
     if resume:
-        from rl.evaluation.policy import run_physics
 
         physics = run_physics(load_run_config(run))
     env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed, physics=physics)
@@ -340,7 +145,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         for why in skipped:
             say(f"skipped {why}")
         say(f"resuming from {ckpt.name} (iteration {last})")
-        kept = _truncate_progress(csv_path, last, progress_columns(cfg))
+        kept = truncate_progress(csv_path, last, progress_columns(cfg))
         try:
             prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
             progress = float((kept or {}).get("curriculum_progress") or 0.0)
@@ -523,7 +328,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         if not found:
             raise Interrupted("interrupted before the first iteration completed: nothing to keep, run folder "
                               "removed", None) from None
-        _truncate_progress(csv_path, saved_it, columns)
+        truncate_progress(csv_path, saved_it, columns)
         ck = found[0][1]
         raise Interrupted(f"interrupted; iterations up to {found[0][0]} are saved in {ck}; continue with "
                           f"--resume {run}", ck) from None
@@ -536,64 +341,3 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     return run
 
 
-def export_checkpoint(robot: Robot, ref: Reference, run: Path, *, threads: int = 0) -> Path:
-    """Export the newest checkpoint of ``run`` as its policy (for a run stopped between its last
-    checkpoint and its export); returns the checkpoint exported."""
-    from rl.evaluation.policy import run_physics
-
-    saved = load_run_config(run)
-    cfg = TrainConfig.from_dict(saved["train"])
-    torch.set_num_threads(threads or max(1, os.cpu_count() or 1))
-    env = MimicEnv(robot, ref, replace(cfg.env, num_envs=1), seed=cfg.seed, physics=run_physics(saved))
-    runner = make_runner(env, cfg)
-    _, ckpt, _ = restore_latest(run, runner.alg)
-    export_policy(runner, run, policy_metadata(robot, ref, env, cfg))
-    return ckpt
-
-
-def _export_onnx(policy: Any, path: Path) -> None:
-    """rsl-rl's ONNX view of ``policy`` (``as_onnx()``: input ``obs``, output ``actions``, the normaliser
-    folded in) as one self-contained ONNX file, opset 18.
-
-    rsl-rl's own ``export_policy_to_onnx`` takes torch's dynamo exporter, about 5 s for these small MLPs
-    here; the TorchScript-based exporter writes the same graph in a few milliseconds
-    (``tests/test_player.py`` checks the ONNX actions against the torch actor's). It is deprecated in torch
-    2.13, so the dynamo exporter remains the fallback."""
-    import warnings
-
-    model = policy.as_onnx()
-    model.to("cpu")
-    model.eval()
-    args = dict(export_params=True, opset_version=18, input_names=model.input_names,
-                output_names=model.output_names)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            torch.onnx.export(model, model.get_dummy_inputs(), str(path), dynamo=False, **args)
-    except Exception:  # noqa: BLE001 - the legacy exporter is gone or failed: the slow, supported one
-        onnx_log = logging.getLogger("torch.onnx")
-        level = onnx_log.level
-        onnx_log.setLevel(logging.ERROR)  # the exporter warns about torchvision ops this policy does not use
-        try:
-            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-                torch.onnx.export(model, model.get_dummy_inputs(), str(path), **args)
-        finally:
-            onnx_log.setLevel(level)
-        import onnx
-
-        single = path.with_name(path.stem + "_single.onnx")  # the dynamo exporter may split weights off
-        onnx.save_model(onnx.load(str(path)), str(single), save_as_external_data=False)
-        os.replace(single, path)
-        path.with_name(path.name + ".data").unlink(missing_ok=True)
-
-
-def export_policy(runner: Any, run: Path, meta: dict[str, Any]) -> None:
-    """TorchScript ``policy.pt``, ONNX ``policy.onnx`` (input ``obs``, output ``actions``) and ``policy.json``."""
-    tmp = run / ".export"
-    shutil.rmtree(tmp, ignore_errors=True)
-    runner.export_policy_to_jit(str(tmp), "policy.pt")
-    _export_onnx(runner.alg.get_policy(), tmp / "policy.onnx")
-    (tmp / "policy.json").write_text(json.dumps(meta, indent=2))
-    for name in ("policy.pt", "policy.onnx", "policy.json"):
-        os.replace(tmp / name, run / name)
-    shutil.rmtree(tmp, ignore_errors=True)
