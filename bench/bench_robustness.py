@@ -29,7 +29,7 @@ def _row(v: float, r) -> dict:  # noqa: ANN001
 
 
 def measure(run: Path, envs: int, seconds: float) -> dict:
-    from gaitref.deploy import player
+    from gaitref.deploy import player, policy_file, schedule
     from gaitref.robot import load_robot
     from rl.env.randomization import robust_randomization
     from rl.evaluation.robustness import (
@@ -56,9 +56,9 @@ def measure(run: Path, envs: int, seconds: float) -> dict:
     out["latency"] = [_row(v, r) for v, r in lat]
     out["latency_up"], out["latency_walks"] = contiguous_range(lat, 0.0, stays_up), contiguous_range(lat, 0.0, walks)
     out["noise"] = [_row(m, r) for m, r in noise_sweep(p, robust_randomization().obs_noise, NOISE_MULTIPLIERS, **kw)]
-    info = player.read_policy_info(run / "policy.json")
+    info = policy_file.read_policy_info(run / "policy.json")
     rep = player.play(load_robot(info.robot), run / "policy.onnx", info,
-                      [player.Segment(10.0, tuple(float(v) for v in info.target))])
+                      [schedule.Segment(10.0, tuple(float(v) for v in info.target))])
     out["sim_to_sim"] = {"fell_at_s": rep.fell_at_s, "walks": rep.walk.walks, "vx": rep.walk.achieved[0],
                          "step_hz": rep.walk.step_frequency_hz, "failed": rep.walk.failed_checks}
     out["wall_s"] = time.perf_counter() - t0

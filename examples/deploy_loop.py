@@ -5,7 +5,7 @@
 Everything the loop needs comes from two files a training run exports: ``policy.onnx`` (the
 network, observation normalisation included) and ``policy.json`` (joint order, nominal posture,
 action scale and offset, the reference cycle, the observation layout). It imports neither torch
-nor gaitref's training code: only numpy, ONNX Runtime (inside ``gaitref.deploy.player.PolicyController``)
+nor gaitref's training code: only numpy, ONNX Runtime (inside ``gaitref.deploy.controller.PolicyController``)
 and, for the stand-in robot below, MuJoCo.
 
 To run it on hardware, replace :class:`SimulatedRobot` with a class that has the same three
@@ -33,7 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitref.deploy.player import PolicyController, Sensors, parse_command, policy_files, read_policy_info
+from gaitref.deploy.controller import PolicyController, Sensors
+from gaitref.deploy.policy_file import policy_files, read_policy_info
+from gaitref.deploy.schedule import parse_command
 
 #: Stop (and go limp) when the base tilts more than this from upright [rad].
 MAX_TILT_RAD = 1.0

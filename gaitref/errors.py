@@ -93,3 +93,7 @@ class Interrupted(GaitrefError):
     def __init__(self, message: str, checkpoint: Path | None) -> None:
         super().__init__(message)
         self.checkpoint = checkpoint
+
+
+class PlayerError(GaitrefError):
+    """A policy folder, ``policy.json``, ``policy.onnx`` or command schedule that cannot be played."""

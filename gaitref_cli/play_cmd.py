@@ -58,19 +58,20 @@ def play(
     if video is not None or not use_viewer:
         os.environ.setdefault("MUJOCO_GL", "egl")
     from gaitref.atomic import check_writable
-    from gaitref.deploy import player
+    from gaitref.deploy import player, policy_file
+    from gaitref.deploy import schedule as schedules
     from gaitref.robot import BUILTIN_ROBOTS, load_robot
 
-    onnx_path, meta_path = player.policy_files(policy)
-    info = player.read_policy_info(meta_path)
+    onnx_path, meta_path = policy_file.policy_files(policy)
+    info = policy_file.read_policy_info(meta_path)
     for out, suffixes in ((video, (".mp4",)), (json_out, None)):
         if out is not None:
             check_writable(out, suffixes)
     if schedule is not None:
-        segments = player.read_schedule(schedule)
+        segments = schedules.read_schedule(schedule)
     else:
-        cmd = player.parse_command(command) if command is not None else tuple(float(v) for v in info.target)
-        segments = [player.make_segment(seconds, list(cmd), "--seconds")]
+        cmd = schedules.parse_command(command) if command is not None else tuple(float(v) for v in info.target)
+        segments = [schedules.make_segment(seconds, list(cmd), "--seconds")]
     name = robot if robot is not None else info.robot
     if robot is None and name not in BUILTIN_ROBOTS:
         raise GaitrefError(f"the policy is for robot {name!r}, which is not built in: pass --robot spec.toml")

@@ -342,7 +342,7 @@ def evaluate(
                            "(gaitref play --schedule plays any schedule with it)")
     segments = None
     if schedule is not None:
-        from gaitref.deploy.player import read_schedule
+        from gaitref.deploy.schedule import read_schedule
 
         segments = read_schedule(schedule)
     rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=cb)

@@ -121,7 +121,7 @@ def test_a_library_needs_a_box_and_a_box_needs_a_library(mos, lib, mos_ref_04):
 
 
 def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
-    from gaitref.deploy.player import Segment
+    from gaitref.deploy.schedule import Segment
     from rl.evaluation.box import command_grid, evaluate_map, evaluate_schedule
 
     env = box_env(mos, lib, n=4)
@@ -199,7 +199,7 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     """bench/bench_box.py's path: evaluate_box on one checkpoint of the run, not the newest; a file that is not a
     checkpoint of it is a GaitrefError naming it."""
     from gaitref.authoring.library import load_with_robot
-    from gaitref.deploy.player import Segment
+    from gaitref.deploy.schedule import Segment
     from gaitref.errors import GaitrefError
     from rl.evaluation.policy import evaluate_box
     from rl.runs.folder import checkpoints

@@ -193,18 +193,32 @@ def test_a_diverged_simulation_counts_as_a_fall(mos, ref, monkeypatch):
 
 
 def test_observation_layout_and_arrays_come_from_one_list(mos, ref):
-    """Every observation block has the declared size at its declared offset; policy.json lists the same."""
-    from rl.env.mimic import ACTOR_TERMS, CRITIC_TERMS
+    """Every observation block has the declared size at its declared offset and holds the state it names;
+    the actor's terms are the policy file's (what every player builds)."""
+    from gaitref.deploy.policy_file import KNOWN_TERMS
+    from gaitref.rotations import quat_rotate_inverse
+    from rl.env.mimic import ACTOR_TERMS, PRIVILEGED_TERMS
 
     env = make(mos, ref, n=3)
+    env.step(torch.rand(3, env.num_actions) - 0.5)  # a state other than the reference's
     obs = env.get_observations()
-    assert [n for n, _ in env.layout.actor] == [t.name for t in ACTOR_TERMS]
-    assert [n for n, _ in env.layout.critic] == [t.name for t in CRITIC_TERMS]
+    assert [n for n, _ in env.layout.actor] == list(ACTOR_TERMS) == list(KNOWN_TERMS)
+    assert [n for n, _ in env.layout.critic] == [*ACTOR_TERMS, *(t.name for t in PRIVILEGED_TERMS)]
+    qpos, qvel, frame = env._qpos, env._qvel, env.phase_index()
+    expected = {
+        "base_ang_vel": qvel[:, 3:6], "command": env.env_commands(),
+        "projected_gravity": quat_rotate_inverse(qpos[:, 3:7], np.tile([0.0, 0.0, -1.0], (3, 1))),
+        "joint_pos": qpos[:, env.index.qpos] - env.q_nominal, "joint_vel": qvel[:, env.index.dof],
+        "last_action": env.last_action,
+        "phase": np.stack([np.sin(2 * np.pi * frame / env.fpc), np.cos(2 * np.pi * frame / env.fpc)], axis=1),
+        **{t.name: t.fn(env) for t in PRIVILEGED_TERMS},
+    }
     start = 0
-    for term, (_name, size) in zip(CRITIC_TERMS, env.layout.critic, strict=True):
-        np.testing.assert_allclose(obs["critic"][:, start:start + size].numpy(), term.fn(env), rtol=1e-6, atol=1e-6)
+    for name, size in env.layout.critic:
+        np.testing.assert_allclose(obs["critic"][:, start:start + size].numpy(), expected[name], rtol=1e-5, atol=1e-5)
         start += size
     assert obs["critic"].shape[1] == start and obs["policy"].shape[1] == env.layout.size("actor")
+    np.testing.assert_allclose(obs["policy"].numpy(), obs["critic"][:, :env.layout.size("actor")].numpy())
 
 
 def test_random_initial_episode_length_spreads_time_outs_and_keeps_the_phase(mos, ref):

@@ -211,7 +211,7 @@ def test_play_phase_out_of_the_cycle_is_an_error_naming_the_range(cli, tmp_path,
 
 
 def test_play_takes_the_last_frame_of_the_cycle():
-    from gaitref.deploy.player import check_phase
+    from gaitref.deploy.controller import check_phase
     from gaitref.errors import GaitrefError
 
     assert check_phase(29, 30) == 29

@@ -13,23 +13,24 @@ import numpy as np
 import pytest
 import torch
 
-from gaitref.deploy import player
+from gaitref.deploy import controller, policy_file, schedule
+from gaitref.errors import PlayerError
 from rl.env.mimic import MimicEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "examples" / "policies" / "mos_vx0.4"
 
 
-def _sensors(env: MimicEnv, e: int) -> player.Sensors:
-    return player.Sensors(base_quat_wxyz=env._qpos[e, 3:7].copy(), base_ang_vel=env._qvel[e, 3:6].copy(),
+def _sensors(env: MimicEnv, e: int) -> controller.Sensors:
+    return controller.Sensors(base_quat_wxyz=env._qpos[e, 3:7].copy(), base_ang_vel=env._qvel[e, 3:6].copy(),
                           joint_pos=env._qpos[e, env.index.qpos].copy(), joint_vel=env._qvel[e, env.index.dof].copy())
 
 
 def test_the_controller_builds_trainings_observation_and_targets(mos, tiny_run):
     run, ref, cfg = tiny_run.path, tiny_run.ref, tiny_run.cfg
-    info = player.read_policy_info(run / "policy.json")
+    info = policy_file.read_policy_info(run / "policy.json")
     env = MimicEnv(mos, ref, replace(cfg.env, num_envs=4), seed=5)
-    ctrl = player.PolicyController(run / "policy.onnx", info)
+    ctrl = controller.PolicyController(run / "policy.onnx", info)
     rng = np.random.default_rng(0)
     for _ in range(7):  # somewhere mid-episode, with non-zero last actions
         env.step(torch.from_numpy(rng.normal(0, 0.3, (4, mos.nj)).astype(np.float32)))
@@ -50,8 +51,8 @@ def test_onnx_actions_equal_the_torch_actors(mos, tiny_run):
     run, ref, cfg = tiny_run.path, tiny_run.ref, tiny_run.cfg
     env = MimicEnv(mos, ref, replace(cfg.env, num_envs=4), seed=2)
     actor = load_policy(run, env, cfg)
-    info = player.read_policy_info(run / "policy.json")
-    ctrl = player.PolicyController(run / "policy.onnx", info)
+    info = policy_file.read_policy_info(run / "policy.json")
+    ctrl = controller.PolicyController(run / "policy.onnx", info)
     obs = env.get_observations()
     with torch.inference_mode():
         expected = actor(obs).numpy()
@@ -177,11 +178,11 @@ def test_bad_play_options_give_one_line_errors(cli, args, message):
 def test_a_bad_schedule_names_its_segment(tmp_path):
     s = tmp_path / "s.toml"
     s.write_text("[[segment]]\nseconds = 1\ncommand = [0.4, 0, 0]\n[[segment]]\nseconds = 1\ncommand = [1, 2]\n")
-    with pytest.raises(player.PlayerError, match="segment 2: command must be three numbers"):
-        player.read_schedule(s)
+    with pytest.raises(PlayerError, match="segment 2: command must be three numbers"):
+        schedule.read_schedule(s)
     s.write_text("[[segment]]\nseconds = 1\ncommand = [0.4, 0, 0]\nspeed = 3\n")
-    with pytest.raises(player.PlayerError, match="segment 1: only seconds and command"):
-        player.read_schedule(s)
+    with pytest.raises(PlayerError, match="segment 1: only seconds and command"):
+        schedule.read_schedule(s)
 
 
 def test_projected_gravity_matches_trainings():
@@ -191,5 +192,5 @@ def test_projected_gravity_matches_trainings():
     q = rng.normal(size=(20, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     expected = quat_rotate_inverse(q, np.broadcast_to([0.0, 0.0, -1.0], (20, 3)))
-    got = np.stack([player.projected_gravity(x) for x in q])
+    got = np.stack([policy_file.projected_gravity(x) for x in q])
     np.testing.assert_allclose(got, expected, atol=1e-12)

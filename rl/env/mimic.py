@@ -12,8 +12,9 @@ a non-finite reward from a finite state is an error that names the term. With
 ``EnvConfig.randomization`` (:mod:`rl.env.randomization`), each environment gets its own physics,
 action latency, observation noise and pushes, redrawn at every reset.
 
-Observations are built from one ordered list of named terms (:data:`ACTOR_TERMS`,
-:data:`CRITIC_TERMS`); the layout in ``policy.json`` comes from the same list.
+The actor's observation is built by :func:`gaitref.deploy.policy_file.actor_observation`, the same
+function every player of the exported policy uses; the critic's adds :data:`PRIVILEGED_TERMS`. The layout
+in ``policy.json`` comes from the same lists.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from tensordict import TensorDict
 
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
+from gaitref.deploy.policy_file import KNOWN_TERMS, actor_observation, actor_term_sizes
 from gaitref.errors import ConfigError, GaitrefError
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
@@ -58,25 +60,11 @@ class ObsTerm:
     fn: Callable[[MimicEnv], np.ndarray]
 
 
-def _nj(env: MimicEnv) -> int:
-    return env.robot.nj
-
-
-#: The actor's observation (group ``policy``), in order. Base frame, SI units; joints relative to nominal.
-ACTOR_TERMS: tuple[ObsTerm, ...] = (
-    ObsTerm("base_ang_vel", lambda e: 3, lambda e: e._qvel[:, 3:6]),
-    ObsTerm("projected_gravity", lambda e: 3, lambda e: quat_rotate_inverse(
-        e._qpos[:, 3:7], np.broadcast_to([0.0, 0.0, -1.0], (e.num_envs, 3)))),
-    ObsTerm("command", lambda e: 3, lambda e: e.env_commands()),
-    ObsTerm("joint_pos", _nj, lambda e: e._qpos[:, e.index.qpos] - e.q_nominal),
-    ObsTerm("joint_vel", _nj, lambda e: e._qvel[:, e.index.dof]),
-    ObsTerm("last_action", _nj, lambda e: e.last_action),
-    ObsTerm("phase", lambda e: 2, lambda e: np.stack(
-        [np.sin(2 * np.pi * e.phase_index() / e.fpc), np.cos(2 * np.pi * e.phase_index() / e.fpc)], axis=1)),
-)
-#: The critic's observation (group ``critic``): the actor's, then privileged terms.
-CRITIC_TERMS: tuple[ObsTerm, ...] = (
-    *ACTOR_TERMS,
+#: The actor's observation (group ``policy``), in order: the policy file's terms
+#: (:func:`gaitref.deploy.policy_file.actor_observation` builds them here and in every player).
+ACTOR_TERMS: tuple[str, ...] = KNOWN_TERMS
+#: The critic's privileged terms, after the actor's (group ``critic``; the actor never sees them).
+PRIVILEGED_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("base_lin_vel", lambda e: 3, lambda e: quat_rotate_inverse(e._qpos[:, 3:7], e._qvel[:, :3])),
     ObsTerm("base_height", lambda e: 1, lambda e: e._qpos[:, 2:3]),
     ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.ref_q(e.phase_index())[:, e.imitated]),
@@ -132,11 +120,11 @@ class MimicEnv(VecEnv):
         self._qpos, self._qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
         self._ctrl, self._force = self.batch.bind("ctrl"), self.batch.bind("actuator_force")
         self._sensordata, self._site_xpos = self.batch.bind("sensordata"), self.batch.bind("site_xpos")
-        names = {t.name for t in ACTOR_TERMS}
+        names = set(ACTOR_TERMS)
         unknown = sorted(set(cfg.randomization.obs_noise) - names)
         if unknown:
             raise ConfigError(f"randomization obs_noise: unknown observation terms {unknown} "
-                              f"(terms: {', '.join(t.name for t in ACTOR_TERMS)})")
+                              f"(terms: {', '.join(ACTOR_TERMS)})")
         self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, index=self.index,
                                      timestep=physics.timestep, rng=self.rng)
         latency = cfg.randomization.latency_s[1]
@@ -200,8 +188,9 @@ class MimicEnv(VecEnv):
         self.last_terms: dict[str, np.ndarray] = {}
         self.last_quantities: R.StepQuantities | None = None
         self.last_weight = np.zeros(n)
-        self.layout = ObsLayout(actor=tuple((t.name, t.size(self)) for t in ACTOR_TERMS),
-                                critic=tuple((t.name, t.size(self)) for t in CRITIC_TERMS))
+        sizes = actor_term_sizes(robot.nj)
+        actor = tuple((t, sizes[t]) for t in ACTOR_TERMS)
+        self.layout = ObsLayout(actor=actor, critic=actor + tuple((t.name, t.size(self)) for t in PRIVILEGED_TERMS))
         self.reset_envs(np.arange(n))
         if cfg.random_initial_episode_length:  # legged_gym's init_at_random_ep_len: spread the time-outs
             self.ep_offset[:] = self.rng.integers(0, self.max_episode_length, size=n)
@@ -483,12 +472,16 @@ class MimicEnv(VecEnv):
         return out
 
     def _observe(self) -> TensorDict:
-        blocks = [np.asarray(t.fn(self), dtype=float) for t in ACTOR_TERMS]
-        privileged = [t.fn(self) for t in CRITIC_TERMS[len(ACTOR_TERMS):]]
+        blocks = actor_observation(
+            ACTOR_TERMS, base_quat_wxyz=self._qpos[:, 3:7], base_ang_vel=self._qvel[:, 3:6],
+            command=self.env_commands(), joint_pos=self._qpos[:, self.index.qpos],
+            joint_vel=self._qvel[:, self.index.dof], q_nominal=self.q_nominal, last_action=self.last_action,
+            frame=self.phase_index(), cycle_frames=self.fpc)
+        privileged = [t.fn(self) for t in PRIVILEGED_TERMS]
         critic = np.concatenate([*blocks, *privileged], axis=1)  # the critic sees the clean values
         noisy = []
         for t, b in zip(ACTOR_TERMS, blocks, strict=True):
-            noise = self.randomizer.observation_noise(t.name, b.shape)
+            noise = self.randomizer.observation_noise(t, b.shape)
             noisy.append(b if noise is None else b + noise)
         actor = np.concatenate(noisy, axis=1)
         return TensorDict({"policy": torch.from_numpy(actor.astype(np.float32)),

@@ -20,7 +20,8 @@ import numpy as np
 import torch
 
 from gaitref.criterion import Samples, summarize
-from gaitref.deploy.player import Segment, SegmentReport
+from gaitref.deploy.player import SegmentReport
+from gaitref.deploy.schedule import Segment
 from rl.env.mimic import MimicEnv
 from rl.evaluation.rollout import record_step
 
