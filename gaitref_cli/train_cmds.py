@@ -321,20 +321,9 @@ def evaluate(
     ref, r = library.load_with_robot(path)
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
-    recorder = None
-    cb = None
-    if video is not None:
-        import mujoco
+    from rl.evaluation.policy import EnvRecorder
 
-        from gaitref.simulation.video import VideoRecorder
-
-        def cb(env, k):  # noqa: ANN001
-            nonlocal recorder
-            if recorder is None:
-                recorder = VideoRecorder(env.model, video, env.dt)
-            data = env.batch.get_data(0)  # the state only: compute kinematics for the renderer
-            mujoco.mj_forward(env.model, data)
-            recorder(env.model, data, k)
+    recorder = EnvRecorder(video) if video is not None else None
 
     boxed = cfg["train"]["env"].get("commands") is not None
     if not boxed and (schedule is not None or plot is not None or map_out is not None):
@@ -345,7 +334,7 @@ def evaluate(
         from gaitref.deploy.schedule import read_schedule
 
         segments = read_schedule(schedule)
-    rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=cb)
+    rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=recorder)
     print_walk_report(f"eval {run}" + (" at its target" if boxed else ""), rep)
     result: dict[str, Any] = rep.to_dict()
     if boxed:
@@ -355,27 +344,15 @@ def evaluate(
 
         write_json_atomic(json_out, result)
     if recorder is not None:
-        from gaitref.simulation.video import side_by_side as join
-        from gaitref.simulation.video import write_video
+        from gaitref.simulation.video import beside_open_loop_reference, write_png, write_video
 
         frames = recorder.finish()
         if side_by_side:
-            from gaitref.simulation.playback import play
-            from gaitref.simulation.scene import build_model
-            from gaitref.simulation.video import VideoRecorder
-
-            left = VideoRecorder(build_model(r), video, ref.dt)
-            play(r, ref, seconds, frame_callback=left)
-            frames = join(left.finish(), frames)
+            frames = beside_open_loop_reference(r, ref, seconds, frames)
         write_video(video, frames, recorder.fps)
         print(f"wrote {video}" + (" (left: the reference open loop; right: the policy)" if side_by_side else ""))
         if frame is not None:
-            import imageio.v2 as imageio
-
-            from gaitref.atomic import atomic_output
-
-            with atomic_output(frame) as tmp:
-                imageio.imwrite(tmp, frames[len(frames) // 2], format="png")
+            write_png(frame, frames[len(frames) // 2])
             print(f"wrote {frame}")
 
 

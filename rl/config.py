@@ -270,12 +270,12 @@ class TrainConfig:
         return cls(env=EnvConfig(**env), ppo=PPOConfig(**ppo), **rest)
 
     def rsl_rl_dict(self) -> dict[str, Any]:
-        """The train_cfg dict of rsl-rl-lib 5.x's OnPolicyRunner."""
+        """The train_cfg dict of rsl-rl-lib 5.x's OnPolicyRunner: what its constructor reads to build PPO and the
+        networks (gaitref's own loop, :func:`rl.training.loop.train`, saves checkpoints and checks for NaN
+        itself, so the runner's ``save_interval`` and ``check_for_nan``, read only by its ``learn``, are left out)."""
         p = self.ppo
         return {
             "num_steps_per_env": p.num_steps_per_env,
-            "save_interval": self.save_interval,
-            "check_for_nan": True,
             "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
             "algorithm": {
                 "class_name": "PPO", "num_learning_epochs": p.num_learning_epochs,

@@ -16,7 +16,7 @@ AXES = {"yaw": "0 0 1", "roll": "1 0 0", "pitch": "0 1 0"}
 
 def write_stl(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
     """A binary STL of triangles ``faces`` (indices) over ``vertices`` [m]."""
-    from gaitref.simulation.scene import binary_stl
+    from gaitref.simulation.urdf_import import binary_stl
 
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(binary_stl(vertices[faces]))

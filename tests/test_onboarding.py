@@ -14,7 +14,8 @@ from synthetic_biped import write_biped
 from gaitref.authoring.gait import GaitParams
 from gaitref.authoring.reference import make_reference
 from gaitref.robot import gait_from_geometry, load_robot
-from gaitref.simulation.scene import SceneIndex, build_model, model_notes, place_on_floor, set_state
+from gaitref.simulation.scene import SceneIndex, build_model, place_on_floor, set_state
+from gaitref.simulation.urdf_import import model_notes
 
 
 @pytest.mark.parametrize("n", [5, 6, 7])
@@ -256,7 +257,7 @@ def test_collada_meshes_are_read_in_metres_and_z_up(tmp_path, monkeypatch):
     foot came out turned 90 degrees (long sideways) and the robot tipped over."""
     trimesh = pytest.importorskip("trimesh")
     pytest.importorskip("collada")
-    from gaitref.simulation.scene import _converted_mesh
+    from gaitref.simulation.urdf_import import _converted_mesh
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     text = trimesh.exchange.dae.export_collada(trimesh.creation.box(extents=(0.1, 0.02, 0.3)))

@@ -14,7 +14,7 @@ import pytest
 from gaitref.authoring import reference
 from gaitref.authoring.gait import GaitParams
 from gaitref.simulation.playback import check, count_touchdowns, joint_targets, play
-from gaitref.simulation.scene import SceneIndex, _geom_bottom, build_model, place_on_floor, set_state
+from gaitref.simulation.scene import SceneIndex, build_model, geom_bottom, place_on_floor, set_state
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +63,7 @@ def test_initial_state_rests_the_feet_on_the_floor(mos, paper_refs):
     idx = SceneIndex(m, mos)
     set_state(m, d, idx, ref.base_pos[0], ref.base_quat_xyzw[0], ref.joint_pos[0])
     place_on_floor(m, d, idx)
-    bottoms = [_geom_bottom(m, d, g) for geoms in idx.foot_geoms for g in geoms]
+    bottoms = [geom_bottom(m, d, g) for geoms in idx.foot_geoms for g in geoms]
     assert min(bottoms) == pytest.approx(0.0, abs=1e-9)
     assert max(bottoms) < 1e-3  # both feet flat on the floor, side by side
 

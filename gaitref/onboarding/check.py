@@ -125,7 +125,7 @@ def _geometry_below_the_feet(robot: Any, model: Any) -> list[str]:
     (it starts inside the floor, and the first contact step explodes; e.g. a test cylinder of 1 m radius)."""
     import mujoco
 
-    from gaitref.simulation.scene import SceneIndex, _geom_bottom, place_on_floor, set_state
+    from gaitref.simulation.scene import SceneIndex, geom_bottom, place_on_floor, set_state
 
     d = mujoco.MjData(model)
     idx = SceneIndex(model, robot)
@@ -140,7 +140,7 @@ def _geometry_below_the_feet(robot: Any, model: Any) -> list[str]:
     for g in range(model.ngeom):
         if model.geom_bodyid[g] == 0 or g in feet or not (model.geom_contype[g] or model.geom_conaffinity[g]):
             continue
-        depth = -_geom_bottom(model, d, g)
+        depth = -geom_bottom(model, d, g)
         if depth > BELOW_FEET_M:
             body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
             kind = _GEOM_KINDS.get(int(model.geom_type[g]), "geom")
@@ -208,7 +208,8 @@ def check_robot(name_or_path: str | Path, *, reach: bool = True) -> RobotCheckRe
     narrow = [n for n, lo, hi in zip(robot.joint_names, robot.q_min, robot.q_max, strict=True) if not hi - lo > 1e-6]
     if narrow:
         rep.problems.append(f"joints without a range of motion (lower >= upper limit): {narrow}")
-    from gaitref.simulation.scene import build_model, model_notes
+    from gaitref.simulation.scene import build_model
+    from gaitref.simulation.urdf_import import model_notes
 
     model = _stage(rep, "MuJoCo cannot build the scene", build_model, robot)
     if model is None:

@@ -172,7 +172,8 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     import pinocchio as pin
 
     from gaitref.robot import _captured_stderr
-    from gaitref.simulation.scene import _geom_bottom, prepare_urdf_file
+    from gaitref.simulation.scene import geom_bottom
+    from gaitref.simulation.urdf_import import prepare_urdf_file
 
     urdf_path = Path(urdf_path).resolve()
     root = read_urdf_xml(urdf_path)
@@ -224,7 +225,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
             geoms = geoms_of(b)
         if not geoms:
             return float(md.xpos[b][2]), None
-        bottoms = np.array([_geom_bottom(mj, md, g) for g in geoms])
+        bottoms = np.array([geom_bottom(mj, md, g) for g in geoms])
         zmin = float(bottoms.min())
         low = [g for g, z in zip(geoms, bottoms, strict=True) if z <= zmin + 0.005]
         return zmin, np.mean([md.geom_xpos[g][:2] for g in low], axis=0)

@@ -294,7 +294,7 @@ def check(robot: Robot, ref: Reference, duration: float | None = None, *,
     tr = play(robot, ref, duration, physics=physics, frame_callback=frame_callback, model=model)
     ctrl = play(robot, ref, duration, hold_first=True, physics=physics, model=model)
     run, control = analyse(robot, ref, tr, hold_first=False), analyse(robot, ref, ctrl, hold_first=True)
-    from gaitref.simulation.scene import model_notes
+    from gaitref.simulation.urdf_import import model_notes
 
     notes = [f"model: {n}" for n in model_notes(robot)]
     if control.fell:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -80,3 +81,23 @@ def side_by_side(left: list[np.ndarray], right: list[np.ndarray], gap_px: int = 
     gap = np.full((left[0].shape[0], gap_px, 3), 255, dtype=np.uint8)
     return [np.concatenate([left[min(i, len(left) - 1)], gap, right[min(i, len(right) - 1)]], axis=1)
             for i in range(n)]
+
+
+def beside_open_loop_reference(robot: Any, ref: Any, seconds: float, frames: list[np.ndarray]) -> list[np.ndarray]:
+    """``frames`` (a policy's video) on the right of the reference ``ref`` played open loop for ``seconds``
+    (:func:`gaitref.simulation.playback.play`), the picture of what the policy learned beyond it."""
+    from gaitref.simulation.playback import play
+    from gaitref.simulation.scene import build_model
+
+    left = VideoRecorder(build_model(robot), "unused.mp4", ref.dt)
+    play(robot, ref, seconds, frame_callback=left)
+    return side_by_side(left.finish(), frames)
+
+
+def write_png(path: str | Path, frame: np.ndarray) -> Path:
+    """One video frame ``(H, W, 3)`` uint8 as a PNG at ``path``, atomically."""
+    import imageio.v2 as imageio
+
+    with atomic_output(path) as tmp:
+        imageio.imwrite(tmp, frame, format="png")
+    return Path(path)

@@ -94,3 +94,33 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
         env, policy, _ = _eval_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
         grid_rep = evaluate_map(env, policy, commands)
     return rep, grid_rep
+
+
+class EnvRecorder:
+    """A ``frame_callback`` for the evaluations here: renders the first robot of the environment into a video
+    (:class:`gaitref.simulation.video.VideoRecorder`, made at the first frame, when the scene is known)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.recorder: Any = None
+
+    def __call__(self, env: MimicEnv, k: int) -> None:
+        import mujoco
+
+        from gaitref.simulation.video import VideoRecorder
+
+        if self.recorder is None:
+            self.recorder = VideoRecorder(env.model, self.path, env.dt)
+        data = env.batch.get_data(0)  # the state only: compute kinematics for the renderer
+        mujoco.mj_forward(env.model, data)
+        self.recorder(env.model, data, k)
+
+    @property
+    def fps(self) -> int:
+        return self.recorder.fps
+
+    def finish(self) -> list[Any]:
+        """The frames rendered (the renderer released)."""
+        if self.recorder is None:
+            raise GaitrefError("no video frames were rendered")
+        return self.recorder.finish()
