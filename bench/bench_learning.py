@@ -22,14 +22,8 @@ import json
 import time
 from pathlib import Path
 
-#: The paper's tasks: reference vx [m/s] -> target (vx, vy, wz); the issue's wall-clock budget [min].
-TASKS = {
-    "1.1": (0.4, (0.4, 0.0, 0.0), 5.0),
-    "1.2": (0.4, (0.6, 0.0, 0.0), 10.0),
-    "1.3": (0.4, (0.5, 0.2, -1.0), 20.0),
-    "2.2": (0.15, (0.6, 0.0, 0.0), 20.0),
-    "2.3": (-0.4, (0.6, 0.0, 0.0), 20.0),
-}
+#: The wall-clock budget [min] of each of the paper's tasks (rl.tasks.PAPER_TASKS) in the issues' targets.
+BUDGET_MIN = {"1.1": 5.0, "1.2": 10.0, "1.3": 20.0, "2.2": 20.0, "2.3": 20.0}
 
 
 def _overrides(dc, overrides: list[str], flag: str):
@@ -61,7 +55,7 @@ def _overrides(dc, overrides: list[str], flag: str):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--tasks", default="1.1,1.2", help="comma-separated task ids: " + ", ".join(TASKS))
+    ap.add_argument("--tasks", default="1.1,1.2", help="comma-separated task ids: " + ", ".join(BUDGET_MIN))
     ap.add_argument("--seeds", default="1", help="comma-separated seeds")
     ap.add_argument("--preset", default="default", choices=("default", "paper"))
     ap.add_argument("--weights", default="ada")
@@ -87,14 +81,15 @@ def main() -> None:
     from rl.evaluation.policy import evaluate
     from rl.presets import preset_config
     from rl.rewards.terms import with_fine_tracking
+    from rl.tasks import PAPER_TASKS
     from rl.training.loop import train
 
     robot = load_robot(args.robot)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for task in args.tasks.split(","):
-        ref_vx, target, budget_min = TASKS[task]
-        budget_min = args.minutes or budget_min
+        ref_vx, target = PAPER_TASKS[task].reference_vx, PAPER_TASKS[task].target
+        budget_min = args.minutes or BUDGET_MIN[task]
         prefix = "" if robot.spec.name == "mos" else f"{robot.spec.name}_"
         ref_path = out / f"{prefix}ref_vx{ref_vx:+.2f}.npz"
         if not ref_path.exists():

@@ -13,6 +13,7 @@ from the ``example-robot-data`` package, spec in ``robots/g1``). Any other robot
 from __future__ import annotations
 
 import fnmatch
+import functools
 import hashlib
 import math
 import os
@@ -474,19 +475,8 @@ class Robot:
         return q
 
 
-#: MOS's hip height [m] at its nominal posture, and its hand-set gait: the scale of the geometric defaults.
-_MOS_LEG_M, _MOS_STEP_PERIOD_S, _MOS_SWING_M = 0.342, 0.3, 0.04
-
-
-def gait_from_geometry(robot: Robot) -> dict[str, float]:
-    """Gait defaults from the robot's legs at its nominal posture, scaled from MOS's hand-set gait.
-
-    With the leg length L (hip joint height above the soles): step period 0.3 s x sqrt(L / 0.342 m)
-    (equal Froude number; rounded to 0.01 s), swing height 0.04 m x L / 0.342 m, double support 0.2,
-    body height 2 % of L below the standing height (a slight crouch, so that IK keeps the knees off
-    their stretch), foot spacing the soles' lateral distance. For MOS and the G1 this gives within
-    0.02 s / 2 mm of their hand-written specs.
-    """
+def leg_length(robot: Robot) -> float:
+    """Height of the hip joints above the soles at the nominal posture [m] (the mean of both legs)."""
     import pinocchio as pin
 
     q = robot.standing_configuration()
@@ -494,15 +484,41 @@ def gait_from_geometry(robot: Robot) -> dict[str, float]:
     soles = np.array([robot.data.oMf[f].translation for f in robot.sole_frame_ids])
     hips = [robot.data.oMi[robot.model.getJointId(leg[0])].translation
             for leg in (robot.spec.left_leg, robot.spec.right_leg)]
-    leg = float(np.mean([h[2] - s[2] for h, s in zip(hips, soles, strict=True)]))
+    return float(np.mean([h[2] - s[2] for h, s in zip(hips, soles, strict=True)]))
+
+
+@functools.cache
+def _mos_scale() -> tuple[float, float, float]:
+    """MOS's leg length [m], step period [s] and swing height [m]: the scale of the geometric defaults
+    (MOS's gait is hand-set, in ``robots/mos/mos.toml``)."""
+    mos = Robot(load_robot_spec("mos"))
+    return leg_length(mos), mos.spec.gait_defaults["step_period"], mos.spec.gait_defaults["swing_height"]
+
+
+def gait_from_geometry(robot: Robot) -> dict[str, float]:
+    """Gait defaults from the robot's legs at its nominal posture, scaled from MOS's hand-set gait.
+
+    With the leg length L (hip joint height above the soles) and MOS's (L_mos = 0.342 m, its step period
+    0.3 s and swing height 0.04 m, read from its spec): step period x sqrt(L / L_mos) (equal Froude number;
+    rounded to 0.01 s), swing height x L / L_mos, double support 0.2, body height 2 % of L below the
+    standing height (a slight crouch, so that IK keeps the knees off their stretch), foot spacing the
+    soles' lateral distance. For MOS and the G1 this gives within 0.02 s / 2 mm of their hand-written specs.
+    """
+    import pinocchio as pin
+
+    leg = leg_length(robot)
     if not leg > 0:
         raise RobotSpecError(f"{robot.spec.spec_path}: the hips are not above the soles at the nominal posture "
                              f"(leg length {leg:.3f} m): check [feet] and the base orientation")
-    ratio = leg / _MOS_LEG_M
+    q = robot.standing_configuration()
+    pin.framesForwardKinematics(robot.model, robot.data, q)
+    soles = np.array([robot.data.oMf[f].translation for f in robot.sole_frame_ids])
+    mos_leg, mos_period, mos_swing = _mos_scale()
+    ratio = leg / mos_leg
     return {
-        "step_period": max(0.08, round(_MOS_STEP_PERIOD_S * ratio ** 0.5, 2)),
+        "step_period": max(0.08, round(mos_period * ratio ** 0.5, 2)),
         "double_support": 0.2,
-        "swing_height": round(_MOS_SWING_M * ratio, 4),
+        "swing_height": round(mos_swing * ratio, 4),
         "body_height": round(float(q[2]) - 0.02 * leg, 4),
         "foot_spacing": round(float(abs(soles[0, 1] - soles[1, 1])), 4),
     }

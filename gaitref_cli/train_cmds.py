@@ -15,6 +15,7 @@ from typing import Annotated, Any
 
 import typer
 
+from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS, VERDICT_SECONDS
 from gaitref.errors import GaitrefError
 
 
@@ -88,8 +89,8 @@ def train(
         int | None, typer.Option(help="Evaluate the walking criterion every this many iterations.")
     ] = None,
     eval_seconds: Annotated[
-        float | None, typer.Option(help="Length of each periodic walking evaluation [s] (16 robots). Default: the "
-                                        "preset's.")
+        float | None, typer.Option(help=f"Length of each periodic walking evaluation [s] ({VERDICT_ROBOTS} robots). "
+                                        f"Default: the preset's ({PERIODIC_SECONDS:g} s).")
     ] = None,
     bf16: Annotated[bool | None, typer.Option(help="bf16 autocast in the PPO update. Default: the preset's (default "
                                                   "and robust: on where the CPU has bf16 instructions).")
@@ -268,8 +269,9 @@ def print_walk_report(title: str, rep: Any) -> None:
 
 def evaluate(
     run: Annotated[Path, typer.Argument(metavar="RUN", help="Training run folder.")],
-    seconds: Annotated[float, typer.Option(help="Seconds to run the policy.")] = 20.0,
-    envs: Annotated[int, typer.Option(help="Robots evaluated at once, from random phases of the reference.")] = 16,
+    seconds: Annotated[float, typer.Option(help="Seconds to run the policy.")] = VERDICT_SECONDS,
+    envs: Annotated[int, typer.Option(help="Robots evaluated at once, from random phases of the reference.")
+                    ] = VERDICT_ROBOTS,
     ref_path: Annotated[
         Path | None, typer.Option("--ref", help="Reference file the run was trained on. Default: from the run.")
     ] = None,

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
 from gaitref.validate import is_number, number_problem
@@ -224,8 +225,8 @@ class TrainConfig:
     seed: int = 1
     preset: str = "paper"
     eval_interval: int = 10
-    eval_envs: int = 16
-    eval_seconds: float = 10.0
+    eval_envs: int = VERDICT_ROBOTS
+    eval_seconds: float = PERIODIC_SECONDS
 
     def __post_init__(self) -> None:
         if not isinstance(self.env, EnvConfig) or not isinstance(self.ppo, PPOConfig):

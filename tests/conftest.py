@@ -15,6 +15,13 @@ from gaitref.authoring.gait import GaitParams
 from gaitref.robot import Robot, load_robot
 
 
+def mos_gait(**values) -> GaitParams:
+    """MOS's gait (its spec's [gait], the one home of those numbers) with ``values`` changed."""
+    from gaitref.robot import load_robot_spec
+
+    return GaitParams.for_robot(load_robot_spec("mos").gait_defaults, **values)
+
+
 @pytest.fixture(scope="session")
 def mos() -> Robot:
     return load_robot("mos")

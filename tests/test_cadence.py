@@ -8,15 +8,15 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import mos_gait
 
-from gaitref.authoring.gait import GaitParams
 from gaitref.authoring.reference import retimed
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, TrainConfig
 from rl.env.cadence import MAX_CADENCE_RATIO, cadence_ratio, reference_for_target, retimed_step_period
 from rl.presets import preset_config
 
-REF_04 = GaitParams(vx=0.4)
+REF_04 = mos_gait(vx=0.4)
 
 
 @pytest.mark.parametrize(("target", "expected"), [
@@ -33,11 +33,11 @@ def test_cadence_ratio_quickens_only_for_a_faster_target_along_the_reference(tar
 
 
 def test_cadence_ratio_of_a_standing_reference_is_one():
-    assert cadence_ratio(GaitParams(vx=0.0), (0.6, 0.0, 0.0)) == 1.0
+    assert cadence_ratio(mos_gait(vx=0.0), (0.6, 0.0, 0.0)) == 1.0
 
 
 def test_task_2_2_is_clipped_and_task_1_2_gets_a_quarter_more_steps():
-    assert cadence_ratio(GaitParams(vx=0.15), (0.6, 0.0, 0.0)) == MAX_CADENCE_RATIO
+    assert cadence_ratio(mos_gait(vx=0.15), (0.6, 0.0, 0.0)) == MAX_CADENCE_RATIO
     # 0.3 s / sqrt(1.5) = 0.245 s, nearest sampled period 0.24 s
     assert retimed_step_period(REF_04, cadence_ratio(REF_04, (0.6, 0, 0))) == pytest.approx(0.24)
 
@@ -48,7 +48,7 @@ def test_retimed_step_period_samples_exactly_and_is_never_longer(ratio):
     assert p <= REF_04.step_period + 1e-12
     steps = p / (REF_04.dt / 2)
     assert abs(steps - round(steps)) < 1e-9
-    GaitParams(vx=0.4, step_period=p)  # a valid gait
+    mos_gait(vx=0.4, step_period=p)  # a valid gait
 
 
 def test_retimed_reference_keeps_the_steps_and_quickens_the_rhythm(mos, mos_ref_04):

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import mos_gait
 
 from gaitref.authoring.gait import GaitParams
 from gaitref.authoring.keyframes import APEX, LEFT, LIFT_OFF, RIGHT, TOUCH_DOWN, interpolate, plan_keyframes
 
 
 def _params(**kw) -> GaitParams:
-    return GaitParams(**{"cycles": 4, **kw})
+    return mos_gait(**{"cycles": 4, **kw})
 
 
 def _swing_lengths(p: GaitParams, side: int) -> np.ndarray:

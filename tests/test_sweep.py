@@ -60,6 +60,9 @@ def test_the_paper_grid_is_23_runs_plus_4_second_seeds():
                        "2.3": (0.6, 0, 0)}
     refs = {r.task.name: spec.references[r.task.reference]["vx"] for r in first}
     assert refs == {"1.1": 0.4, "1.2": 0.4, "1.3": 0.4, "2.2": 0.15, "2.3": -0.4}
+    from rl.tasks import PAPER_TASKS  # the sweep file and the library's one statement of the tasks agree
+
+    assert {t: (p.reference_vx, p.target) for t, p in PAPER_TASKS.items()} == {t: (refs[t], targets[t]) for t in refs}
     second = [(r.task.name, r.weighting) for r in spec.runs if r.seed == 2]
     assert sorted(second) == [("1.1", "ada"), ("1.1", BEST_DM), ("2.3", "ada"), ("2.3", BEST_DM)]
     cfg = train_config(spec, first[0], threads=0)

@@ -20,9 +20,16 @@ MAX_CYCLES = 1000
 MAX_FRAMES = 90_000  # 30 minutes at 50 Hz
 
 
-@dataclass(frozen=True)
+#: The gait's shape, which every robot's spec gives (``[gait]``, or its geometry).
+SHAPE_KEYS = frozenset({"step_period", "double_support", "swing_height", "body_height", "foot_spacing"})
+
+
+@dataclass(frozen=True, kw_only=True)
 class GaitParams:
     """A commanded walk and the shape of its casual reference. Validated on construction.
+
+    The shape (step period, double support, swing and body height, foot spacing) has no default here: it is
+    the robot's, from its spec's ``[gait]`` (:meth:`for_robot`; MOS's in ``robots/mos/mos.toml``).
 
     Attributes:
         vx: commanded forward velocity in the body frame [m/s].
@@ -40,11 +47,11 @@ class GaitParams:
     vx: float = 0.0
     vy: float = 0.0
     wz: float = 0.0
-    step_period: float = 0.3
-    double_support: float = 0.2
-    swing_height: float = 0.04
-    body_height: float = 0.385
-    foot_spacing: float = 0.09
+    step_period: float
+    double_support: float
+    swing_height: float
+    body_height: float
+    foot_spacing: float
     cycles: int = 10
     dt: float = REFERENCE_DT
 
@@ -118,6 +125,9 @@ class GaitParams:
         unknown = set(d) - names
         if unknown:
             raise GaitParamError(f"unknown gait parameters {sorted(unknown)} (valid: {sorted(names)})")
+        missing = sorted(SHAPE_KEYS - set(d))
+        if missing:
+            raise GaitParamError(f"gait parameters {missing} are missing (the robot's [gait] gives them)")
         return cls(**d)
 
     @classmethod

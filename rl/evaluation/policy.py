@@ -10,6 +10,7 @@ from typing import Any
 import torch
 
 from gaitref.authoring.reference import Reference
+from gaitref.defaults import VERDICT_ROBOTS, VERDICT_SECONDS
 from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
 from gaitref.validate import number_problem
@@ -65,7 +66,7 @@ def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, c
     return env, load_policy(run, env, cfg, checkpoint), cfg
 
 
-def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, envs: int = 16,
+def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_SECONDS, *, envs: int = VERDICT_ROBOTS,
              frame_callback: Callable[[MimicEnv, int], None] | None = None) -> WalkReport:
     """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do."""
     check_seconds(seconds)
@@ -73,7 +74,7 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = 20.0, *, 
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)
 
 
-def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = 16,
+def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = VERDICT_ROBOTS,
                  map_counts: tuple[int, int, int] | None = None, map_robots: int = 4,
                  checkpoint: Path | None = None) -> tuple[Any, Any]:
     """A command-box run over a schedule (default: :func:`rl.evaluation.box.default_schedule` of its box) and,

@@ -21,12 +21,10 @@ from typing import Any
 
 from rl.runs.curves import read_progress
 from rl.sweeps.sweep import FINAL_EVAL, SweepError, read_sweep
+from rl.tasks import FIGURES, NI_OF
 
 STRATEGIES = ("ada", "dm0.2", "dm0.5", "dm0.8", "ni")
 LABELS = {"ada": "Ada", "dm0.2": "DM0.2", "dm0.5": "DM0.5", "dm0.8": "DM0.8", "ni": "NI"}
-#: Tasks of the paper's two figures of curves; NI appears only once per target, so task 2.x borrows 1.x's NI.
-FIGURES = {"1": ("1.1", "1.2", "1.3"), "2": ("1.2", "2.2", "2.3")}
-NI_OF = {"1.1": "1.1", "1.2": "1.2", "1.3": "1.3", "2.2": "1.2", "2.3": "1.2"}
 FINAL_WINDOW = 10  # iterations averaged for the "final" Performance and Imitation
 #: A claim comparing strategies needs this many tasks, and a Performance gap above this margin (or the
 #: seed noise, if larger) to count as a difference.

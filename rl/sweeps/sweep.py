@@ -54,11 +54,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from gaitref.defaults import VERDICT_SECONDS
 from gaitref.errors import GaitrefError
 from gaitref.validate import is_number
 
 #: Seconds of the deterministic evaluation of each finished run (as ``gaitref eval``'s default).
-FINAL_EVAL_SECONDS = 20.0
+FINAL_EVAL_SECONDS = VERDICT_SECONDS
 FINAL_EVAL = "final_eval.json"
 REFERENCE_KEYS = ("vx", "vy", "wz", "period", "double_support", "swing_height", "body_height", "foot_spacing",
                   "cycles")
