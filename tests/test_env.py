@@ -266,3 +266,19 @@ def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_n
     assert np.all(envs["newton10"]._qpos[:, 2] > mos.spec.fall_height)  # still up: no reset moved a robot
     assert drift["pgs4"] <= 2.0 * drift["newton4"]
     assert min(drift["newton2"], drift["cg4"]) >= 2.0 * drift["pgs4"]
+
+
+def test_the_observation_after_a_reset_is_of_the_new_state(mos, ref):
+    """After ``reset_envs`` from outside a step (every evaluation starts so), the observation is the reset
+    state's, not the previous rollout's last one: its phase is the new start phase and it equals a fresh
+    observation of that state."""
+    env = make(mos, ref, n=3)
+    for _ in range(5):
+        env.step(torch.rand(3, env.num_actions) - 0.5)
+    env.reset_envs(np.arange(3), phases=np.array([0, 7, 13]))
+    obs = env.get_observations()["policy"].numpy()
+    names = [t for t, _ in env.layout.actor]
+    start = sum(n for _, n in env.layout.actor[:names.index("phase")])
+    angle = 2 * np.pi * np.array([0, 7, 13]) / env.fpc
+    np.testing.assert_allclose(obs[:, start:start + 2], np.stack([np.sin(angle), np.cos(angle)], axis=1), atol=1e-6)
+    np.testing.assert_allclose(obs, env._observe()["policy"].numpy(), atol=1e-6)

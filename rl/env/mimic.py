@@ -195,10 +195,14 @@ class MimicEnv(VecEnv):
         if cfg.random_initial_episode_length:  # legged_gym's init_at_random_ep_len: spread the time-outs
             self.ep_offset[:] = self.rng.integers(0, self.max_episode_length, size=n)
         self.episode_length_buf = torch.from_numpy(self.ep_len + self.ep_offset)
-        self._obs = self._observe()
+        self._obs, self._obs_stale = self._observe(), False
 
     # -- VecEnv contract -------------------------------------------------------------------
     def get_observations(self) -> TensorDict:
+        """The observation of the current state (recomputed after a reset or a new command from outside
+        :meth:`step`, so that an evaluation's first action never sees the previous rollout's last state)."""
+        if self._obs_stale:
+            self._obs, self._obs_stale = self._observe(), False
         return self._obs
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
@@ -242,7 +246,7 @@ class MimicEnv(VecEnv):
             self._finish(ids, fell[ids])
             self.reset_envs(ids)
         self.episode_length_buf = torch.from_numpy(self.ep_len + self.ep_offset)
-        self._obs = self._observe()
+        self._obs, self._obs_stale = self._observe(), False
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
 
@@ -326,14 +330,14 @@ class MimicEnv(VecEnv):
         if self.box is None:
             if command is not None:
                 self.command = np.asarray(command, dtype=float).reshape(3)
-                self._obs = self._observe()
+                self._obs_stale = True
             return
         self._held = command is not None
         if command is not None:
             c = np.broadcast_to(np.asarray(command, dtype=float), (self.num_envs, 3))
             self.set_commands(self._all, c)
             self.command = c[0].copy()
-            self._obs = self._observe()  # the observation shows the new command at once
+            self._obs_stale = True  # the observation shows the new command at once
 
     def ref_q(self, frames: np.ndarray) -> np.ndarray:
         """``(N, nj)`` reference joint positions of each environment at its cycle frame ``frames`` (N,)."""
@@ -380,6 +384,7 @@ class MimicEnv(VecEnv):
         self.qd_prev[ids] = qd0
         for v in self._sums.values():
             v[ids] = 0.0
+        self._obs_stale = True
 
     def action_offset(self) -> np.ndarray:
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, or the reference frame
