@@ -77,6 +77,7 @@ def main() -> None:
 
     from gaitref.authoring import reference
     from gaitref.authoring.gait import GaitParams
+    from gaitref.defaults import VERDICT_SECONDS
     from gaitref.robot import load_robot
     from rl.evaluation.policy import evaluate
     from rl.presets import preset_config
@@ -131,7 +132,7 @@ def main() -> None:
             wall = time.perf_counter() - t0
             walked = run / "walking.json"
             ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
-            rep = evaluate(robot, ref, run, 20.0)
+            rep = evaluate(robot, ref, run, VERDICT_SECONDS)
             row = {"robot": robot.spec.name, "task": task, "seed": seed, "preset": args.preset,
                    "fine_tracking": args.fine_tracking,
                    "ppo_overrides": args.ppo, "env_overrides": args.env,

@@ -1,4 +1,5 @@
-"""gaitref: casual gait references and AdaMimic reinforcement learning for legged robots.
+"""gaitref: casual gait references and AdaMimic reinforcement learning for legged robots
+(AdaMimic: Zhang, Wu, Ma and Su, *Adaptive Mimic*, L4DC 2022).
 
 Public API (heavy modules load on first use):
 

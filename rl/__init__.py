@@ -1,1 +1,1 @@
-"""Reinforcement learning (AdaMimic PPO) on gaitref references."""
+"""Reinforcement learning (AdaMimic PPO; Zhang et al., L4DC 2022) on gaitref references."""

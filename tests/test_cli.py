@@ -100,3 +100,11 @@ def test_help_and_make_never_import_torch(tmp_path):
     assert "torch" not in mods
     assert "mujoco" not in mods and "matplotlib" not in mods
     assert (tmp_path / "r.npz").exists()
+
+
+def test_version_names_the_release(cli):
+    """``gaitref --version`` prints the package's version (the one the CHANGELOG's release names) and exits 0."""
+    from gaitref import __version__
+
+    code, out, err = cli(["--version"])
+    assert (code, out.strip(), err) == (0, f"gaitref {__version__}", "")
