@@ -131,13 +131,17 @@ def main() -> None:
                   until_walks=not args.no_stop)
             wall = time.perf_counter() - t0
             walked = run / "walking.json"
-            ttw = json.loads(walked.read_text())["time_to_walk"] if walked.exists() else None
+            record = json.loads(walked.read_text()) if walked.exists() else {}
+            ttw, held = record.get("time_to_walk"), record.get("stable_walk")
             rep = evaluate(robot, ref, run, VERDICT_SECONDS)
             row = {"robot": robot.spec.name, "task": task, "seed": seed, "preset": args.preset,
                    "fine_tracking": args.fine_tracking,
                    "ppo_overrides": args.ppo, "env_overrides": args.env,
                    "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],
+                   "time_to_stable_walk_s": held and round(held["wall_s"], 1),
+                   "samples_to_stable_walk": held and held["samples"],
+                   "last_evaluation": record.get("last_evaluation"),
                    "wall_s": round(wall, 1), "samples": last.get("samples"),
                    "samples_per_s": round(last.get("samples", 0) / max(wall, 1e-9)), "eval_20s": rep.to_dict()}
             row["run"] = run.name
@@ -146,6 +150,8 @@ def main() -> None:
             a = rep.achieved
             verdict = (f"walks at {ttw['wall_s']:.0f} s ({ttw['samples'] / 1e6:.2f} M samples)" if ttw
                        else f"did not walk in {budget_min:g} min")
+            verdict += (f", stably at {held['wall_s']:.0f} s ({held['samples'] / 1e6:.2f} M samples)" if held
+                        else ", not stably" if ttw else "")
             print(f"RESULT task {task} seed {seed}: {verdict}; 20 s eval: {'WALKS' if rep.walks else 'no'} "
                   f"vx {a[0]:+.3f} vy {a[1]:+.3f} wz {a[2]:+.3f}, falls {rep.falls}/{rep.envs}, "
                   f"{rep.step_frequency_hz:.2f} steps/s (ref {rep.reference_step_frequency_hz:.2f}), clearance "

@@ -78,7 +78,8 @@ def train(
         float | None, typer.Option(help="Stop after this many minutes of wall time (all sessions of the run).")
     ] = None,
     until_walks: Annotated[
-        bool, typer.Option(help="Stop at the first evaluation that walks (confirmed by a second one).")
+        bool, typer.Option(help="Stop once the policy walks stably: three evaluations in a row walk (the first "
+                                "confirmed at once from other start states); that policy is exported.")
     ] = False,
     seed: Annotated[int | None, typer.Option(help="Random seed. Default: 1.")] = None,
     hidden: Annotated[
@@ -235,11 +236,16 @@ def _run_training(r, ref, cfg, run: Path, resume: bool, ref_path: Path, minutes:
               until_walks=until_walks)
     walked = run / "walking.json"
     if walked.exists():
-        t = json.loads(walked.read_text())["time_to_walk"]
-        print(f"first walked at iteration {t['iteration']} (confirmed): {t['wall_s']:.0f} s, {t['samples']} samples"
-              + _last_evaluation(run))
+        record = json.loads(walked.read_text())
+        t, held, latest = record["time_to_walk"], record.get("stable_walk"), record.get("last_evaluation")
+        print(f"first walked at iteration {t['iteration']} (confirmed): {t['wall_s']:.0f} s, {t['samples']} samples")
+        print(f"walks stably from iteration {held['iteration']}: {held['wall_s']:.0f} s, {held['samples']} samples"
+              if held else "not yet walking stably (three evaluations in a row)")
+        if latest:
+            print(f"the last evaluation (iteration {latest['iteration']}): "
+                  + ("walks" if latest["walks"] else "does not walk: " + "; ".join(latest["failed_checks"])))
     else:
-        print("did not walk yet by the criterion of docs/training.md (see the eval_* columns of progress.csv)")
+        print("did not walk yet by the criterion of gaitref/criterion.py" + _last_evaluation(run))
     print(f"wrote {run}/policy.pt, policy.onnx, policy.json, progress.csv, checkpoints/")
 
 
@@ -249,7 +255,7 @@ def print_walk_report(title: str, rep: Any) -> None:
 
     t, a = rep.target, rep.achieved
     print(("WALKS" if rep.walks else "DOES NOT WALK") + (f": {'; '.join(rep.failed_checks)}" if rep.failed_checks
-                                                          else " (docs/training.md, 'walks')"))
+                                                          else " (criterion v2, gaitref/criterion.py)"))
     print_summary(title, {
         "velocity": f"vx {a[0]:+.3f} m/s (target {t[0]:+.3f}), vy {a[1]:+.3f} (target {t[1]:+.3f}), "
                     f"wz {a[2]:+.3f} rad/s (target {t[2]:+.3f})",

@@ -56,7 +56,7 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
     assert code == 0, err
     rep = json.loads((tmp_path / "eval.json").read_text())
     verdict = out.splitlines()[0]  # the printed verdict is the measured one (not a substring of both)
-    assert verdict == ("WALKS (docs/training.md, 'walks')" if rep["walks"] else
+    assert verdict == ("WALKS (criterion v2, gaitref/criterion.py)" if rep["walks"] else
                        "DOES NOT WALK: " + "; ".join(rep["failed_checks"]))
     assert "target +0.600" in out
     assert rep["seconds"] == 1.0 and len(rep["achieved"]) == 3 and 0 <= rep["falls"] <= rep["envs"]

@@ -18,7 +18,9 @@ def report(**kw) -> WalkReport:
     base = dict(seconds=10.0, envs=16, falls=0, target=[0.4, 0.0, 0.0], achieved=[0.4, 0.0, 0.0],
                 step_frequency_hz=3.33, reference_step_frequency_hz=1 / 0.3, swing_clearance_m=0.03,
                 reference_swing_height_m=0.04, double_support_fraction=0.2, imitation_rms_rad=0.1,
-                envelope_fraction=0.0, mean_abs_torque_nm=0.5, peak_joint_speed_ratio=0.5, walks=False)
+                envelope_fraction=0.0, mean_abs_torque_nm=0.5, peak_joint_speed_ratio=0.5, walks=False,
+                stance_asymmetry=0.05, left_step_share=0.5, alternation=1.0, hop_rate_hz=0.0, stance_slip_mps=0.01,
+                mean_abs_roll_rad=0.02, mean_abs_pitch_rad=0.02)
     base.update(kw)
     return WalkReport(**base)
 
@@ -32,7 +34,13 @@ def test_a_gait_like_the_reference_on_target_walks():
     ({"falls": 1}, "fell"),
     ({"achieved": [0.345, 0.0, 0.0]}, "vx"),  # tolerance max(0.05, 0.04) = 0.05
     ({"achieved": [0.4, 0.051, 0.0]}, "vy"),
-    ({"achieved": [0.4, 0.0, 0.16]}, "wz"),
+    ({"achieved": [0.4, 0.0, 0.11]}, "heading"),  # tolerance max(0.1, 10 % of 0)
+    ({"left_step_share": 0.62}, "alternation"),
+    ({"alternation": 0.85}, "alternation"),
+    ({"hop_rate_hz": 0.6}, "hops"),
+    ({"stance_asymmetry": 0.25}, "symmetry"),
+    ({"stance_slip_mps": 0.06}, "sliding"),
+    ({"mean_abs_pitch_rad": 0.2}, "upright"),
     ({"step_frequency_hz": 19.0}, "step frequency"),  # shuffling
     ({"step_frequency_hz": 2.3}, "step frequency"),
     ({"swing_clearance_m": 0.019}, "clearance"),
@@ -41,6 +49,14 @@ def test_each_threshold_fails_alone(change, word):
     """Each check of the criterion fails by itself just past its threshold."""
     failed = judge(report(**change), WalkCriterion())
     assert len(failed) == 1 and word in failed[0]
+
+
+def test_heading_tolerance_is_a_tenth_of_a_rad_per_s_or_ten_percent():
+    """|wz - wz*| <= max(0.1 rad/s, 10 % of |wz*|): 0.12 rad/s off a straight walk (a 7 m circle) fails."""
+    c = WalkCriterion()
+    assert c.yaw_rate_tol(0.0) == pytest.approx(0.1) and c.yaw_rate_tol(-1.5) == pytest.approx(0.15)
+    assert judge(report(achieved=[0.4, 0.0, 0.12]), c)
+    assert judge(report(target=[0.4, 0, -1.5], achieved=[0.4, 0.0, -1.36]), c) == []
 
 
 def test_velocity_tolerance_is_ten_percent_or_five_cm_per_s():
@@ -96,24 +112,31 @@ def test_the_first_confirmed_walk_is_recorded_at_its_evaluation(tmp_path, mos, r
     assert json.loads((tmp_path / "run" / "walking.json").read_text())["time_to_walk"]["iteration"] == 3
 
 
-def test_until_walks_stops_at_the_first_confirmed_walk_and_records_it(tmp_path, mos, ref_file, monkeypatch):
-    """A walking evaluation confirmed by a second one stops training and writes walking.json with time and samples."""
+def test_until_walks_stops_at_the_first_stable_walk_and_records_both(tmp_path, mos, ref_file, monkeypatch):
+    """The first confirmed walk is recorded; training goes on until three evaluations in a row walk (a
+    failing one in between starts the count again), then stops and exports that policy; walking.json holds
+    the first crossing, the first stable walk and the last evaluation."""
     import rl.training.loop as T
 
     calls = []
+    verdicts = iter([False, True, True, True, False, True, True, True])  # it 1, 3 (+ confirm), 5, 7, 9, 11, 13
 
-    def fake(env, policy, seconds, *, seed=0, **kw):
-        calls.append(seed)
-        walks = len(calls) >= 2  # the 1st evaluation does not walk; the 2nd and its confirmation do
+    def fake(env, policy, seconds, *, seed=0, confirmation=False, **kw):
+        calls.append((seed, confirmation))
+        walks = next(verdicts)
         return report(walks=walks, falls=0 if walks else 3)
 
     monkeypatch.setattr(T, "evaluate_walking", fake)
     T.train(mos, reference.load(ref_file, mos), _tiny_cfg(40, 2), tmp_path / "run", until_walks=True)
     rows = list(csv.DictReader((tmp_path / "run" / "progress.csv").open()))
-    assert [int(r["iteration"]) for r in rows] == [0, 1, 2, 3]
-    assert len(calls) == 3 and calls[2] != calls[1]  # the confirmation uses other phases
-    walked = json.loads((tmp_path / "run" / "walking.json").read_text())["time_to_walk"]
+    assert [int(r["iteration"]) for r in rows] == list(range(14))  # stopped after iteration 13
+    assert calls[2][1] and not calls[1][1] and calls[2][0] != calls[1][0]  # the confirmation: other starts
+    record = json.loads((tmp_path / "run" / "walking.json").read_text())
+    walked, held, last = record["time_to_walk"], record["stable_walk"], record["last_evaluation"]
     assert walked["iteration"] == 3 and walked["samples"] == 4 * 8 * 4 and walked["wall_s"] > 0
+    assert held["iteration"] == 13 and held["samples"] == 14 * 8 * 4 and held["wall_s"] >= walked["wall_s"]
+    assert last["iteration"] == 13 and last["walks"] and last["streak"] == 3
+    assert record["criterion_version"] == 2 and record["stable_evaluations"] == 3
     assert (tmp_path / "run" / "policy.onnx").exists()
 
 
@@ -246,3 +269,41 @@ def test_side_by_side_frames_hold_the_shorter_video_on_its_last_frame():
     out = side_by_side(left, right, gap_px=1)
     assert len(out) == 4 and out[0].shape == (4, 12, 3)
     assert (out[3][:, :5] == 1).all() and (out[3][:, 6:] == 13).all() and (out[3][:, 5] == 255).all()
+
+
+def test_evaluation_starts_cover_the_cycle_and_a_confirmation_starts_between_them():
+    """16 robots over a 30-frame cycle: one per stratum, spread over the whole cycle; a confirmation with the
+    same draw starts half a stratum later, so at most where strata are narrower than two frames do two
+    robots share a frame (their joint perturbations differ anyway)."""
+    from rl.evaluation.rollout import start_phases
+
+    for u in (0.0, 0.3, 0.99):
+        first = start_phases(16, 30, u)
+        again = start_phases(16, 30, u, confirmation=True)
+        assert np.all(np.diff(first) >= 1) and first.min() <= 1 and first.max() >= 28
+        assert np.all((0 <= again) & (again < 30)) and len(set(first) & set(again)) <= 2
+        assert not np.array_equal(first, again)
+
+
+def test_an_evaluation_starts_from_perturbed_reference_states(mos, ref_file):
+    """Two evaluations with other seeds start from other states (not the same frames replayed)."""
+    from rl.env.mimic import MimicEnv
+    from rl.evaluation.rollout import START_JOINT_RAD, evaluate_walking
+
+    env = MimicEnv(mos, reference.load(ref_file, mos), EnvConfig(num_envs=4, threads=1, episode_s=2.0), seed=0)
+    starts = []
+
+    def first_state(e, k):  # noqa: ANN001
+        if k == 0:
+            starts.append(e._qpos[:, e.index.qpos].copy())
+
+    def zero(obs):  # noqa: ANN001
+        import torch
+
+        return torch.zeros(4, env.num_actions)
+
+    for seed in (1, 2):
+        evaluate_walking(env, zero, 0.04, seed=seed, frame_callback=first_state)
+    assert not np.allclose(starts[0], starts[1])
+    assert np.abs(starts[0] - env.cycle_q[env.phase0 % env.fpc]).max() < 0.5  # near the reference
+    assert START_JOINT_RAD > 0

@@ -137,14 +137,16 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
                    foot_z=d.site_xpos[idx.sole_site, 2][None],
                    q=q[:, info.imitated], q_ref=ctrl.reference_q()[None, info.imitated],
                    torque=d.actuator_force[idx.actuator][None], torque_limit=limit, qd=d.qvel[idx.dof][None],
-                   v_max=robot.v_max)
+                   v_max=robot.v_max, foot_xy=d.site_xpos[idx.sole_site, :2][None],
+                   base_quat_wxyz=d.qpos[None, 3:7])
         if frame_callback is not None:
             frame_callback(m, d, k)
         if fell_at is not None and k * physics.control_dt > fell_at + 0.5:
             rec = _truncate(rec, k + 1)
             break
     walk = summarize(rec, dt=physics.control_dt, target=info.target, step_period_s=info.step_period_s,
-                     swing_height_m=info.swing_height_m, mass_kg=float(m.body_mass.sum()))
+                     swing_height_m=info.swing_height_m, double_support=info.double_support,
+                     mass_kg=float(m.body_mass.sum()))
     segs, t0 = [], 0
     vel = rec.velocity[:, 0]
     for seg, n in zip(schedule, steps, strict=True):

@@ -78,7 +78,7 @@ class PolicyInfo:
         control_dt: control period [s].
         actor_terms: ``(name, size)`` of the observation blocks, in order.
         target: the commanded (vx, vy, wz) it was trained for.
-        step_period_s, swing_height_m: the reference's gait (for the walking statistics).
+        step_period_s, swing_height_m, double_support: the reference's gait (for the walking statistics).
         imitated: indices of the imitated joints.
         initial_state: per cycle frame: base height [m], base-frame linear and angular velocity, joint
             velocities (training's reference state initialisation), or None (start at rest).
@@ -102,6 +102,7 @@ class PolicyInfo:
     step_period_s: float
     swing_height_m: float
     imitated: np.ndarray
+    double_support: float = 0.2
     initial_state: dict[str, np.ndarray] | None = None
     library: Any = None
     training_physics: PhysicsConfig = LEGACY_TRAINING_PHYSICS
@@ -200,6 +201,9 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
     gait = meta.get("gait", {})
     step_period = gait.get("step_period_s", 0.3) if isinstance(gait, dict) else 0.3
     swing = gait.get("swing_height_m", 0.0) if isinstance(gait, dict) else 0.0
+    double_support = gait.get("double_support", 0.2) if isinstance(gait, dict) else 0.2  # 0.2: older files
+    if not is_number(double_support) or not 0.0 <= double_support <= 0.8:
+        raise PlayerError(f"{where}: gait 'double_support' must be a number in [0, 0.8]")
     imitated = np.asarray(meta.get("imitated_joints", list(range(nj))), dtype=int)
     if imitated.ndim != 1 or np.any(imitated < 0) or np.any(imitated >= nj):
         raise PlayerError(f"{where}: 'imitated_joints' must be joint indices")
@@ -219,6 +223,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         cycle_q=cycle, control_dt=1.0 / float(rate), actor_terms=terms,
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
         imitated=imitated, initial_state=init, library=lib, training_physics=physics,
+        double_support=float(double_support),
     )
 
 

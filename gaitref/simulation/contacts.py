@@ -33,3 +33,41 @@ def touchdowns_and_clearance(contact: np.ndarray, height: np.ndarray) -> tuple[n
                     air += 1
                     peak = max(peak, float(height[t, e, f]))
     return counts, peaks
+
+
+def gait_events(contact: np.ndarray, height: np.ndarray, min_step_samples: int
+                ) -> tuple[np.ndarray, np.ndarray, list[float], list[list[int]]]:
+    """Steps and hops per environment, the swing peaks of the steps, and each environment's order of feet.
+
+    Args:
+        contact: ``(T, N, 2)`` feet on the floor (left, right). height: ``(T, N, 2)`` sole heights [m].
+        min_step_samples: an air phase of at least this many samples ending in a touch-down is a step;
+            a shorter one (but of at least :data:`AIRBORNE_SAMPLES`) is a hop (a stance foot lifted and
+            put down again), which neither counts as a step nor changes the order of feet.
+
+    Returns:
+        steps ``(N,)``, hops ``(N,)``, the peak sole height of every step's swing, and per environment the
+        foot (0 left, 1 right) of each step in time order.
+    """
+    T, N, _ = contact.shape
+    steps, hops = np.zeros(N, dtype=int), np.zeros(N, dtype=int)
+    peaks: list[float] = []
+    order: list[list[int]] = []
+    for e in range(N):
+        events: list[tuple[int, int]] = []
+        for f in range(2):
+            air, peak = 0, 0.0
+            for t in range(T):
+                if contact[t, e, f]:
+                    if air >= min_step_samples:
+                        steps[e] += 1
+                        peaks.append(peak)
+                        events.append((t, f))
+                    elif air >= AIRBORNE_SAMPLES:
+                        hops[e] += 1
+                    air, peak = 0, 0.0
+                else:
+                    air += 1
+                    peak = max(peak, float(height[t, e, f]))
+        order.append([f for _, f in sorted(events)])
+    return steps, hops, peaks, order

@@ -71,7 +71,7 @@ class TargetCurriculum:
             tol = (self.lead,) * 3
         else:
             c = criterion or WalkCriterion()
-            tol = (c.velocity_tol(cmd[0]), c.velocity_tol(cmd[1]), c.yaw_rate_tol)
+            tol = (c.velocity_tol(cmd[0]), c.velocity_tol(cmd[1]), c.yaw_rate_tol(cmd[2]))
         moved = [i for i in range(3) if self.start[i] != self.target[i]]
         return all(abs(float(achieved[i]) - cmd[i]) <= tol[i] for i in moved)
 

@@ -140,6 +140,7 @@ class MimicEnv(VecEnv):
         if self.library is None:
             # the gait statistics and the walking criterion measure against the reference as given
             self.step_period_s, self.swing_height_m = ref.gait.step_period, ref.gait.swing_height
+            self.double_support = ref.gait.double_support
             ref = self.ref = reference_for_target(robot, ref, cfg.target, cfg.cadence)
             #: Step period of the rhythm imitated [s] (shorter than step_period_s under cadence "target").
             self.imitated_step_period_s = ref.gait.step_period
@@ -157,6 +158,7 @@ class MimicEnv(VecEnv):
             self.cycle_contact = lib.contact
             self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])
             self.step_period_s, self.swing_height_m = lib.meta["gait"]["step_period"], lib.meta["gait"]["swing_height"]
+            self.double_support = lib.meta["gait"]["double_support"]
             self.imitated_step_period_s = self.step_period_s
             n, fpc, nj = cfg.num_envs, self.fpc, robot.nj
             self.commands = np.zeros((n, 3))
@@ -384,6 +386,13 @@ class MimicEnv(VecEnv):
         self.qd_prev[ids] = qd0
         for v in self._sums.values():
             v[ids] = 0.0
+        self._obs_stale = True
+
+    def perturb_joints(self, ids: np.ndarray, dq_rad: np.ndarray, dqd_radps: np.ndarray) -> None:
+        """Add ``(len(ids), nj)`` offsets to the joint positions [rad] and velocities [rad/s] of environments
+        ``ids`` (an evaluation's start states; the observation follows)."""
+        self._qpos[np.ix_(ids, self.index.qpos)] += dq_rad
+        self._qvel[np.ix_(ids, self.index.dof)] += dqd_radps
         self._obs_stale = True
 
     def action_offset(self) -> np.ndarray:

@@ -117,7 +117,7 @@ def evaluate_schedule(env: MimicEnv, policy: Callable[[Any], torch.Tensor], sche
         weight += n
     mean_err = (weighted / max(weight, 1.0)).tolist()
     gait = summarize(rec, dt=env.dt, target=np.zeros(3), step_period_s=env.step_period_s,
-                     swing_height_m=env.swing_height_m)
+                     swing_height_m=env.swing_height_m, double_support=env.double_support)
     failed = []
     if gait.falls:
         failed.append(f"{gait.falls} of {env.num_envs} fell")

@@ -40,7 +40,7 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         "target": list(cfg.env.target), "weighting": cfg.env.weighting,
         "reference_cycle_frames": env.fpc,
         "gait": {"step_period_s": env.step_period_s, "swing_height_m": env.swing_height_m,
-                 "imitated_step_period_s": env.imitated_step_period_s},
+                 "double_support": env.double_support, "imitated_step_period_s": env.imitated_step_period_s},
         "imitated_joints": [int(i) for i in env.imitated],
     }
     if env.library is not None:  # the offsets depend on the command: the controller needs the library

@@ -386,7 +386,8 @@ def claims(results: list[RunResult]) -> list[Claim]:
         c = WalkCriterion()
         on = [r for r in hi if all(abs(a - t) <= tol for a, t, tol in zip(
             r.final_eval["achieved"], r.final_eval["target"],
-            (c.velocity_tol(r.final_eval["target"][0]), c.velocity_tol(r.final_eval["target"][1]), c.yaw_rate_tol),
+            (c.velocity_tol(r.final_eval["target"][0]), c.velocity_tol(r.final_eval["target"][1]),
+             c.yaw_rate_tol(r.final_eval["target"][2])),
             strict=True))]
         out.append(Claim(
             "A Performance above 0.5 means the robot is going to achieve the target",

@@ -417,7 +417,8 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
     elif before == "partial":
         last = checkpoints(run_dir)[0][0]
         left = cfg.iterations - (last + 1)
-        walked = (run_dir / "walking.json").exists()
+        walked = (run_dir / "walking.json").exists() and json.loads(
+            (run_dir / "walking.json").read_text()).get("stable_walk") is not None
         if left > 0 and not (spec.until_walks and walked):
             say(f"{run.name}: resuming after iteration {last} for {left} more")
             from rl.config import TrainConfig

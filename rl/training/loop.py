@@ -99,8 +99,9 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     deterministically by :func:`rl.evaluation.rollout.evaluate_walking`; the first evaluation that walks is
     confirmed at once by a second one from other phases, and the pair's time and samples are the
     run's time-to-walk (``walking.json``). Training stops after ``cfg.iterations``, after
-    ``minutes`` of wall time (counted over all sessions of the run), at the first confirmed walk
-    with ``until_walks``, or when ``on_iteration(row, done, total)`` (called after every
+    ``minutes`` of wall time (counted over all sessions of the run), at the first stable walk
+    (:data:`STABLE_EVALUATIONS` walking evaluations in a row) with ``until_walks``, or when
+    ``on_iteration(row, done, total)`` (called after every
     iteration) returns True; it then saves and exports. ``notify(text)`` receives messages for
     the user (which checkpoint a resume starts from, evaluations, which files it skipped).
 
@@ -139,7 +140,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     alg = runner.alg
     meta = policy_metadata(robot, ref, env, cfg)
     csv_path = run / "progress.csv"
-    prior_wall_s, walked, progress = 0.0, None, 0.0
+    prior_wall_s, walked, stable, streak, progress = 0.0, None, None, 0, 0.0
     if resume:
         last, ckpt, skipped = restore_latest(run, alg)
         for why in skipped:
@@ -149,15 +150,21 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         try:
             prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
             progress = float((kept or {}).get("curriculum_progress") or 0.0)
-            earlier = json.loads((run / "walking.json").read_text())["time_to_walk"]
+            record = json.loads((run / "walking.json").read_text())
+            earlier = record["time_to_walk"]
             walked = earlier if earlier["iteration"] <= last else None  # a walk past the checkpoint was lost
+            held = record.get("stable_walk")
+            stable = held if held and held["iteration"] <= last else None
+            latest = record.get("last_evaluation") or {}
+            streak = int(latest.get("streak", 0)) if walked and latest.get("iteration", last + 1) <= last else 0
         except (OSError, ValueError, KeyError, TypeError):
             pass
         start_it = last + 1
     else:
         check_creatable_folder(run, what="run folder")  # the parent exists and is writable
         start_it = 0
-    stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked)
+    stop = _StopRule(minutes=minutes, until_walks=until_walks, prior_wall_s=prior_wall_s, walked=walked,
+                     stable=stable, streak=streak)
     curriculum = None
     if cfg.env.target_curriculum:
         g = env.ref.gait
@@ -180,6 +187,13 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
 
 
+#: A run walks *stably* once this many consecutive periodic evaluations walk (the first of them confirmed at
+#: once by an evaluation from other start states): the policy must keep the criterion while training goes on
+#: for two more evaluation intervals, so a transient point of the learning curve (a first crossing that the
+#: next update loses, as several runs did) is not handed over as a walking policy.
+STABLE_EVALUATIONS = 3
+
+
 @dataclass
 class _StopRule:
     """When training stops besides its iteration count (see :func:`train`)."""
@@ -188,6 +202,8 @@ class _StopRule:
     until_walks: bool
     prior_wall_s: float  # wall time of the run's earlier sessions [s]
     walked: dict[str, Any] | None = None  # the confirmed first walk, once there is one
+    stable: dict[str, Any] | None = None  # the first stable walk (STABLE_EVALUATIONS in a row)
+    streak: int = 0  # consecutive walking evaluations up to now (the confirmed first walk counts as one)
 
     def out_of_time(self, wall_s: float) -> bool:
         return self.minutes is not None and wall_s >= self.minutes * 60.0
@@ -225,10 +241,10 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     t_start = time.perf_counter() - stop.prior_wall_s
     actor = alg.get_policy()
 
-    def evaluate(seed: int) -> WalkReport:
+    def evaluate(seed: int, confirmation: bool = False) -> WalkReport:
         alg.eval_mode()
         try:
-            return evaluate_walking(eval_env, actor, cfg.eval_seconds, seed=seed)
+            return evaluate_walking(eval_env, actor, cfg.eval_seconds, seed=seed, confirmation=confirmation)
         finally:
             alg.train_mode()
 
@@ -245,7 +261,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     try:
         for it in range(start_it, total):
             if it > start_it and (stop.out_of_time(time.perf_counter() - t_start) or
-                                  (stop.until_walks and stop.walked is not None)):
+                                  (stop.until_walks and stop.stable is not None)):
                 break
             t0 = time.perf_counter()
             with torch.inference_mode():
@@ -293,15 +309,32 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             final = it == total - 1 or stop.out_of_time(row["wall_s"])
             if (it + 1) % cfg.eval_interval == 0 or final:
                 rep = evaluate(cfg.seed + it)
-                if rep.walks and stop.walked is None:  # confirm at once, from other phases
-                    confirm = evaluate(cfg.seed + it + 1_000_003)
+                if not rep.walks:
+                    stop.streak = 0
+                elif stop.walked is not None:
+                    stop.streak += 1
+                else:  # a first crossing: confirm at once, from start states the first evaluation did not test
+                    confirm = evaluate(cfg.seed + it + 1_000_003, confirmation=True)
                     if confirm.walks:
                         stop.walked = {"iteration": it, "samples": row["samples"],
                                        "wall_s": time.perf_counter() - t_start, "report": rep.to_dict(),
                                        "confirmation": confirm.to_dict()}
-                        write_json_atomic(run / "walking.json",
-                                          {"time_to_walk": stop.walked, "criterion": asdict(WalkCriterion())})
+                        stop.streak = 1
                         say(f"walks at iteration {it} ({stop.walked['wall_s']:.0f} s, {row['samples']} samples)")
+                if stop.walked is not None and stop.stable is None and stop.streak >= STABLE_EVALUATIONS:
+                    stop.stable = {"iteration": it, "samples": row["samples"],
+                                   "wall_s": time.perf_counter() - t_start, "report": rep.to_dict()}
+                    say(f"walks stably at iteration {it} ({stop.stable['wall_s']:.0f} s, {row['samples']} samples: "
+                        f"{STABLE_EVALUATIONS} evaluations in a row)")
+                if stop.walked is not None:
+                    write_json_atomic(run / "walking.json", {
+                        "time_to_walk": stop.walked, "stable_walk": stop.stable,
+                        "last_evaluation": {"iteration": it, "samples": row["samples"],
+                                            "wall_s": time.perf_counter() - t_start, "walks": rep.walks,
+                                            "failed_checks": rep.failed_checks, "achieved": rep.achieved,
+                                            "streak": stop.streak},
+                        "stable_evaluations": STABLE_EVALUATIONS, "criterion": asdict(WalkCriterion()),
+                        "criterion_version": WalkCriterion.VERSION})
                 row.update(_eval_row(rep))
                 row["wall_s"] = time.perf_counter() - t_start
             state = copy.deepcopy(alg.save())
