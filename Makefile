@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
-DEMO_MINUTES ?= 6
+DEMO_MINUTES ?= 9
 
 .PHONY: install demo test test-fast lint bench examples clean
 

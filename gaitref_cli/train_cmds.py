@@ -151,13 +151,6 @@ def train(
         run = resume
     else:
         dims = _parse_hidden(hidden) if hidden is not None else None
-        from gaitref.authoring.library import is_library
-
-        if ref_path.is_file() and is_library(ref_path) != (commands is not None):
-            raise GaitrefError(f"{ref_path} is a gait library: pass --commands (the box of commands to learn)"
-                               if commands is None else
-                               "--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a "
-                               "reference")
         box = None
         if commands is not None:
             from rl.env.commands import parse_box
@@ -179,12 +172,10 @@ def train(
     from gaitref.authoring import library
 
     ref, r = library.load_with_robot(ref_path, robot)
-    if isinstance(ref, library.GaitLibrary) != (cfg.env.commands is not None):
-        raise GaitrefError(f"{ref_path} is a gait library: pass --commands (the box of commands to learn)"
-                           if isinstance(ref, library.GaitLibrary) else
-                           "--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a reference")
+    from rl.env.commands import check_box, check_source
+
+    check_source(ref_path, ref, cfg.env.commands)
     if isinstance(ref, library.GaitLibrary):
-        from rl.env.commands import check_box
 
         note = check_box(cfg.env.commands, ref)
         if note:

@@ -149,7 +149,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     from gaitref.authoring import reference
 
     run = tmp_path / "run"
-    tiny = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--iterations", "2"]
+    tiny = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--iterations", "2", "--eval-seconds", "0.5"]
     code, out, err = cli(["train", lib_file, "--commands", "vx=-0.2:0.2,wz=-0.5:0.5", "--target", "0.1,0,0",
                           "--out", run, *tiny])
     assert code == 0, err

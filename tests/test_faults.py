@@ -28,7 +28,7 @@ from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ReferenceFileError
 
 GAITREF = [sys.executable, "-m", "gaitref_cli.main"]
-TINY = ["--envs", "8", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
+TINY = ["--envs", "8", "--steps", "4", "--hidden", "8,8", "--eval-seconds", "0.5", "--save-interval", "1"]
 
 
 def assert_one_line_error(code: int, err: str, expected_code: int = 2, match: str | None = None) -> None:

@@ -15,7 +15,7 @@ from gaitref.errors import Interrupted, TrainingError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.training.loop import train
 
-TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--save-interval", "1"]
+TINY = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--eval-seconds", "0.5", "--save-interval", "1"]
 
 
 
@@ -118,6 +118,7 @@ def test_bad_rewards_files_are_one_line_errors_before_any_run_folder(tmp_path, r
 
 def _tiny_cfg(iterations=3) -> TrainConfig:
     return TrainConfig(env=EnvConfig(num_envs=8, threads=1), iterations=iterations, save_interval=100,
+                       eval_envs=2, eval_seconds=0.2,
                        ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
 
 
@@ -147,7 +148,8 @@ def test_nan_in_observations_names_the_block(tmp_path, mos, ref_file, monkeypatc
     def poisoned(self):
         obs = original(self)
         start = sum(n for name, n in self.layout.actor[:4])
-        obs["policy"][3, start + 2] = float("nan")
+        if self.num_envs > 3:  # the training env (the evaluation's has 2)
+            obs["policy"][3, start + 2] = float("nan")
         return obs
 
     monkeypatch.setattr(MimicEnv, "_observe", poisoned)

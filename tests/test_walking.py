@@ -192,12 +192,13 @@ def test_cli_defaults_are_the_presets(tmp_path, ref_file, cli):
     from rl.presets import default_config
 
     code, _, err = cli(["train", ref_file, "--iterations", "1", "--envs", "8", "--steps", "4", "--hidden", "8",
-                        "--out", tmp_path / "run"])
+                        "--eval-seconds", "0.5", "--out", tmp_path / "run"])
     assert code == 0, err
     saved = TrainConfig.from_dict(json.loads((tmp_path / "run" / "config.json").read_text())["train"])
     d = default_config()
     expected = replace(d, env=replace(d.env, num_envs=8), ppo=replace(d.ppo, num_steps_per_env=4, actor_hidden=(8,),
-                                                                         critic_hidden=(8,)), iterations=1)
+                                                                         critic_hidden=(8,)), iterations=1,
+                       eval_seconds=0.5)
     assert saved == expected
 
 

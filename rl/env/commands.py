@@ -111,3 +111,12 @@ class CommandBox:
             base_lin_vel=in_heading_frame(b["base_yaw"], b["base_lin_vel"]),
             base_ang_vel=in_heading_frame(b["base_yaw"], b["base_ang_vel"]),
         )
+
+
+def check_source(path: object, source: object, commands: object) -> None:
+    """A :class:`ConfigError` unless a gait library (``source`` read from ``path``) goes with a box of
+    ``commands`` and a single reference with none."""
+    if isinstance(source, GaitLibrary) and commands is None:
+        raise ConfigError(f"{path} is a gait library: pass --commands (the box of commands to learn)")
+    if not isinstance(source, GaitLibrary) and commands is not None:
+        raise ConfigError("--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a reference")
