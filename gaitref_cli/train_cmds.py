@@ -39,6 +39,15 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
     return dims
 
 
+def _check_source(ref_path: Path, commands: object) -> None:
+    """A gait library needs --commands, a reference none (rl.env.commands.check_source), before other checks."""
+    from gaitref.authoring.library import is_library
+    from rl.env.commands import check_source
+
+    if ref_path.is_file():
+        check_source(ref_path, is_library(ref_path), commands)
+
+
 def _read_randomization(path: Path):  # noqa: ANN202
     from gaitref.validate import read_toml
     from rl.env.randomization import RandomizationConfig
@@ -148,9 +157,11 @@ def train(
     if resume is not None:  # every option is validated before any work starts
         saved = load_run_config(resume)
         cfg = TrainConfig.from_dict({**saved["train"], "iterations": iterations})
+        _check_source(ref_path, cfg.env.commands)
         run = resume
     else:
         dims = _parse_hidden(hidden) if hidden is not None else None
+        _check_source(ref_path, commands)
         box = None
         if commands is not None:
             from rl.env.commands import parse_box
@@ -172,10 +183,8 @@ def train(
     from gaitref.authoring import library
 
     ref, r = library.load_with_robot(ref_path, robot)
-    from rl.env.commands import check_box, check_source
-
-    check_source(ref_path, ref, cfg.env.commands)
     if isinstance(ref, library.GaitLibrary):
+        from rl.env.commands import check_box
 
         note = check_box(cfg.env.commands, ref)
         if note:

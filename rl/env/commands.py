@@ -113,10 +113,10 @@ class CommandBox:
         )
 
 
-def check_source(path: object, source: object, commands: object) -> None:
-    """A :class:`ConfigError` unless a gait library (``source`` read from ``path``) goes with a box of
-    ``commands`` and a single reference with none."""
-    if isinstance(source, GaitLibrary) and commands is None:
+def check_source(path: object, is_library: bool, commands: object) -> None:
+    """A :class:`ConfigError` unless a gait library (the file at ``path``, ``is_library``) goes with a box of
+    ``commands`` and a single reference with none (checked before anything else about the training)."""
+    if is_library and commands is None:
         raise ConfigError(f"{path} is a gait library: pass --commands (the box of commands to learn)")
-    if not isinstance(source, GaitLibrary) and commands is not None:
+    if not is_library and commands is not None:
         raise ConfigError("--commands needs a gait library (gaitref make --grid ... --out lib.npz), not a reference")
