@@ -22,15 +22,10 @@ from gaitref.errors import RobotSpecError
 def read_urdf_xml(urdf_path: str | Path) -> ET.Element:
     """The root element of the URDF at ``urdf_path``; a one-line :class:`RobotSpecError` when the file
     cannot be read or is not XML (missing, a folder, binary, truncated), never a decoding error."""
+    from gaitref.validate import read_file_bytes
+
     path = Path(urdf_path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise RobotSpecError(f"URDF {path} does not exist") from None
-    except IsADirectoryError:
-        raise RobotSpecError(f"URDF {path} is a folder, not a file") from None
-    except OSError as e:
-        raise RobotSpecError(f"cannot read URDF {path}: {e.strerror or e}") from None
+    data = read_file_bytes(path, RobotSpecError, "URDF")
     try:
         root = ET.fromstring(data)
     except (ET.ParseError, UnicodeDecodeError, ValueError) as e:

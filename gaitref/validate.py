@@ -52,20 +52,39 @@ def unknown_keys_problem(where: str, table: dict[str, Any], valid: set[str] | fr
     return None
 
 
+def read_file_bytes(path: str | Path, error: type[Exception], what: str = "", kind: str = "file") -> bytes:
+    """The bytes of the file at ``path``; raises ``error`` with one line naming it (``what``, e.g. ``"robot
+    spec"``) when it is missing, a folder (not a ``kind``, e.g. ``".toml file"``) or unreadable."""
+    path = Path(path)
+    name = f"{what} {path}" if what else str(path)
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise error(f"{name} does not exist") from None
+    except IsADirectoryError:
+        raise error(f"{name} is a folder, not a {kind}") from None
+    except OSError as e:
+        raise error(f"cannot read {name}: {e.strerror or e}") from None
+
+
+def read_text_file(path: str | Path, error: type[Exception], what: str = "", kind: str = "file") -> str:
+    """The UTF-8 text of the file at ``path`` (:func:`read_file_bytes`); a binary file is ``error`` too."""
+    data = read_file_bytes(path, error, what, kind)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        name = f"{what} {path}" if what else str(path)
+        raise error(f"{name} is not a text file: {e}") from None
+
+
 def read_toml(path: str | Path, error: type[Exception], what: str = "") -> dict[str, Any]:
     """The TOML document in ``path``; raises ``error`` with one line if it cannot be read or parsed.
 
     ``what`` names the file in the message (e.g. ``"robot spec"``).
     """
-    path = Path(path)
     name = f"{what} {path}" if what else str(path)
+    data = read_file_bytes(path, error, what, ".toml file")
     try:
-        return tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise error(f"{name} does not exist") from None
-    except IsADirectoryError:
-        raise error(f"{name} is a folder, not a .toml file") from None
-    except OSError as e:
-        raise error(f"cannot read {name}: {e.strerror or e}") from None
+        return tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise error(f"{name} is not valid TOML: {e}") from None

@@ -17,21 +17,7 @@ def touchdowns_and_clearance(contact: np.ndarray, height: np.ndarray) -> tuple[n
     A touch-down is contact after at least :data:`AIRBORNE_SAMPLES` samples in the air; the
     swing before it contributes its highest sole height.
     """
-    T, N, _ = contact.shape
-    counts = np.zeros(N, dtype=int)
-    peaks: list[float] = []
-    for e in range(N):
-        for f in range(2):
-            air, peak = 0, 0.0
-            for t in range(T):
-                if contact[t, e, f]:
-                    if air >= AIRBORNE_SAMPLES:
-                        counts[e] += 1
-                        peaks.append(peak)
-                    air, peak = 0, 0.0
-                else:
-                    air += 1
-                    peak = max(peak, float(height[t, e, f]))
+    counts, _, peaks, _ = gait_events(contact, height, AIRBORNE_SAMPLES)
     return counts, peaks
 
 

@@ -272,15 +272,10 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
 
 def read_sweep(path: str | Path) -> SweepSpec:
     """Read a sweep file (see :func:`parse_sweep`)."""
+    from gaitref.validate import read_text_file
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SweepError(f"sweep file {path} does not exist") from None
-    except IsADirectoryError:
-        raise SweepError(f"sweep file {path} is a folder, not a .toml file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise SweepError(f"cannot read sweep file {path}: {e}") from None
+    text = read_text_file(path, SweepError, "sweep file", ".toml file")
     return parse_sweep(text, path.resolve().parent, what=f"sweep file {path}")
 
 
