@@ -223,7 +223,7 @@ def roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
 
 
 def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s: float, swing_height_m: float,
-              double_support: float = 0.2, criterion: WalkCriterion | None = None,
+              double_support: float, criterion: WalkCriterion | None = None,
               mass_kg: float | None = None) -> WalkReport:
     """The :class:`WalkReport` of recorded samples: velocities over the steps each robot was up, gait
     statistics over the robots that never fell, and the verdict of ``criterion``; ``step_period_s``,
@@ -263,12 +263,11 @@ def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s:
         total = stance.sum(axis=1)
         index = np.where(total > 0, 2.0 * np.abs(stance[:, 0] - stance[:, 1]) / np.maximum(total, 1e-9), 0.0)
         report.stance_asymmetry = float(index.mean())
-    if ok.any() and steps:
         lefts = sum(o.count(0) for o in order)
-        total = sum(len(o) for o in order)
+        n_steps = sum(len(o) for o in order)
         changes = sum(sum(a != b for a, b in zip(o, o[1:], strict=False)) for o in order)
         pairs = sum(max(0, len(o) - 1) for o in order)
-        report.left_step_share = lefts / total if total else float("nan")
+        report.left_step_share = lefts / n_steps if n_steps else float("nan")
         report.alternation = changes / pairs if pairs else float("nan")
         report.hop_rate_hz = float(hops.mean() / (steps * dt))
         if steps > 1:  # a sole on the floor at two consecutive samples: how fast it moved [m/s]

@@ -122,11 +122,11 @@ class TrainOptions:
         return {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
 
 
-_ENV_OPTIONS = {"target": "target", "weighting": "weighting", "commands": "commands", "num_envs": "num_envs",
-                "threads": "threads", "cadence": "cadence", "target_curriculum": "target_curriculum",
-                "target_curriculum_lead": "target_curriculum_lead", "randomization": "randomization"}
-_PPO_OPTIONS = {"num_steps_per_env": "num_steps_per_env", "bf16": "mixed_precision", "symmetry": "symmetry",
-                "entropy_coef": "entropy_coef"}
+#: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
+#: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
+_ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "target_curriculum",
+                "target_curriculum_lead", "randomization")
+_PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")
 
 
@@ -136,10 +136,13 @@ def build_config(preset: str, options: TrainOptions = TrainOptions()) -> TrainCo
     reward groups given. Every value is validated by the config dataclasses."""
     cfg = preset_config(preset)
     o = options.given()
-    env = replace(cfg.env, **{k: o[name] for name, k in _ENV_OPTIONS.items() if name in o})
-    ppo = replace(cfg.ppo, **{k: o[name] for name, k in _PPO_OPTIONS.items() if name in o},
-                  **({"actor_hidden": o["hidden"], "critic_hidden": o["hidden"]} if "hidden" in o else {}))
-    cfg = replace(cfg, env=env, ppo=ppo, **{k: o[k] for k in _RUN_OPTIONS if k in o})
+    ppo = {k: o[k] for k in _PPO_OPTIONS if k in o}
+    if "bf16" in o:
+        ppo["mixed_precision"] = o["bf16"]
+    if "hidden" in o:
+        ppo["actor_hidden"] = ppo["critic_hidden"] = o["hidden"]
+    cfg = replace(cfg, env=replace(cfg.env, **{k: o[k] for k in _ENV_OPTIONS if k in o}),
+                  ppo=replace(cfg.ppo, **ppo), **{k: o[k] for k in _RUN_OPTIONS if k in o})
     if cfg.env.commands is not None:
         cfg = on_command_box(cfg)
     if options.reward_groups is not None:

@@ -73,7 +73,8 @@ PRIVILEGED_TERMS: tuple[ObsTerm, ...] = (
 
 @dataclass(frozen=True)
 class ObsLayout:
-    """Names and sizes of the observation blocks, in order (from :data:`ACTOR_TERMS`, :data:`CRITIC_TERMS`)."""
+    """Names and sizes of the observation blocks, in order (the actor's :data:`ACTOR_TERMS`; the critic's those
+    and :data:`PRIVILEGED_TERMS`)."""
 
     actor: tuple[tuple[str, int], ...]
     critic: tuple[tuple[str, int], ...]
@@ -133,7 +134,7 @@ class MimicEnv(VecEnv):
                               f"{physics.timestep * 1000:g} ms physics step: use 0 or at least "
                               f"{physics.timestep / 2:g} s")
         # joint targets of the last control steps, newest first (for action latency)
-        max_lag = int(np.ceil(round(cfg.randomization.latency_s[1] / physics.timestep) / physics.substeps))
+        max_lag = int(np.ceil(round(latency / physics.timestep) / physics.substeps))
         self._target_history = np.zeros((max_lag + 1, cfg.num_envs, robot.nj))
 
         self.box: CommandBox | None = None

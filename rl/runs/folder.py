@@ -2,11 +2,14 @@
 
 ::
 
-    RUN/config.json         the resolved TrainConfig (``train``), the physics, the reference's hash and path
+    RUN/config.json         the resolved TrainConfig (``train``), the physics, the reference's hash and path,
+                            the robot and the observation layout
     RUN/progress.csv        one row per completed iteration (:func:`progress_columns`)
+    RUN/tb/                 TensorBoard event files
     RUN/checkpoints/model_N.pt  the state after iteration N completed (tensors only: read without unpickling)
-    RUN/walking.json        the first confirmed walk (time and samples)
+    RUN/walking.json        the first confirmed walk, the first stable walk and the last evaluation
     RUN/policy.pt, policy.onnx, policy.json   the export (:mod:`rl.runs.export`)
+    RUN/library.npz         a command-box run's gait library (the player needs it beside policy.json)
 """
 
 from __future__ import annotations

@@ -4,16 +4,7 @@ The runner builds PPO + GAE and the actor-critic from :meth:`rl.config.TrainConf
 the loop below is the runner's own ``learn`` loop (act, step, process, returns, update) with
 gaitref's book-keeping around it: a progress bar, a CSV and TensorBoard log per iteration,
 checkpoints, a clean Ctrl-C, resume, NaN checks that name where the NaN appeared, and the
-final policy exported as TorchScript and ONNX with metadata.
-
-Run folder layout::
-
-    RUN/config.json          resolved TrainConfig + robot, reference hash, observation layout
-    RUN/progress.csv         one row per iteration (see COLUMNS)
-    RUN/tb/                  TensorBoard event files
-    RUN/checkpoints/model_<it>.pt
-    RUN/policy.pt, RUN/policy.onnx, RUN/policy.json   the exported policy and its metadata
-    RUN/library.npz          a command-box run's gait library (the player needs it beside policy.json)
+final policy exported as TorchScript and ONNX with metadata. What it writes where: :mod:`rl.runs.folder`.
 """
 
 from __future__ import annotations
