@@ -12,6 +12,10 @@ $(VENV)/.installed: pyproject.toml
 	@ldconfig -p | grep -q libEGL_mesa || { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
 	  apt-get install -y -qq libegl1 libegl-mesa0 libgl1-mesa-dri >/dev/null; } || \
 	  echo "warning: Mesa EGL not found; videos need: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
+	@# The studio's browser test drives Debian's Chromium headless; install it if it is missing.
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { [ "$$(id -u)" = 0 ] && \
+	  apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null; } || \
+	  echo "warning: chromium not found; the studio's browser test needs: apt-get install chromium chromium-driver"
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet -e ".[dev]"
 	touch $@

@@ -41,3 +41,12 @@ def rot_z(yaw: np.ndarray) -> np.ndarray:
     R = np.zeros((*yaw.shape, 3, 3))
     R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
     return R
+
+
+def rpy_to_quat_wxyz(rpy: np.ndarray) -> np.ndarray:
+    """Quaternions ``(n, 4)`` [w, x, y, z] of roll, pitch, yaw ``(n, 3)`` [rad] (intrinsic z-y-x, the inverse of
+    :func:`quat_wxyz_to_rpy`)."""
+    from scipy.spatial.transform import Rotation
+
+    xyzw = Rotation.from_euler("xyz", np.atleast_2d(np.asarray(rpy, dtype=float))).as_quat()
+    return xyzw[:, [3, 0, 1, 2]]

@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from gaitref._version import __version__
-from gaitref_cli import check_cmd, play_cmd, reference_cmds, robot_cmds, sweep_cmds, train_cmds
+from gaitref_cli import check_cmd, play_cmd, reference_cmds, robot_cmds, studio_cmd, sweep_cmds, train_cmds
 
 app = typer.Typer(
     name="gaitref",
@@ -39,3 +39,4 @@ train_cmds.register(app)
 play_cmd.register(app)
 robot_cmds.register(app)
 sweep_cmds.register(app)
+studio_cmd.register(app)

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -150,27 +151,42 @@ _COMMAND_UNITS = {"vx": "m/s", "vy": "m/s", "wz": "rad/s", "swing_height": "m", 
                   "foot_spacing": "m", "step_period": "s", "double_support": ""}
 
 
-def reachable_range(robot: Robot, params: GaitParams, field: str, *, iterations: int = 14) -> tuple[float, float]:
+def reachable_range(robot: Robot, params: GaitParams, field: str, *, iterations: int = 14,
+                    cancelled: Callable[[], bool] | None = None) -> tuple[float, float]:
     """Range of ``field`` (others fixed) over which IK realises every frame.
 
     From a known-reachable anchor (0 for the command, the robot default otherwise), each side
     is bracketed by doubling a step (from 0.05) up to the requested magnitude, then bisected.
     Uses two cycles. The requested value only bounds the search, so an absurd request still
-    reports the true range.
+    reports the true range. ``cancelled`` is asked before every IK solve: once it says True, the
+    search stops and returns (NaN, NaN).
     """
     base = params.with_(cycles=2)
     anchor = 0.0 if field in ("vx", "vy", "wz") else float(robot.spec.gait_defaults.get(field, getattr(params, field)))
 
+    class _Cancelled(Exception):
+        pass
+
     def ok(value: float) -> bool:
+        if cancelled is not None and cancelled():
+            raise _Cancelled
         try:
             _solve(robot, base.with_(**{field: value}))
             return True
         except (IKError, GaitParamError):
             return False
 
+    try:
+        return _search(ok, anchor, span=max(abs(getattr(params, field) - anchor), abs(anchor), 1.0),
+                       iterations=iterations)
+    except _Cancelled:
+        return (math.nan, math.nan)
+
+
+def _search(ok: Callable[[float], bool], anchor: float, *, span: float, iterations: int) -> tuple[float, float]:
+    """:func:`reachable_range`'s bracketing and bisection on both sides of ``anchor``."""
     if not ok(anchor):
         return (math.nan, math.nan)
-    span = max(abs(getattr(params, field) - anchor), abs(anchor), 1.0)
     bounds = []
     for direction in (-1.0, 1.0):
         good, step = anchor, 0.05
@@ -192,16 +208,19 @@ def reachable_range(robot: Robot, params: GaitParams, field: str, *, iterations:
     return bounds[0], bounds[1]
 
 
-def make_reference(robot: Robot, params: GaitParams) -> Reference:
+def make_reference(robot: Robot, params: GaitParams, *, explain: bool = True) -> Reference:
     """Author a reference for ``robot`` from ``params``.
 
     Raises:
         IKError: a keyframed target is out of reach; the message names the frame, its time,
-            the miss and the reachable range of the commanded velocity components.
+            the miss and (with ``explain``, about a second of IK searches) the reachable range of the
+            commanded velocity components.
     """
     try:
         kf, path, sol = _solve(robot, params)
     except IKError as err:
+        if not explain:
+            raise
         fields = [f for f in ("vx", "vy", "wz") if getattr(params, f) != 0.0] or ["body_height"]
         parts = []
         for f in fields:

@@ -79,6 +79,60 @@ def start_state(model: Any, data: Any, index: Any, info: PolicyInfo, frame: int 
     place_on_floor(model, data, index)
 
 
+class PolicySim:
+    """One MuJoCo robot driven by an ONNX policy, one control period at a time (``play`` and the studio).
+
+    Args:
+        robot: the :class:`gaitref.robot.Robot` the policy was trained on (its hash is checked).
+        command: the first command (vx [m/s], vy [m/s], wz [rad/s]): a command-box policy starts in its cycle.
+        start: ``"reference"`` (the reference's state at ``phase``, as training's episodes start) or
+            ``"rest"`` (standing still in the reference's posture at ``phase``).
+    """
+
+    def __init__(self, robot: Any, onnx_path: str | Path, info: PolicyInfo, command: Any, *,
+                 physics: PhysicsConfig = SIM_TO_SIM_PHYSICS, start: str = "reference", phase: int = 0) -> None:
+        import mujoco
+
+        from gaitref.simulation.scene import SceneIndex, build_model
+
+        if robot.model_hash != info.model_hash:
+            raise PlayerError(f"the policy was trained on another model of {info.robot!r} (model hash differs): "
+                              "retrain it, or pass the robot spec it was trained with")
+        if tuple(robot.joint_names) != info.joint_names:
+            raise PlayerError("the policy's joint names do not match the robot's")
+        if abs(physics.control_dt - info.control_dt) > 1e-9:
+            raise PlayerError(f"control period {physics.control_dt} s differs from the policy's {info.control_dt} s")
+        if start not in ("reference", "rest"):
+            raise PlayerError(f"start must be 'reference' or 'rest' (got {start!r})")
+        self._mujoco = mujoco
+        self.robot, self.physics = robot, physics
+        self.model = build_model(robot, physics)
+        self.data = mujoco.MjData(self.model)
+        self.index = SceneIndex(self.model, robot)
+        self.info = info.at_command(np.asarray(command, dtype=float))  # start in the first command's cycle
+        self.controller = PolicyController(onnx_path, self.info, phase)
+        start_state(self.model, self.data, self.index, self.info, self.controller.frame, start)
+
+    @property
+    def fallen(self) -> bool:
+        """The base below the robot's fall height, or the state no longer finite."""
+        d = self.data
+        return bool(not np.all(np.isfinite(d.qpos)) or d.qpos[2] < self.robot.spec.fall_height)
+
+    def base_velocity(self) -> np.ndarray:
+        """The base's linear velocity in its own frame [m/s] (``(1, 3)``)."""
+        return quat_rotate_inverse(self.data.qpos[None, 3:7], self.data.qvel[None, :3])
+
+    def step(self, command: Any) -> None:
+        """One control period: read the sensors, run the policy for ``command``, simulate its substeps."""
+        d, idx = self.data, self.index
+        sensors = Sensors(base_quat_wxyz=d.qpos[3:7].copy(), base_ang_vel=d.qvel[3:6].copy(),
+                          joint_pos=d.qpos[idx.qpos].copy(), joint_vel=d.qvel[idx.dof].copy())
+        d.ctrl[idx.actuator] = self.controller.step(sensors, np.asarray(command, dtype=float))
+        self._mujoco.mj_step(self.model, d, nstep=self.physics.substeps)
+        self._mujoco.mj_forward(self.model, d)  # sensors and sites of the new state
+
+
 def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Segment], *,
          physics: PhysicsConfig = SIM_TO_SIM_PHYSICS, start: str = "reference", phase: int = 0,
          frame_callback: Callable[[Any, Any, int], None] | None = None) -> PlayReport:
@@ -90,29 +144,11 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
             ``"rest"`` (standing still in the reference's posture at ``phase``).
         frame_callback: ``(model, data, k)`` after every control step (video, viewer).
     """
-    import mujoco
-
-    from gaitref.simulation.scene import SceneIndex, build_model
-
-    if robot.model_hash != info.model_hash:
-        raise PlayerError(f"the policy was trained on another model of {info.robot!r} (model hash differs): "
-                          "retrain it, or pass the robot spec it was trained with")
-    if tuple(robot.joint_names) != info.joint_names:
-        raise PlayerError("the policy's joint names do not match the robot's")
-    if abs(physics.control_dt - info.control_dt) > 1e-9:
-        raise PlayerError(f"control period {physics.control_dt} s differs from the policy's {info.control_dt} s")
-    if start not in ("reference", "rest"):
-        raise PlayerError(f"start must be 'reference' or 'rest' (got {start!r})")
-    m = build_model(robot, physics)
-    d = mujoco.MjData(m)
-    idx = SceneIndex(m, robot)
-    info = info.at_command(np.array(schedule[0].command)) if schedule else info  # start in the first command's cycle
-    ctrl = PolicyController(onnx_path, info, phase)
-    start_state(m, d, idx, info, ctrl.frame, start)
-    substeps = physics.substeps
     steps = [round(s.seconds / physics.control_dt) for s in schedule]
     if not schedule or min(steps) < 1:
         raise PlayerError(f"every segment must last at least one control period ({physics.control_dt} s)")
+    sim = PolicySim(robot, onnx_path, info, schedule[0].command, physics=physics, start=start, phase=phase)
+    m, d, idx, info = sim.model, sim.data, sim.index, sim.info
     total = sum(steps)
     commands = np.repeat(np.array([s.command for s in schedule]), steps, axis=0)
     rec = Samples.empty(total, 1)
@@ -120,22 +156,16 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
     fell_at = None
     up = np.ones(1, dtype=bool)
     for k in range(total):
-        quat = d.qpos[3:7].copy()
-        sensors = Sensors(base_quat_wxyz=quat, base_ang_vel=d.qvel[3:6].copy(), joint_pos=d.qpos[idx.qpos].copy(),
-                          joint_vel=d.qvel[idx.dof].copy())
-        d.ctrl[idx.actuator] = ctrl.step(sensors, commands[k])
-        mujoco.mj_step(m, d, nstep=substeps)
-        mujoco.mj_forward(m, d)  # sensors and sites of the new state
-        if not np.all(np.isfinite(d.qpos)) or d.qpos[2] < robot.spec.fall_height:
+        sim.step(commands[k])
+        if sim.fallen:
             up[0] = False
             if fell_at is None:
                 fell_at = (k + 1) * physics.control_dt
-        v_base = quat_rotate_inverse(d.qpos[None, 3:7], d.qvel[None, :3])
         q = d.qpos[idx.qpos][None]
-        rec.record(k, up=up.copy(), v_base=v_base, w_base=d.qvel[3:6][None],
+        rec.record(k, up=up.copy(), v_base=sim.base_velocity(), w_base=d.qvel[3:6][None],
                    contact=idx.foot_forces(d.sensordata[None]) > idx.contact_force_threshold,
                    foot_z=d.site_xpos[idx.sole_site, 2][None],
-                   q=q[:, info.imitated], q_ref=ctrl.reference_q()[None, info.imitated],
+                   q=q[:, info.imitated], q_ref=sim.controller.reference_q()[None, info.imitated],
                    torque=d.actuator_force[idx.actuator][None], torque_limit=limit, qd=d.qvel[idx.dof][None],
                    v_max=robot.v_max, foot_xy=d.site_xpos[idx.sole_site, :2][None],
                    base_quat_wxyz=d.qpos[None, 3:7])

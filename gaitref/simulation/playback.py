@@ -63,6 +63,17 @@ class Trace:
     sim_wall_s: float = 0.0
 
 
+def trace_qpos(model: Any, index: Any, trace: Trace) -> np.ndarray:
+    """MuJoCo ``qpos`` ``(m, nq)`` of each sample of ``trace`` (base pose and joints; to replay it)."""
+    from gaitref.rotations import rpy_to_quat_wxyz
+
+    qpos = np.tile(model.qpos0, (len(trace.time), 1))
+    qpos[:, :3] = trace.base_pos
+    qpos[:, 3:7] = rpy_to_quat_wxyz(trace.base_rpy)
+    qpos[:, index.qpos] = trace.q
+    return qpos
+
+
 def joint_targets(ref: Reference, n: int) -> np.ndarray:
     """``(n, nj)`` targets: the reference, then its steady cycle repeated by phase if ``n`` exceeds it."""
     q = ref.joint_pos
