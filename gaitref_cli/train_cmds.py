@@ -118,10 +118,11 @@ def train(
     mini_batches: Annotated[
         int | None, typer.Option(help="PPO mini-batches per epoch. Default: the preset's (paper 4).")
     ] = None,
-    cadence: Annotated[
-        str | None, typer.Option(help="Rhythm imitated: 'reference' (the reference's own, the paper) or 'target' "
-                                      "(re-made with up to 25 % quicker steps for a faster target, rl/env/cadence.py). "
-                                      "Default: the preset's (paper: reference; default, robust: target).")
+    retime: Annotated[
+        bool | None, typer.Option("--retime/--no-retime",
+                                  help="Imitate not the reference given but one gaitref re-makes from it with up to "
+                                       "25 % quicker steps for a faster target (the same steps; rl/env/cadence.py): "
+                                       "a more developed reference than the user gave. Default: off in every preset.")
     ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
@@ -177,7 +178,8 @@ def train(
             target=_parse_target(target), weighting=weights, commands=box, num_envs=envs, num_steps_per_env=steps,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef,
-            num_learning_epochs=epochs, num_mini_batches=mini_batches, cadence=cadence,
+            num_learning_epochs=epochs, num_mini_batches=mini_batches,
+            cadence=None if retime is None else ("target" if retime else "reference"),
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             randomization=_read_randomization(randomization) if randomization is not None else None,
             reward_groups=_read_rewards(rewards) if rewards is not None else None))

@@ -37,13 +37,14 @@ def paper_config() -> TrainConfig:
 
 
 def default_config() -> TrainConfig:
-    """The shipped default: the paper's reward plus the reference's rhythm (quickened for a target faster
-    than the reference, :mod:`rl.env.cadence`), residual actions, PPO settings for a CPU (a KL target of 0.03 for
+    """The shipped default: the paper's reward plus the reference's rhythm, on the reference as the user gave it
+    (``--retime``, :mod:`rl.env.cadence`, re-makes it with quicker steps instead), residual actions, PPO settings
+    for a CPU (a KL target of 0.03 for
     the adaptive learning rate, a bf16 update where the CPU computes bf16 natively), and MuJoCo's PGS solver
     in training (the same gait as Newton's on this scene, cheaper per step; ``bench/bench_physics.py``)."""
     return TrainConfig(
         env=EnvConfig(num_envs=1024, rewards=default_rewards(), random_initial_episode_length=True,
-                      action_offset="reference", cadence="target", solver="pgs"),
+                      action_offset="reference", solver="pgs"),
         ppo=PPOConfig(entropy_coef=0.001, init_noise_std=0.25, actor_hidden=(128, 128), critic_hidden=(128, 128),
                       desired_kl=0.03, mixed_precision=cpu_has_native_bf16()),
         preset="default",

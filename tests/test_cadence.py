@@ -14,7 +14,7 @@ from gaitref.authoring.reference import retimed
 from gaitref.errors import ConfigError
 from rl.config import EnvConfig, TrainConfig
 from rl.env.cadence import MAX_CADENCE_RATIO, cadence_ratio, reference_for_target, retimed_step_period
-from rl.presets import preset_config
+from rl.presets import TrainOptions, build_config, preset_config
 
 REF_04 = mos_gait(vx=0.4)
 
@@ -78,15 +78,14 @@ def test_reference_for_target_returns_the_given_reference_when_nothing_changes(m
         reference_for_target(mos, mos_ref_04, (0.6, 0, 0), "fast")
 
 
-def test_cadence_is_a_checked_and_saved_setting_of_the_default_preset():
+def test_every_preset_trains_on_the_reference_as_given_and_retime_is_a_checked_saved_option():
     with pytest.raises(ConfigError, match="cadence must be one of"):
         EnvConfig(cadence="fast")
-    assert preset_config("default").env.cadence == "target"
-    assert preset_config("robust").env.cadence == "target"
-    assert preset_config("paper").env.cadence == "reference"  # the paper imitates the reference as given
-    cfg = preset_config("default")
-    assert TrainConfig.from_dict(cfg.to_dict()).env.cadence == "target"
-    old = cfg.to_dict()
+    for name in ("default", "robust", "paper"):
+        assert preset_config(name).env.cadence == "reference"
+    retimed_cfg = build_config("default", TrainOptions(cadence="target"))
+    assert TrainConfig.from_dict(retimed_cfg.to_dict()).env.cadence == "target"
+    old = retimed_cfg.to_dict()
     del old["env"]["cadence"]  # a run saved before the setting existed evaluates as it was trained
     assert TrainConfig.from_dict(old).env.cadence == "reference"
 
@@ -94,10 +93,12 @@ def test_cadence_is_a_checked_and_saved_setting_of_the_default_preset():
 def test_env_imitates_the_quickened_cycle_but_judges_against_the_given_reference(mos, mos_ref_04):
     from rl.env.mimic import MimicEnv
 
-    cfg = preset_config("default").env
+    cfg = replace(preset_config("default").env, cadence="target")
     fast = MimicEnv(mos, mos_ref_04, replace(cfg, num_envs=2, target=(0.6, 0.0, 0.0)))
     same = MimicEnv(mos, mos_ref_04, replace(cfg, num_envs=2, target=(0.4, 0.0, 0.0)))
-    assert fast.fpc == 24 and same.fpc == 30
+    given = MimicEnv(mos, mos_ref_04, replace(preset_config("default").env, num_envs=2, target=(0.6, 0.0, 0.0)))
+    assert fast.fpc == 24 and same.fpc == 30 and given.fpc == 30
+    assert given.ref is mos_ref_04
     assert fast.imitated_step_period_s == pytest.approx(0.24)
     assert fast.step_period_s == pytest.approx(0.3) == same.step_period_s  # the criterion's rhythm
     # the reference states and the cycle come from the quickened reference: faster base velocity
@@ -107,12 +108,25 @@ def test_env_imitates_the_quickened_cycle_but_judges_against_the_given_reference
     assert np.isfinite(obs["policy"].numpy()).all()
 
 
-def test_cli_rejects_an_unknown_cadence_in_one_line_before_any_run_folder(cli, mos_ref_04, tmp_path):
+def test_policy_json_records_the_imitated_reference_besides_the_given_one(mos, mos_ref_04):
+    from rl.env.mimic import MimicEnv
+    from rl.runs.export import policy_metadata
+
+    for cadence, same in (("reference", True), ("target", False)):
+        cfg = build_config("default", TrainOptions(target=(0.6, 0.0, 0.0), num_envs=2))
+        cfg = replace(cfg, env=replace(cfg.env, cadence=cadence))
+        env = MimicEnv(mos, mos_ref_04, cfg.env)
+        meta = policy_metadata(mos, mos_ref_04, env, cfg)
+        assert meta["reference_hash"] == mos_ref_04.meta["content_hash"]
+        assert (meta["imitated_reference_hash"] == meta["reference_hash"]) is same
+        assert meta["imitated_reference_hash"] == env.ref.meta["content_hash"]
+
+
+def test_cli_retime_is_a_flag_and_a_bad_value_is_one_line(cli, mos_ref_04, tmp_path):
     from gaitref.authoring import reference
 
     ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
-    code, _out, err = cli(["train", ref, "--target", "0.6,0,0", "--cadence", "fast", "--out", tmp_path / "run"])
-    assert code == 2
-    assert "cadence must be one of reference, target" in err and "Traceback" not in err
+    code, _out, err = cli(["train", ref, "--target", "0.6,0,0", "--retime=fast", "--out", tmp_path / "run"])
+    assert code == 2 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "run").exists()

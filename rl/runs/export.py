@@ -52,6 +52,8 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         return meta
     return {
         **meta,
+        # the reference imitated: the one given, or (--retime) the one gaitref re-made from it
+        "imitated_reference_hash": env.ref.meta.get("content_hash"),
         "reference_cycle_joint_pos": env.cycle_q.tolist(),
         # training's reference state initialisation, per cycle frame (base-heading frame velocities)
         "reference_cycle_state": {

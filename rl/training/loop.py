@@ -125,7 +125,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
                         physics=env.physics)
     if env.imitated_step_period_s != env.step_period_s:
         g = env.ref.gait
-        say(f"imitating the reference re-made with quicker steps for the target (cadence \"target\", rl.env.cadence): "
+        say(f"--retime: imitating a reference gaitref re-made with quicker steps for the target, not the one given "
+            f"(rl.env.cadence): "
             f"step period {env.step_period_s:.2f} -> {g.step_period:.2f} s, {1 / env.step_period_s:.2f} -> "
             f"{1 / g.step_period:.2f} steps/s, vx {g.vx:+.2f} m/s")
     runner = make_runner(env, cfg)
