@@ -124,6 +124,11 @@ def train(
                                        "25 % quicker steps for a faster target (the same steps; rl/env/cadence.py): "
                                        "a more developed reference than the user gave. Default: off in every preset.")
     ] = None,
+    anchor: Annotated[
+        str | None, typer.Option(help="What a zero action means: 'reference' (the reference's joint positions at the "
+                                      "phase: residual actions, the default preset) or 'nominal' (the robot's nominal "
+                                      "posture, the paper). Default: the preset's.")
+    ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
                                   help="Command the training robots a velocity moving from the reference's to the "
@@ -179,7 +184,7 @@ def train(
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef,
             num_learning_epochs=epochs, num_mini_batches=mini_batches,
-            cadence=None if retime is None else ("target" if retime else "reference"),
+            cadence=None if retime is None else ("target" if retime else "reference"), action_offset=anchor,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             randomization=_read_randomization(randomization) if randomization is not None else None,
             reward_groups=_read_rewards(rewards) if rewards is not None else None))

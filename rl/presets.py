@@ -115,6 +115,7 @@ class TrainOptions:
     num_learning_epochs: int | None = None
     num_mini_batches: int | None = None
     cadence: str | None = None
+    action_offset: str | None = None
     target_curriculum: bool | None = None
     target_curriculum_lead: float | None = None
     randomization: RandomizationConfig | None = None
@@ -127,8 +128,8 @@ class TrainOptions:
 
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
-_ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "target_curriculum",
-                "target_curriculum_lead", "randomization")
+_ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "action_offset",
+                "target_curriculum", "target_curriculum_lead", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "num_learning_epochs", "num_mini_batches")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")
 

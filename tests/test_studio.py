@@ -194,3 +194,24 @@ def test_bad_studio_arguments_give_one_line_errors(cli, tmp_path, monkeypatch, a
     monkeypatch.chdir(tmp_path)
     code, _out, err = cli(args)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_library_tab_plays_a_picked_cycle_and_refuses_a_point_off_the_grid(mos, tmp_path):
+    viser = pytest.importorskip("viser")
+    from gaitref.authoring import library as L
+    from gaitref.studio.app import Studio
+
+    lib = L.build_library(mos, L.parse_grid("vx=0:0.2:0.1,wz=-0.5:0.5:0.5"), workers=1)
+    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    try:
+        app = Studio(server, AuthorSession(mos, "mos"), library=lib)
+        app.lib_fields["vx"].value, app.lib_fields["wz"].value = 0.15, 0.25
+        app._guarded(app._show_cycle)
+        assert "cycle at (+0.15, +0.00, +0.25)" in app.lib_info.content
+        assert len(app.playback.q) == lib.frames and app.playback.at_limit is None
+        app.lib_fields["vy"].value = 0.3  # the grid has vy = 0 only
+        app._guarded(app._show_cycle)
+        assert app.message.content.startswith("**error:**") and "\n" not in app.message.content
+        app.stop()
+    finally:
+        server.stop()
