@@ -43,6 +43,14 @@ def main() -> None:
                 return p, line.split("http://")[1].split()[0]
         raise SystemExit("gaitref studio did not start")
 
+    def shoot(d, out: Path) -> None:  # noqa: ANN001 - a selenium WebDriver
+        """Close viser's notifications (the software-rendering warning), then take the picture."""
+        for b in d.find_elements(By.XPATH, "//button[contains(@class, 'Notification-closeButton')]"):
+            b.click()
+        time.sleep(1.5)
+        d.save_screenshot(str(out))
+        print(f"wrote {out}")
+
     d = webdriver.Chrome(options=opts, service=Service("/usr/bin/chromedriver"))
     try:
         p, address = serve()
@@ -55,11 +63,7 @@ def main() -> None:
         time.sleep(6)
         d.find_element(By.XPATH, "//button[normalize-space(.)='Check (open-loop physics)']").click()
         time.sleep(12)
-        for b in d.find_elements(By.XPATH, "//button[contains(@class, 'Notification-closeButton')]"):
-            b.click()
-        time.sleep(2)
-        d.save_screenshot(str(args.out))
-        print(f"wrote {args.out}")
+        shoot(d, args.out)
         p.terminate()
         p, address = serve(str(REPO / "examples" / "policies" / "mos_vx0.4"))
         d.get(f"http://{address}")
@@ -68,11 +72,7 @@ def main() -> None:
         time.sleep(2)
         d.find_element(By.XPATH, "//button[normalize-space(.)='Start / restart the policy']").click()
         time.sleep(15)
-        for b in d.find_elements(By.XPATH, "//button[contains(@class, 'Notification-closeButton')]"):
-            b.click()
-        time.sleep(1)
-        d.save_screenshot(str(args.play))
-        print(f"wrote {args.play}")
+        shoot(d, args.play)
         p.terminate()
     finally:
         d.quit()

@@ -159,7 +159,14 @@ def test_the_page_check_and_save(app, tmp_path):
     app.on_change()
     app.on_check()
     assert "FALLS" in app.verdict.content and app.check_image.visible
-    assert app.playback.physics_qpos is not None
+    assert app.playback.physics_qpos is not None and app.physics_view.root_frame.visible
+    first = app.physics_view
+    app.fields["vx"].value = 0.2
+    app.on_change()  # a new reference: the old check's robot and verdict go
+    assert not app.physics_view.root_frame.visible and app.verdict.content == ""
+    assert app.playback.physics_qpos is None
+    app.on_check()
+    assert app.physics_view is first and first.root_frame.visible and app.playback.physics_qpos is not None
     app.out_path.value = str(tmp_path / "from_page.npz")
     app.on_save()
     assert (tmp_path / "from_page.npz").exists() and "wrote" in app.message.content

@@ -234,8 +234,8 @@ class Studio:
                 f"{f} {format_range(lo, hi, UNITS[f])}" for f, (lo, hi) in got.items())
 
     def physics_view_visible(self, visible: bool) -> None:
-        self.server.scene.add_frame("/physics", show_axes=False, visible=visible,
-                                    position=(0.0, PHYSICS_OFFSET_Y_M, 0.0))
+        if self.physics_view is not None:
+            self.physics_view.root_frame.visible = visible
 
     def on_check(self) -> None:
         """Run the open-loop check of the current reference; play its physics beside the kinematic robot."""

@@ -74,7 +74,8 @@ class RobotView:
         self.color = color
         self.frames: dict[int, Any] = {}
         self.geoms: dict[int, list[Any]] = {}
-        server.scene.add_frame(root, show_axes=False, position=self.offset)
+        #: the copy's root frame: hiding it hides the robot
+        self.root_frame = server.scene.add_frame(root, show_axes=False, position=self.offset)
         for g in range(model.ngeom):
             b = int(model.geom_bodyid[g])
             if b == 0:  # the world: floor and lights

@@ -221,14 +221,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     from torch.utils.tensorboard import SummaryWriter
 
     alg = runner.alg
-    writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
     csv_path = run / "progress.csv"
     columns = progress_columns(cfg)
-    new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
-    fcsv = csv_path.open("a", newline="")
-    w = csv.DictWriter(fcsv, fieldnames=columns)
-    if new_csv:
-        w.writeheader()
     samples_per_it = cfg.env.num_envs * cfg.ppo.num_steps_per_env
     total = start_it + cfg.iterations
     prior_samples = start_it * samples_per_it
@@ -252,6 +246,14 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     obs = env.get_observations()
     _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
+    # opened just before the loop, and closed on every way out of it: TensorBoard's writer thread must not
+    # outlive a run folder that an interrupted set-up removes (it then fails at exit, a traceback on stderr)
+    new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
+    fcsv = csv_path.open("a", newline="")
+    writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
+    w = csv.DictWriter(fcsv, fieldnames=columns)
+    if new_csv:
+        w.writeheader()
     try:
         for it in range(start_it, total):
             if it > start_it and (stop.out_of_time(time.perf_counter() - t_start) or
@@ -359,6 +361,10 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         ck = found[0][1]
         raise Interrupted(f"interrupted; iterations up to {found[0][0]} are saved in {ck}; continue with "
                           f"--resume {run}", ck) from None
+    except BaseException:
+        fcsv.close()
+        writer.close()
+        raise
     fcsv.close()
     writer.close()
     done_it, state = completed

@@ -5,5 +5,6 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 gaitref plot-run "$here"/runs/t12_given_s1 "$here"/runs/t12_rhythmI_s1 "$here"/runs/t12_rhythmI_nominal_s1 \
-  "$here"/runs/t12_retime_s1 --out "$here/curves_task1.2.png"
+  "$here"/runs/t12_retime_s1 "$here"/runs/t12_soft_given_s1 "$here"/runs/t12_soft_retime_s1 \
+  --out "$here/curves_task1.2.png"
 python "$here/speed_deficit.py" "$here"/runs/* > "$here/speed_deficit.json"
