@@ -1,5 +1,6 @@
-"""The rhythm of the reference a policy imitates: the reference's own (the paper), or quickened for a
-target faster than the reference (the default preset).
+"""The rhythm of the reference a policy imitates: the reference's own (the paper, and every preset), or
+quickened for a target faster than the reference (``gaitref train --retime``: a reference gaitref re-makes,
+more developed than the one the user gave).
 
 A casual reference made for one speed fixes its rhythm too, and a residual policy that follows the
 reference's phase keeps that rhythm: to reach a faster target it can only lengthen its steps. MOS's
@@ -10,7 +11,7 @@ speed ratio. So with ``cadence = "target"`` the environment imitates the referen
 (:func:`gaitref.authoring.reference.retimed`: the same steps, a shorter step period) with its step frequency
 raised by ``sqrt(v* / v_ref)``, at most :data:`MAX_CADENCE_RATIO` (inside the walking criterion's
 +-30 % rhythm window, which still measures against the reference the user gave). Measured in
-``docs/training.md`` (task 1.2).
+``docs/training.md`` and ``docs/results/2026-12-17-adamimic/`` (task 1.2).
 """
 
 from __future__ import annotations
