@@ -15,6 +15,15 @@ from gaitref.authoring.gait import GaitParams
 from gaitref.robot import Robot, load_robot
 
 
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on now (for the studio's servers)."""
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
 def mos_gait(**values) -> GaitParams:
     """MOS's gait (its spec's [gait], the one home of those numbers) with ``values`` changed."""
     from gaitref.robot import load_robot_spec

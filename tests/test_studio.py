@@ -4,11 +4,11 @@ real viser server (``tests/test_studio_browser.py`` drives the page itself in Ch
 from __future__ import annotations
 
 import shlex
-import socket
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import free_port
 
 from gaitref.authoring import reference
 from gaitref.errors import GaitrefError
@@ -121,11 +121,6 @@ def test_open_inputs_reads_a_library(mos, tmp_path):
     assert got.library is not None and got.library.shape == lib.shape
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
 
 @pytest.fixture
 def app(mos):
@@ -133,7 +128,7 @@ def app(mos):
     from gaitref.studio.app import Studio
     from gaitref.studio.launch import open_inputs
 
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     inputs = open_inputs(SHIPPED_POLICY)
     studio = Studio(server, inputs.session, policy=inputs.policy)
     yield studio
@@ -209,7 +204,7 @@ def test_the_library_tab_plays_a_picked_cycle_and_refuses_a_point_off_the_grid(m
     from gaitref.studio.app import Studio
 
     lib = L.build_library(mos, L.parse_grid("vx=0:0.2:0.1,wz=-0.5:0.5:0.5"), workers=1)
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         app = Studio(server, AuthorSession(mos, "mos"), library=lib)
         app.lib_fields["vx"].value, app.lib_fields["wz"].value = 0.15, 0.25

@@ -9,13 +9,13 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from conftest import free_port
 
 REPO = Path(__file__).resolve().parents[1]
 ARTIFACTS = REPO / "out" / "test-artifacts" / "studio"
@@ -31,15 +31,10 @@ if os.environ.get("GAITREF_SKIP_BROWSER") == "1":
     pytest.skip("GAITREF_SKIP_BROWSER=1", allow_module_level=True)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
 
 def _serve(*args: str) -> tuple[subprocess.Popen, str, float]:
     """Start ``gaitref studio ARGS`` on a free port; (process, address, seconds until it printed it)."""
-    port = _free_port()
+    port = free_port()
     t0 = time.perf_counter()
     p = subprocess.Popen([sys.executable, "-m", "gaitref_cli.main", "studio", *args, "--port", str(port), "--fps", FPS],
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO)

@@ -56,10 +56,15 @@ def _label(f: str) -> str:
     return f"{f} [{u}]" if u else f
 
 
-def _image(png: Path) -> np.ndarray:
+def _figure(plot: Any, *args: Any) -> np.ndarray:
+    """The RGB pixels of ``plot(*args, out_png)`` (a :mod:`gaitref.plotting` function), drawn in a temporary
+    file."""
+    import tempfile
+
     import imageio.v3 as iio
 
-    img = iio.imread(png)
+    with tempfile.TemporaryDirectory() as tmp:
+        img = iio.imread(plot(*args, Path(tmp) / "figure.png"))
     return img[..., :3] if img.ndim == 3 and img.shape[2] == 4 else img
 
 
@@ -109,7 +114,6 @@ class Studio:
         self._generation = 0
         self._stop = threading.Event()
         self.playback: _Playback | None = None
-        self._check_gen = -1
         robot = session.robot
         model = build_model(robot)
         server.scene.set_up_direction("+z")
@@ -211,8 +215,7 @@ class Studio:
             self.command_text.content = ""
         self.verdict.content = ""
         self.check_image.visible = False
-        if self.physics_view is not None:
-            self.physics_view_visible(False)
+        self.physics_view_visible(False)
         self.reach.content = "reachable: computing ..."
         threading.Thread(target=self._guarded, args=(self._reach, gen), daemon=True).start()
 
@@ -225,10 +228,8 @@ class Studio:
         if self._stop.wait(REACH_DELAY_S) or stale():
             return
         with self.lock:
-            params = self.session.params
-        snapshot = AuthorSession.__new__(AuthorSession)  # the parameters of generation gen, not later edits
-        snapshot.robot, snapshot.params = self.session.robot, params
-        got = snapshot.reachable(cancelled=stale)
+            params = self.session.params  # generation gen's, whatever edits come later
+        got = self.session.reachable(params=params, cancelled=stale)
         if not stale():
             self.reach.content = "reachable (others as set): " + "; ".join(
                 f"{f} {format_range(lo, hi, UNITS[f])}" for f, (lo, hi) in got.items())
@@ -255,12 +256,9 @@ class Studio:
             self.check_button.disabled = False
         if gen != self._generation:
             return
-        import tempfile
-
-        with tempfile.TemporaryDirectory() as tmp:
-            png = plotting.plot_check(a.reference, {"reference": out.reference_trace, "control": out.control_trace},
-                                      self.session.robot.spec.fall_height, Path(tmp) / "check.png")
-            self.check_image.image = _image(png)
+        self.check_image.image = _figure(plotting.plot_check, a.reference, {"reference": out.reference_trace,
+                                                                              "control": out.control_trace},
+                                         self.session.robot.spec.fall_height)
         self.check_image.visible = True
         self.verdict.content = (f"**{out.verdict}**  \ncontrol (first posture held): {out.control_verdict}  \n"
                                 + "".join(f"note: {n}  \n" for n in out.notes)
@@ -284,23 +282,19 @@ class Studio:
 
     # -- library ----------------------------------------------------------------------------------
     def _build_library(self, gui: Any) -> None:
-        import tempfile
-
         from gaitref import plotting
         from gaitref.authoring.library import AXES, format_box
 
         lib = self.library
-        with tempfile.TemporaryDirectory() as tmp:
-            png = plotting.plot_library(lib, Path(tmp) / "library.png")
-            gui.add_image(_image(png), label="reachable grid (dots) and box")
+        gui.add_image(_figure(plotting.plot_library, lib), label="reachable grid (dots) and box")
         gui.add_markdown(f"reachable box: {format_box(lib.reachable_box())}")
         self.lib_fields = {}
         for a in AXES:
             v = lib.axes[a]
-            step = float(np.min(np.diff(v))) if len(v) > 1 else 0.1
-            self.lib_fields[a] = gui.add_slider(_label(a), min=float(v[0]), max=float(v[-1]) if len(v) > 1
-                                                else float(v[0]) + 1e-6, step=step / 2, initial_value=float(v[0])
-                                                if len(v) == 1 else float(np.clip(0.0, v[0], v[-1])))
+            lo, hi = float(v[0]), float(v[-1])
+            step = float(np.min(np.diff(v))) / 2 if len(v) > 1 else 0.05  # half the grid's spacing
+            self.lib_fields[a] = gui.add_slider(_label(a), min=lo, max=max(hi, lo + 1e-6), step=step,
+                                                initial_value=float(np.clip(0.0, lo, hi)))
         show = gui.add_button("Show this cycle")
         show.on_click(lambda _e: self._guarded(self._show_cycle))
         self.lib_info = gui.add_markdown("")

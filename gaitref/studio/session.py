@@ -115,7 +115,7 @@ class AuthorSession:
         and unreachable gaits come back as :attr:`Authored.error` and leave the last valid parameters."""
         t0 = time.perf_counter()
         try:
-            params = self.params.with_(**{k: v for k, v in changes.items()})
+            params = self.params.with_(**changes)
         except (GaitrefError, TypeError, ValueError) as e:
             self.authored = Authored(params=None, reference=None, path=None, keyframes=None, error=one_line(e),
                                      failed_frame=None, at_limit=None, remake_s=time.perf_counter() - t0)
@@ -139,12 +139,12 @@ class AuthorSession:
                                  at_limit=at_limit, remake_s=time.perf_counter() - t0)
         return self.authored
 
-    def reachable(self, fields: tuple[str, ...] = COMMAND_FIELDS, *,
+    def reachable(self, fields: tuple[str, ...] = COMMAND_FIELDS, *, params: GaitParams | None = None,
                   cancelled: Any = None) -> dict[str, tuple[float, float]]:
-        """For each of ``fields``, the range IK realises with the other parameters as they are
-        (:func:`gaitref.authoring.reference.reachable_range`; NaN where even the anchor fails, or once
-        ``cancelled()`` says True). About 0.4 s per field on MOS."""
-        params = self.params
+        """For each of ``fields``, the range IK realises with the other parameters as they are (or as in
+        ``params``) (:func:`gaitref.authoring.reference.reachable_range`; NaN where even the anchor fails, or
+        once ``cancelled()`` says True). About 0.4 s per field on MOS."""
+        params = params if params is not None else self.params
         return {f: reachable_range(self.robot, params, f, cancelled=cancelled) for f in fields}
 
     def make_command(self, out: str | Path = "ref.npz") -> str:
@@ -198,10 +198,3 @@ def format_range(lo: float, hi: float, unit: str) -> str:
         return "none"
     return f"[{lo:+.2f}, {hi:+.2f}] {unit}".rstrip()
 
-
-def kinematic_pose(base_pos: np.ndarray, base_yaw: float, joint_pos: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                                           np.ndarray]:
-    """(base position [m], base quaternion xyzw, joint positions [rad]) of a reference frame: level, yawed."""
-    from gaitref.rotations import yaw_quat_xyzw
-
-    return np.asarray(base_pos, dtype=float), yaw_quat_xyzw(np.array([base_yaw]))[0], np.asarray(joint_pos)
