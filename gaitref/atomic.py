@@ -12,7 +12,9 @@ import json
 import math
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -82,6 +84,33 @@ def new_folder(path: str | Path, *, holds_work: Callable[[Path], bool] = lambda 
             else:
                 shutil.rmtree(path, ignore_errors=True)
         raise
+
+
+@contextmanager
+def interrupts_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back while the body runs; one that arrived meanwhile is handed to the handler
+    that was in place (Ctrl-C's KeyboardInterrupt, gaitref's own, or the default) as the body ends. For a step
+    an interrupt must not cut in half, such as a constructor that starts a thread writing into a folder that
+    :func:`new_folder` removes on an interrupt (the thread would outlive its folder). The Python-level handlers
+    are swapped, not the signal mask: a process with other threads (torch's) takes a signal on any of them.
+    Outside the main thread (where Python delivers no signals) it holds nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, _frame: held.append(signum))
+                for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if held:
+            handler = previous[held[0]]
+            if callable(handler):
+                handler(held[0], None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(held[0])
 
 
 @contextmanager

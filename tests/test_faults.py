@@ -553,3 +553,16 @@ def test_ctrl_c_that_an_extension_mishandles_still_exits_130_with_one_line(tmp_p
     res = subprocess.run([sys.executable, "-m", "interrupted_command", how], capture_output=True, text=True,
                          timeout=60, env=env)
     assert_one_line_error(res.returncode, res.stderr, 130, match="interrupted")
+
+
+def test_interrupts_held_delivers_a_signal_once_the_body_is_done():
+    """What training builds its TensorBoard writer under: a SIGINT meanwhile waits for the body to finish."""
+    from gaitref.atomic import interrupts_held
+
+    finished = []
+    with pytest.raises(KeyboardInterrupt):
+        with interrupts_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # a signal not held would interrupt this
+            finished.append(True)
+    assert finished == [True]

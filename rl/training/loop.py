@@ -23,7 +23,13 @@ from typing import Any
 
 import torch
 
-from gaitref.atomic import check_creatable_folder, new_folder, write_json_atomic, write_text_atomic
+from gaitref.atomic import (
+    check_creatable_folder,
+    interrupts_held,
+    new_folder,
+    write_json_atomic,
+    write_text_atomic,
+)
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
 from gaitref.errors import Interrupted, TrainingError
@@ -247,14 +253,24 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
     # opened just before the loop, and closed on every way out of it: TensorBoard's writer thread must not
-    # outlive a run folder that an interrupted set-up removes (it then fails at exit, a traceback on stderr)
-    new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
-    fcsv = csv_path.open("a", newline="")
-    writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
-    w = csv.DictWriter(fcsv, fieldnames=columns)
-    if new_csv:
-        w.writeheader()
+    # outlive a run folder that an interrupted set-up removes (it then fails at exit, a traceback on stderr);
+    # an interrupt during its construction (which starts the thread) is delivered once it is assigned
+    fcsv = writer = None
+
+    def close_outputs() -> None:
+        if fcsv is not None:
+            fcsv.close()
+        if writer is not None:
+            writer.close()
+
     try:
+        new_csv = not csv_path.exists() or csv_path.stat().st_size == 0
+        fcsv = csv_path.open("a", newline="")
+        with interrupts_held():
+            writer = SummaryWriter(str(run / "tb"), purge_step=start_it if start_it else None)
+        w = csv.DictWriter(fcsv, fieldnames=columns)
+        if new_csv:
+            w.writeheader()
         for it in range(start_it, total):
             if it > start_it and (stop.out_of_time(time.perf_counter() - t_start) or
                                   (stop.until_walks and stop.stable is not None)):
@@ -347,8 +363,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             if on_iteration is not None and on_iteration(row, it - start_it + 1, cfg.iterations):
                 break
     except KeyboardInterrupt:
-        fcsv.close()
-        writer.close()
+        close_outputs()
         done_it, state = completed
         if state is not None and done_it > saved_it:
             save_checkpoint(state, done_it, run)
@@ -362,11 +377,9 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         raise Interrupted(f"interrupted; iterations up to {found[0][0]} are saved in {ck}; continue with "
                           f"--resume {run}", ck) from None
     except BaseException:
-        fcsv.close()
-        writer.close()
+        close_outputs()
         raise
-    fcsv.close()
-    writer.close()
+    close_outputs()
     done_it, state = completed
     if state is not None and done_it > saved_it:
         save_checkpoint(state, done_it, run)
