@@ -55,11 +55,14 @@ class IKError(GaitrefError):
         time: its time [s].
         residual: the remaining task error at that frame ([m] and [rad], max-norm).
         reachable: human-readable reachable parameter ranges, when they were computed.
+        limits: the joints of the failing leg at a limit, as (joint, "lower" or "upper", limit [rad]).
     """
 
-    def __init__(self, message: str, *, frame: int, time: float, residual: float) -> None:
+    def __init__(self, message: str, *, frame: int, time: float, residual: float,
+                 limits: tuple[tuple[str, str, float], ...] = ()) -> None:
         super().__init__(message)
         self.frame = frame
+        self.limits = limits
         self.time = time
         self.residual = residual
         self.reachable: str = ""

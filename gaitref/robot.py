@@ -94,6 +94,9 @@ class ExtraFrame:
     parent: str
     xyz: tuple[float, float, float]
     rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: A contact box for a foot the URDF gives no collision geometry: full sizes (x, y, z) [m] in this frame,
+    #: the box's bottom face centred on the frame (the scene adds it to ``parent``'s body).
+    contact_box: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -309,7 +312,7 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
         if not isinstance(f, dict):
             problems.append(f"{where.strip()} must be a table with parent and xyz")
             continue
-        p = unknown_keys_problem(where.strip(), f, {"parent", "xyz", "rpy"})
+        p = unknown_keys_problem(where.strip(), f, {"parent", "xyz", "rpy", "contact_box"})
         problems += [p] if p else []
         vectors = {}
         for key, unit in (("xyz", "[m]"), ("rpy", "[rad]")):
@@ -318,7 +321,13 @@ def _parse_spec(raw: dict[str, Any], path: Path) -> tuple[dict[str, Any], list[s
                 problems.append(f"{where}{key} must be a list of three numbers {unit} (got {v!r})")
                 v = [0.0, 0.0, 0.0]
             vectors[key] = tuple(float(x) for x in v)
-        frames.append(ExtraFrame(name, _string(f, "parent", where, problems), vectors["xyz"], vectors["rpy"]))
+        box = f.get("contact_box")
+        if box is not None and (not isinstance(box, list) or len(box) != 3 or any(number_problem("x", x) for x in box)
+                                or not all(x > 0 for x in box)):
+            problems.append(f"{where}contact_box must be a list of three positive sizes [m] (got {box!r})")
+            box = None
+        frames.append(ExtraFrame(name, _string(f, "parent", where, problems), vectors["xyz"], vectors["rpy"],
+                                 tuple(float(x) for x in box) if box is not None else None))
     out["extra_frames"] = tuple(frames)
     return out, problems
 

@@ -41,7 +41,8 @@ def _inertial(mass: float | None, inertia: float | None) -> str:
 def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = None, shank_mesh: str | None = None,
                 bad_inertia: dict[str, tuple[float | None, float | None]] | None = None, gait: bool = True,
                 sole_rpy: tuple[float, float, float] | None = None, foot_rpy: str = "0 0 0",
-                backwards: bool = False, base_rpy: bool = True) -> Path:
+                backwards: bool = False, base_rpy: bool = True, limits: dict[str, tuple[float, float]] | None = None,
+                foot_collision: bool = True) -> Path:
     """Write the biped into ``folder``; returns the spec path.
 
     Args:
@@ -52,6 +53,8 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
         gait: write a complete [gait] table.
         sole_rpy: write the sole frames with this rpy.
         foot_rpy: rpy of the foot's collision geometry.
+        limits: joint kind (``"ankle_pitch"``, ...) -> (lower, upper) [rad] instead of +-1.5 rad.
+        foot_collision: False gives the feet their box as a <visual> only (no collision geometry).
         backwards: the same robot with the URDF's base frame turned by pi about z (its x axis points
             backwards, the left leg at -y, joint axes in the turned frames), written by hand; with
             ``base_rpy`` the spec says so (``base_rpy = [0, 0, pi]``).
@@ -65,6 +68,7 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
     links = ['<link name="pelvis">' + _inertial(2.0, 0.01)
              + '<collision><geometry><box size="0.1 0.15 0.08"/></geometry></collision></link>']
     joints = []
+    lim = {j: (limits or {}).get(j, (-1.5, 1.5)) for j in names}
     for side, y in (("left", 0.05 * flip), ("right", -0.05 * flip)):
         parent = "pelvis"
         for k, j in enumerate(names):
@@ -74,7 +78,7 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
             xyz = f"0 {y} -0.05" if k == 0 else ("0 0 -0.15" if j in ("knee", "ankle_pitch") else "0 0 0")
             joints.append(f'<joint name="{side}_{j}" type="revolute"><parent link="{parent}"/>'
                           f'<child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/>'
-                          f'<limit lower="-1.5" upper="1.5" effort="10" velocity="10"/></joint>')
+                          f'<limit lower="{lim[j][0]}" upper="{lim[j][1]}" effort="10" velocity="10"/></joint>')
             geom = ""
             if j == "hip_pitch":
                 geom = ('<collision><origin xyz="0 0 -0.075"/><geometry><cylinder radius="0.02" length="0.12"/>'
@@ -85,15 +89,18 @@ def write_biped(folder: Path, *, leg_joints: int = 6, foot_mesh: str | None = No
                 geom = f'<collision><origin xyz="0 0 -0.075"/><geometry>{shape}</geometry></collision>'
             elif k == len(names) - 1:  # the foot
                 shape = f'<mesh filename="{foot_mesh}"/>' if foot_mesh else '<box size="0.12 0.06 0.02"/>'
-                geom = (f'<collision><origin xyz="{0.01 * flip:g} 0 -0.03" rpy="{foot_rpy}"/><geometry>{shape}'
-                        '</geometry></collision>')
+                tag = "collision" if foot_collision else "visual"
+                geom = (f'<{tag}><origin xyz="{0.01 * flip:g} 0 -0.03" rpy="{foot_rpy}"/><geometry>{shape}'
+                        f'</geometry></{tag}>')
             mass, inertia = bad.get(child, (0.3, 1e-4))
             links.append(f'<link name="{child}">{_inertial(mass, inertia)}{geom}</link>')
             parent = child
     (folder / "biped.urdf").write_text('<?xml version="1.0"?>\n<robot name="biped">\n' + "\n".join(links + joints)
                                        + "\n</robot>\n")
     for rel, half in ((foot_mesh, (0.06, 0.03, 0.01)), (shank_mesh, (0.02, 0.02, 0.06))):
-        if rel and rel.endswith(".stl"):
+        if rel and "degenerate" in rel:  # a 3 micrometre cube: MuJoCo's "mesh volume is too small"
+            write_stl(folder / rel, *box_mesh((1.5e-6, 1.5e-6, 1.5e-6)))
+        elif rel and rel.endswith(".stl"):
             write_stl(folder / rel, *box_mesh(half))
         elif rel:
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)

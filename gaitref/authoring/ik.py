@@ -111,15 +111,15 @@ def solve_path(robot: Robot, path: TaskPath, settings: IKSettings | None = None)
             leg = 0 if which == "left" else 1
             pos_err = float(np.linalg.norm(e[leg, :3]))
             rot_err = float(np.linalg.norm(e[leg, 3:]))
-            at_limit = np.isclose(q[q_idx[leg]], lo[leg]) | np.isclose(q[q_idx[leg]], hi[leg])
-            why = ""
-            if at_limit.any():
-                names = [robot.spec.left_leg, robot.spec.right_leg][leg]
-                why = f" ({', '.join(names[j] for j in np.flatnonzero(at_limit))} at its limit)"
+            at_lo, at_hi = np.isclose(q[q_idx[leg]], lo[leg]), np.isclose(q[q_idx[leg]], hi[leg])
+            names = [robot.spec.left_leg, robot.spec.right_leg][leg]
+            limits = tuple((names[j], "lower" if at_lo[j] else "upper", float((lo if at_lo[j] else hi)[leg][j]))
+                           for j in np.flatnonzero(at_lo | at_hi))
+            why = f" ({', '.join(n for n, _, _ in limits)} at its limit)" if limits else ""
             raise IKError(
                 f"{which} foot target out of reach at frame {k} (t = {path.time[k]:.2f} s): "
                 f"misses by {pos_err * 1000:.1f} mm and {np.degrees(rot_err):.1f} deg{why}",
-                frame=k, time=float(path.time[k]), residual=err,
+                frame=k, time=float(path.time[k]), residual=err, limits=limits,
             )
         out[k] = q[7:]
         residual[k] = err

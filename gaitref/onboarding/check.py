@@ -18,21 +18,7 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import GaitParamError, GaitrefError, RobotSpecError
-
-#: How long the standing test holds the nominal posture [s], and the slip it tolerates [m].
-STAND_S = 3.0
-STAND_SLIP_M = 0.02
-
-
-@dataclass
-class StandingTest:
-    """The nominal posture held by the servos from rest on the floor."""
-
-    stands: bool
-    seconds: float
-    base_height_start_m: float
-    base_height_end_m: float
-    foot_slip_m: float
+from gaitref.onboarding.standing import STAND_S, STAND_SLIP_M, StandingTest, standing_test  # noqa: F401
 
 
 @dataclass
@@ -61,34 +47,6 @@ class RobotCheckReport:
         d = asdict(self)
         d["ready"] = self.ready
         return d
-
-
-def standing_test(robot: Any, seconds: float = STAND_S, *, model: Any = None) -> StandingTest:
-    """Hold the nominal posture from rest, feet on the floor, under the scene's PD servos
-    (``model``: the robot's scene with the default physics, if already built)."""
-    import mujoco
-
-    from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-
-    physics = PhysicsConfig()
-    m = model if model is not None else build_model(robot, physics)
-    d = mujoco.MjData(m)
-    idx = SceneIndex(m, robot)
-    q0 = robot.standing_configuration()
-    set_state(m, d, idx, q0[:3] + np.array([0.0, 0.0, 0.05]), q0[3:7], robot.q_nominal)
-    place_on_floor(m, d, idx)
-    h0 = float(d.qpos[2])
-    sole0 = d.site_xpos[idx.sole_site, :2].copy()
-    steps = int(round(seconds / m.opt.timestep))
-    fell = False
-    for _ in range(steps):
-        mujoco.mj_step(m, d)
-        if not np.all(np.isfinite(d.qpos)) or d.qpos[2] < robot.spec.fall_height:
-            fell = True
-            break
-    slip = float(np.max(np.linalg.norm(d.site_xpos[idx.sole_site, :2] - sole0, axis=1)))
-    return StandingTest(stands=not fell and slip <= STAND_SLIP_M, seconds=float(d.time),
-                        base_height_start_m=h0, base_height_end_m=float(d.qpos[2]), foot_slip_m=slip)
 
 
 def pitch_joints(robot: Any) -> int:
@@ -253,10 +211,15 @@ def _reach(robot: Any, rep: RobotCheckReport) -> dict[str, list[float]]:
         lo, hi = reachable_range(robot, params.with_(**{name: search[name]}), name, iterations=8)
         out[name] = [lo, hi]
     if math.isnan(out["body_height"][0]):
+        from gaitref.onboarding.gait_search import search_gait
+
+        search = search_gait(robot)
+        found = ("gaitref robot init's search finds a gait that works: [gait] "
+                 + ", ".join(f"{k} = {v:g}" for k, v in search.gait.items()) if search.gait is not None
+                 else f"{search.how}: gaitref cannot walk this robot as its URDF limits it")
         rep.problems.append(f"IK cannot step in place at the default gait (body height {params.body_height:.3f} m, "
-                            f"swing height {params.swing_height:.3f} m, foot spacing {params.foot_spacing:.3f} m): "
-                            "try `gaitref make --vx 0 --swing-height ... --body-height ...` to find values that work "
-                            "and set them in [gait] (the error names the joint at its limit), or check [feet]")
+                            f"swing height {params.swing_height:.3f} m, foot spacing {params.foot_spacing:.3f} m); "
+                            f"{found}")
     elif max(abs(v) for v in out["vx"]) < 0.05:
         rep.problems.append("IK can hardly step at the default gait (|vx| < 0.05 m/s reachable): lower [gait] "
                             "body_height or swing_height")

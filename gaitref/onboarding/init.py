@@ -136,7 +136,7 @@ def _limbs(chains: dict[str, list[str]]) -> list[list[str]]:
 
 
 def _check_two_legs(urdf_path: Path, joints: dict[str, dict], base: str, leaves: list[str],
-                    lowest: Any, base_z: float) -> None:
+                    lowest: Any, base_z: float, joint_z: Any) -> None:
     """Raise :class:`RobotSpecError` unless exactly two limbs (of at least 3 joints) reach the ground with
     all joints at zero: gaitref onboards bipeds; the message lists the limbs it found and their joints."""
     chains = {n: _chain(joints, base, n) for n in leaves}
@@ -144,6 +144,17 @@ def _check_two_legs(urdf_path: Path, joints: dict[str, dict], base: str, leaves:
     if not chains:
         return  # no legs at all: the per-side search below names the side it lacks
     z = {n: lowest(n)[0] for n in chains}
+    ground = min(z.values())
+    # a limb that starts well above the base is an arm, however low its hand hangs (a torso on a fixed base)
+    top = base_z + GROUND_FRACTION * max(base_z - ground, 0.0)
+    arms = {n for n, c in chains.items() if joint_z(c[0]) > top}
+    if arms and len(arms) == len(chains):
+        starts = sorted({chains[n][0] for n in arms})
+        raise RobotSpecError(f"{urdf_path}: not a biped: no limb hangs from the base (its root link {base!r}); the "
+                             f"limbs that reach down start above it ({', '.join(starts[:4])}): arms, not legs; "
+                             "gaitref onboards robots that stand on two legs")
+    chains = {n: c for n, c in chains.items() if n not in arms}
+    z = {n: z[n] for n in chains}
     ground = min(z.values())
     touching = {n: c for n, c in chains.items() if z[n] <= ground + GROUND_FRACTION * max(base_z - ground, 0.0)}
     limbs = _limbs(touching)
@@ -155,6 +166,33 @@ def _check_two_legs(urdf_path: Path, joints: dict[str, dict], base: str, leaves:
     raise RobotSpecError(f"{urdf_path}: not a biped: {len(limbs)} limb{'s' if len(limbs) > 1 else ''} reach"
                          f"{'' if len(limbs) > 1 else 'es'} the ground{hint} ({found}); gaitref onboards robots "
                          "that stand on two legs")
+
+
+def _up_axis_rpy(pos: dict[str, np.ndarray], leaves: list[str]) -> tuple[float, float, float]:
+    """The rotation (URDF roll, pitch, yaw) that turns a URDF modelled with another axis than z up (a human
+    model with y up) so that z is up: (0, 0, 0) unless the robot's longest extent, all joints at zero, is
+    along x or y (not z, by a third) with two or more leaf links (the feet) at one end of it, which is then
+    down."""
+    from scipy.spatial.transform import Rotation
+
+    points = np.array(list(pos.values()))
+    span = points.max(axis=0) - points.min(axis=0)
+    axis = int(np.argmax(span))
+
+    def at_low_end(axis: int, sign: float) -> int:
+        """Leaf links within 5 % of the extent of the low end of ``sign`` x ``axis``."""
+        low = min(sign * pos[n][axis] for n in leaves if n in pos)
+        return sum(sign * pos[n][axis] <= low + 0.05 * span[axis] for n in leaves if n in pos)
+
+    if axis == 2 or span[2] > 0.66 * span[axis] or at_low_end(2, 1.0) >= 2:  # feet at the bottom: z is up
+        return (0.0, 0.0, 0.0)
+    count, sign = max((at_low_end(axis, sign), sign) for sign in (1.0, -1.0))
+    if count < 2:
+        return (0.0, 0.0, 0.0)
+    up = np.zeros(3)
+    up[axis] = sign  # the feet are at the low end of sign x axis: that direction is up
+    R = Rotation.align_vectors([[0.0, 0.0, 1.0]], [up])[0].as_matrix()
+    return _matrix_rpy(R)
 
 
 def _toml_list(names: list[str]) -> str:
@@ -173,7 +211,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
 
     from gaitref.robot import _captured_stderr
     from gaitref.simulation.scene import geom_bottom
-    from gaitref.simulation.urdf_import import prepare_urdf_file
+    from gaitref.simulation.urdf_import import compile_repairing_meshes, prepare_urdf_file
 
     urdf_path = Path(urdf_path).resolve()
     root = read_urdf_xml(urdf_path)
@@ -196,14 +234,29 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     q0 = pin.neutral(model)
     pin.framesForwardKinematics(model, data, q0)
     pos = {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+    up_rpy = _up_axis_rpy(pos, leaves)
+    if any(up_rpy):  # the URDF's z axis is not up: re-express its base so that it is, and say so
+        from gaitref.urdf import reoriented_urdf_text
+
+        with _captured_stderr():
+            model = pin.buildModelFromXML(reoriented_urdf_text(urdf_path, base, up_rpy))
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, q0)
+        pos = {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+        notes.append(f"the URDF's up axis is not z (its longest extent, with two feet at the bottom end): the spec "
+                     f"turns gaitref's base frame by rpy ({', '.join(f'{x:.4f}' for x in up_rpy)}) so that z is up")
 
     # collision geometry, through the scene's own URDF import (fixed base at the origin, joints at 0)
-    text, import_notes = prepare_urdf_file(urdf_path, (urdf_path.parent,), None, 0.01)
-    notes += [f"MuJoCo import: {n}" for n in import_notes]
+    def imported() -> Any:
+        return prepare_urdf_file(urdf_path, (urdf_path.parent,), base if any(up_rpy) else None, 0.01,
+                                 base_rpy=up_rpy)
+
     try:
-        mj = mujoco.MjModel.from_xml_string(text)
+        mj = compile_repairing_meshes(urdf_path, (urdf_path.parent,),
+                                      lambda: mujoco.MjModel.from_xml_string(imported()[0]))
     except ValueError as e:
-        raise RobotSpecError(f"MuJoCo cannot read {urdf_path}: {e}") from e
+        raise RobotSpecError(f"MuJoCo cannot read {urdf_path}: {' '.join(str(e).split())}") from e
+    notes += [f"MuJoCo import: {n}" for n in imported()[1]]
     md = mujoco.MjData(mj)
     mujoco.mj_forward(mj, md)
 
@@ -230,7 +283,8 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         low = [g for g, z in zip(geoms, bottoms, strict=True) if z <= zmin + 0.005]
         return zmin, np.mean([md.geom_xpos[g][:2] for g in low], axis=0)
 
-    _check_two_legs(urdf_path, joints, base, [n for n in leaves if n in pos], lowest, float(pos[base][2]))
+    _check_two_legs(urdf_path, joints, base, [n for n in leaves if n in pos], lowest, float(pos[base][2]),
+                    lambda joint: float(pos[joints[joint]["child"]][2]) if joints[joint]["child"] in pos else 0.0)
     feet = {}
     for side, sign in (("left", 1.0), ("right", -1.0)):
         cands = [n for n in leaves if n in pos and sign * pos[n][1] > 1e-3 and len(_chain(joints, base, n)) >= 3]
@@ -238,34 +292,41 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
             raise RobotSpecError(f"{urdf_path}: no {side} leg found (a leaf link at {'+' if sign > 0 else '-'}y "
                                  "with at least 3 joints from the root)")
         feet[side] = min(cands, key=lambda n: lowest(n)[0])
-    base_rpy = (0.0, 0.0, 0.0)
+    base_rpy, flipped = (0.0, 0.0, 0.0), False
     # the leg at +y named right: the base's x axis points backwards; turn gaitref's base frame by pi
     if _named_side(feet["left"]) == "right" and _named_side(feet["right"]) != "right":
         feet = {"left": feet["right"], "right": feet["left"]}
-        base_rpy = (0.0, 0.0, float(np.pi))
+        base_rpy, flipped = (0.0, 0.0, float(np.pi)), True
         notes.append("the leg at +y of the URDF's base frame is named right: its x axis points backwards; the spec "
                      "turns gaitref's base frame by pi (base_rpy) so that forward is forward")
-    R_bg = _rpy_matrix(base_rpy).T  # gaitref's base frame in the URDF's base frame
+    R_bg = _rpy_matrix(base_rpy).T  # gaitref's base frame in the (up-turned) URDF base frame
+    base_rpy = _matrix_rpy(_rpy_matrix(base_rpy) @ _rpy_matrix(up_rpy))  # R_gb: the URDF's base in gaitref's
     legs = {s: _chain(joints, base, f) for s, f in feet.items()}
     # a foot link is often a fixed child (a sole link) of the last moving link: walk up to a body with geometry
     if len(legs["left"]) != len(legs["right"]):
         raise RobotSpecError(f"{urdf_path}: the legs have {len(legs['left'])} and {len(legs['right'])} joints")
     if not 5 <= len(legs["left"]) <= 7:
-        notes.append(f"legs of {len(legs['left'])} joints: gaitref's IK is tested with 5 to 7")
+        raise RobotSpecError(f"{urdf_path}: legs of {len(legs['left'])} joints ({', '.join(legs['left'])}): gaitref's "
+                             "IK drives legs of 5 to 7 (hip roll and pitch, knee, ankle pitch and roll, and a hip or "
+                             "ankle yaw); with fewer a foot cannot be held flat on the floor while the body moves, "
+                             "with more the extra joints need a [legs] chosen by hand")
     base_z = float(pos[base][2])
-    soles, sole_rpy = {}, {}
+    soles, sole_rpy, boxes, bottom = {}, {}, {}, {}
     for side, foot in feet.items():
         z, xy = lowest(foot)
+        T = data.oMf[model.getFrameId(foot)]
+        if xy is None:  # no collision geometry: a contact box from the foot's visual geometry, or its size
+            z, xy, boxes[side], how = _contact_box(root, urdf_path, foot, T, base_z - z, model, data)
+            notes.append(f"{foot} has no collision geometry: the spec gives its sole frame a contact box of "
+                         f"{' x '.join(f'{x * 1000:.0f}' for x in boxes[side])} mm ({how}); the scene adds it")
         if z >= base_z:
             raise RobotSpecError(f"{urdf_path}: the {side} foot is not below the base: the base's z axis does not "
                                  "point up")
-        world = np.array([*(xy if xy is not None else pos[foot][:2]), z])
-        if xy is None:
-            notes.append(f"{foot} has no collision geometry: its sole frame is at the link's origin height")
-        T = data.oMf[model.getFrameId(foot)]
+        bottom[side] = z
+        world = np.array([*xy, z])
         soles[side] = T.rotation.T @ (world - T.translation)
         sole_rpy[side] = _matrix_rpy(T.rotation.T @ R_bg)  # the sole frame points forward, flat
-    leg_length = float(np.mean([pos[base][2] - lowest(f)[0] for f in feet.values()]))
+    leg_length = float(np.mean([pos[base][2] - bottom[s] for s in feet]))
 
     name = name or re.sub(r"[^a-z0-9_]+", "_", (root.get("name") or urdf_path.stem).lower()).strip("_") or "robot"
     spec_dir = Path(spec_dir).resolve() if spec_dir is not None else urdf_path.parent
@@ -292,13 +353,19 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
                 f"velocity = 10.0              # [rad/s] likewise (check them: {', '.join(lacking[:4])}"
                 f"{', ...' if len(lacking) > 4 else ''})\n")
 
-    def spec_text(nominal: dict[str, float], kp_leg: float, fall: float, standing: float | None) -> str:
+    no_gait = (f"# No [gait]: step period, swing and body height and foot spacing come from the leg length\n"
+               f"# ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.\n")
+
+    def spec_text(nominal: dict[str, float], kp_leg: float, fall: float, standing: float | None,
+                  gait: str = "") -> str:
         nominal = {**inside, **nominal}
         frames = "\n".join(
             f"[frames.{sole_names[s]}]        # the lowest collision point of the foot, mid-bottom\n"
             f'parent = "{feet[s]}"\nxyz = [{soles[s][0]:.4f}, {soles[s][1]:.4f}, {soles[s][2]:.4f}]\n'
             + (f"rpy = [{', '.join(f'{x:.6f}' for x in sole_rpy[s])}]   # turned so that the sole's x points "
                "forward\n" if max(abs(x) for x in sole_rpy[s]) > 1e-6 else "")
+            + (f"contact_box = [{', '.join(f'{x:.4f}' for x in boxes[s])}]   # [m] the URDF gives the foot no "
+               "collision geometry: the scene adds this box, its bottom on the sole\n" if s in boxes else "")
             for s in ("left", "right"))
         nominal_lines = "\n".join(f"{k} = {v:.4f}" for k, v in nominal.items()) or "# (all joints at zero)"
         group_other = (f'\n[[actuators]]                   # everything else: half the legs\' stiffness\n'
@@ -306,8 +373,10 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
                        f'armature = {ARMATURE_STEP_S ** 2 * kp_leg / 2:.3g}\n'
                        + limits(others, kp_leg / 2) if others else "")
         stand = f"standing is about {standing:.3f} m" if standing else "standing height unknown"
-        turned = (f"\nbase_rpy = [0.0, 0.0, {base_rpy[2]!r}]   # the URDF's base x axis points backwards"
-                  if any(base_rpy) else "")
+        why = ("the URDF's base x axis points backwards" if not any(up_rpy) else
+               "the URDF's z axis is not up" + (" and its x axis points backwards" if flipped else ""))
+        turned = (f"\nbase_rpy = [{', '.join(repr(round(x, 12)) for x in base_rpy)}]   # {why}"
+                  if any(abs(x) > 1e-12 for x in base_rpy) else "")
         return f'''# gaitref robot spec for {name}, written by `gaitref robot init` from {urdf_path.name}.
 # Check every line against the robot, then run `gaitref robot check` on this file.
 # Lengths [m], angles [rad], gains [N m/rad] and [N m s/rad].
@@ -339,13 +408,11 @@ kp = {kp_leg:.4g}
 kd = {kd_ratio * kp_leg:.4g}                  # chosen by a standing test (see robot init's notes)
 armature = {ARMATURE_STEP_S ** 2 * kp_leg:.3g}       # [kg m^2] kp x (5 ms)^2: stable PD at the physics step
 {limits(leg_set, kp_leg)}{group_other}
-# No [gait]: step period, swing and body height and foot spacing come from the leg length
-# ({leg_length:.3f} m); `gaitref make` says which. Add a [gait] table to set them.
-'''
+{gait or no_gait}'''
 
     mass = float(sum(model.inertias[i].mass for i in range(model.njoints)))
     pin.centerOfMass(model, data, q0)
-    com_z = float(data.com[0][2] - min(lowest(f)[0] for f in feet.values()))
+    com_z = float(data.com[0][2] - min(bottom.values()))
     n_pitch = 3
     kp_leg = float(n_pitch * mass * 9.81 * com_z)  # 2 x (n m g h / 2)
     kd_ratio = KD_TIME * float(np.sqrt(com_z / 9.81))
@@ -363,7 +430,103 @@ armature = {ARMATURE_STEP_S ** 2 * kp_leg:.3g}       # [kg m^2] kp x (5 ms)^2: s
         kd_ratio = KD_TIME * float(np.sqrt(com_z / 9.81))
         notes.append("the nominal posture did not stand with any of the damping values tried: run `gaitref robot "
                      "check` and tune [[actuators]]")
-    return spec_text(nominal, kp_leg, fall, standing), notes
+    gait = _searched_gait(spec_text(nominal, kp_leg, fall, standing), spec_dir, notes)
+    return spec_text(nominal, kp_leg, fall, standing, gait), notes
+
+
+def _searched_gait(text: str, spec_dir: Path, notes: list[str]) -> str:
+    """The ``[gait]`` table :func:`gaitref.onboarding.gait_search.search_gait` finds for the draft ``text``
+    (empty when none works, with the limit that prevents it in ``notes``)."""
+    from gaitref.onboarding.gait_search import gait_table, search_gait
+
+    try:
+        search = search_gait(_draft_robot(text, spec_dir))
+    except RobotSpecError as e:
+        notes.append(f"no gait searched: {e}")
+        return ""
+    if search.gait is None:
+        notes.append(f"{search.how}; the spec has no [gait] (the geometric default, which `robot check` tests)")
+        return ""
+    notes.append(f"[gait]: {search.how}")
+    return gait_table(search)
+
+
+#: A foot without any geometry gets a contact box of these fractions of the leg length (a G1 or MOS foot's).
+FOOT_BOX_PER_LEG = (0.30, 0.13, 0.04)
+
+
+def _contact_box(root: ET.Element, urdf_path: Path, foot: str, T: Any, leg_length_m: float, model: Any,
+                 data: Any) -> tuple[float, np.ndarray, tuple[float, float, float], str]:
+    """A contact box for ``foot`` (world pose ``T``, all joints at zero, Pinocchio's ``model`` and ``data``
+    posed so), which has no collision geometry: the world bounding box of the visual geometry of it and
+    the links fixed to it (meshes read with trimesh), or, without one, a box of
+    :data:`FOOT_BOX_PER_LEG` x the leg length with its top at the link's origin. Returns the sole's world
+    height [m], its xy [m], the box's sizes [m] and how it was sized."""
+    world = []
+    for link in _fixed_group(root, foot):  # the foot and the links fixed to it (a sole, an IMU link)
+        points = _visual_points(root, urdf_path, link)
+        if points is not None and model.existFrame(link):
+            L = data.oMf[model.getFrameId(link)]
+            world.append(points @ L.rotation.T + L.translation)
+    if world:
+        world = np.concatenate(world)
+        lo, hi = world.min(axis=0), world.max(axis=0)
+        size = hi - lo
+        if np.all(size > 1e-3):
+            return float(lo[2]), (lo[:2] + hi[:2]) / 2, (float(size[0]), float(size[1]), float(min(size[2], 0.05))), \
+                "the bounding box of its visual geometry"
+    size = tuple(float(f * leg_length_m) for f in FOOT_BOX_PER_LEG)
+    return float(T.translation[2] - size[2]), T.translation[:2].copy(), size, \
+        f"no visual geometry either: {', '.join(f'{f:g}' for f in FOOT_BOX_PER_LEG)} x the leg length, below the link"
+
+
+def _fixed_group(root: ET.Element, link: str) -> list[str]:
+    """``link`` and every link joined to it by fixed joints only (up and down the tree)."""
+    edges: dict[str, list[str]] = {}
+    for j in root.iter("joint"):
+        parent, child = j.find("parent"), j.find("child")
+        if j.get("type") == "fixed" and parent is not None and child is not None:
+            edges.setdefault(parent.get("link"), []).append(child.get("link"))
+            edges.setdefault(child.get("link"), []).append(parent.get("link"))
+    group, todo = [link], [link]
+    while todo:
+        for other in edges.get(todo.pop(), []):
+            if other not in group:
+                group.append(other)
+                todo.append(other)
+    return group
+
+
+def _visual_points(root: ET.Element, urdf_path: Path, link_name: str) -> np.ndarray | None:
+    """Vertices [m] of ``link_name``'s visual geometry in the link's frame (boxes' corners, meshes' vertices
+    through trimesh), or None when it has none that can be read."""
+    from gaitref.simulation.urdf_import import resolve_mesh
+
+    link = next((lk for lk in root.iter("link") if lk.get("name") == link_name), None)
+    out = []
+    for v in link.findall("visual") if link is not None else []:
+        origin = v.find("origin")
+        xyz = np.array([float(x) for x in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
+        rpy = tuple(float(x) for x in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split())
+        geom = v.find("geometry")
+        pts = None
+        if geom is not None and geom.find("box") is not None:
+            half = np.array([float(x) for x in geom.find("box").get("size", "0 0 0").split()]) / 2
+            pts = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+        elif geom is not None and geom.find("mesh") is not None:
+            mesh_el = geom.find("mesh")
+            path = resolve_mesh(mesh_el.get("filename", ""), urdf_path)
+            try:
+                import trimesh
+
+                mesh = trimesh.load(str(path), force="mesh")
+                scale = np.array([float(x) for x in mesh_el.get("scale", "1 1 1").split()])
+                pts = np.asarray(mesh.vertices) * scale
+            except Exception:  # noqa: BLE001 - no trimesh, or a file it cannot read: no points from it
+                pts = None
+        if pts is not None and len(pts):
+            out.append(pts @ _rpy_matrix(rpy).T + xyz)
+    return np.concatenate(out) if out else None
 
 
 def _with_absolute_urdf(text: str, spec_dir: Path) -> str:
@@ -385,12 +548,39 @@ def _draft_robot(text: str, spec_dir: Path) -> Any:
 
 
 def _stands(text: str, spec_dir: Path) -> bool:
-    from gaitref.onboarding.check import standing_test
+    from gaitref.onboarding.standing import standing_test
 
     try:
         return standing_test(_draft_robot(text, spec_dir)).stands
     except RobotSpecError:
         return False
+
+
+def _crouch_guess(robot: Any, q_straight: np.ndarray, knee_rad: float = 0.3) -> np.ndarray:
+    """A first guess of a crouch for IK: each leg's knee (its middle pitch joint, the joints whose axis is
+    the lateral y axis standing) bent ``knee_rad`` the way its limits allow, the hip and ankle pitch
+    turned by half of it the other way (in world terms) so that the foot stays flat under the hip;
+    legs with fewer than three pitch joints bend their middle joint only. Clipped to the limits."""
+    import pinocchio as pin
+
+    pin.computeJointJacobians(robot.model, robot.data, q_straight)
+    guess = np.zeros(robot.nj)
+    for idx, names in zip(robot.leg_index, (robot.spec.left_leg, robot.spec.right_leg), strict=True):
+        axis_y = []
+        for name in names:
+            jid = robot.model.getJointId(name)
+            J = pin.getJointJacobian(robot.model, robot.data, jid, pin.ReferenceFrame.WORLD)
+            axis = J[3:, robot.model.joints[jid].idx_v]
+            axis_y.append(float(axis[1]) if abs(axis[1]) > 0.9 * np.linalg.norm(axis) else 0.0)
+        pitch = [k for k, a in enumerate(axis_y) if a != 0.0]
+        knee = pitch[len(pitch) // 2] if len(pitch) >= 3 else len(idx) // 2
+        j = idx[knee]
+        guess[j] = knee_rad if robot.q_max[j] >= -robot.q_min[j] else -knee_rad
+        if len(pitch) >= 3 and axis_y[knee]:
+            turn = axis_y[knee] * guess[j] / 2  # the knee's bend in world terms, halved
+            for k in (pitch[0], pitch[-1]):
+                guess[idx[k]] = -turn / axis_y[k]
+    return np.clip(guess, robot.q_min, robot.q_max)
 
 
 def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_length: float,  # noqa: ANN001
@@ -402,13 +592,7 @@ def _nominal_by_ik(spec_text, legs: dict[str, list[str]], kp_leg: float, leg_len
     robot = _draft_robot(spec_text({}, kp_leg, 0.1, None), spec_dir)
     q_straight = robot.standing_configuration()
     soles, _ = robot.sole_poses(q_straight)
-    guess = np.zeros(robot.nj)
-    for side in ("left", "right"):  # bend the knee (the middle pitch joint) the way its limits allow
-        idx = robot.leg_index[0 if side == "left" else 1]
-        knee = idx[len(idx) // 2]
-        lo, hi = robot.q_min[knee], robot.q_max[knee]
-        guess[knee] = 0.3 if hi >= -lo else -0.3
-    robot.q_nominal = np.clip(guess, robot.q_min, robot.q_max)
+    robot.q_nominal = _crouch_guess(robot, q_straight)
     height = float(q_straight[2]) - CROUCH * leg_length
     path = TaskPath(time=np.zeros(1), base_pos=np.array([[0.0, 0.0, height]]), base_yaw=np.zeros(1),
                     base_lin_vel=np.zeros((1, 3)), base_ang_vel=np.zeros((1, 3)),

@@ -138,6 +138,11 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
             mujoco.mju_mat2Quat(quat, R.ravel())
             spec.body(fr.parent).add_site(name=f"{side}_sole", pos=pos.tolist(), quat=quat.tolist(),
                                           size=[0.005, 0.005, 0.005])
+            if fr.contact_box is not None:  # a foot the URDF gives no collision geometry
+                half = np.array(fr.contact_box) / 2.0
+                spec.body(fr.parent).add_geom(name=f"{side}_contact_box", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                              size=half.tolist(), pos=(pos + R @ [0.0, 0.0, half[2]]).tolist(),
+                                              quat=quat.tolist())
         else:
             raise RobotSpecError(f"sole frame {frame!r} is neither a link nor an extra frame")
 
@@ -211,8 +216,11 @@ def scene_xml(robot: Robot, physics: PhysicsConfig | None = None) -> str:
 
 def build_model(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjModel:
     """Compile the robot's scene."""
+    from gaitref.simulation.urdf_import import compile_repairing_meshes
+
     try:
-        return build_spec(robot, physics).compile()
+        return compile_repairing_meshes(robot.spec.urdf_path, robot.spec.package_dirs,
+                                        lambda: build_spec(robot, physics).compile())
     except ValueError as e:
         raise RobotSpecError(f"MuJoCo cannot compile the {robot.name} scene: {e}") from e
 

@@ -128,6 +128,58 @@ def _binary_stl(path: Path) -> Path:
     return out
 
 
+#: Collision meshes MuJoCo refused to compile in this process ("mesh volume is too small"); prepare_urdf_file
+#: replaces them by their convex hull (see :func:`compile_repairing_meshes`).
+_REJECTED_MESHES: set[Path] = set()
+_MAX_MESH_REPAIRS = 8
+#: A rejected mesh whose convex hull is smaller than this [m^3] (a 0.1 mm cube) is left out instead.
+_MIN_HULL_VOLUME_M3 = 1e-12
+
+
+def _convex_hull_mesh(path: Path) -> Path | None:
+    """The convex hull of mesh ``path`` as binary STL in gaitref's cache (trimesh), or None if it cannot be
+    read or its hull has no volume either."""
+    import hashlib
+
+    try:
+        import trimesh
+
+        out = _cached_stl(path).with_name(f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}-hull.stl")
+        if not out.is_file():
+            hull = trimesh.load(str(path), force="mesh").convex_hull
+            if not hull.volume > _MIN_HULL_VOLUME_M3:
+                return None
+            _write_cached(out, trimesh.exchange.stl.export_stl(hull))
+        return out
+    except Exception:  # noqa: BLE001 - trimesh raises assorted errors for files it cannot read
+        return None
+
+
+def compile_repairing_meshes(urdf_path: Path, package_dirs: tuple[Path, ...], compile_fn):  # noqa: ANN001, ANN201
+    """``compile_fn()``, retried after each MuJoCo error ``mesh volume is too small: NAME``: the collision meshes
+    of the URDF named NAME join the meshes :func:`prepare_urdf_file` replaces by their convex hull (MuJoCo
+    collides with a mesh's convex hull, so this changes no contact; the URDF gives the inertia). Other
+    errors propagate."""
+    import re
+
+    from gaitref.urdf import read_urdf_xml
+
+    for _ in range(_MAX_MESH_REPAIRS):
+        try:
+            return compile_fn()
+        except ValueError as e:
+            m = re.search(r"mesh volume is too small: (\S+)", str(e))
+            if m is None:
+                raise
+            paths = {resolve_mesh(el.get("filename", ""), urdf_path, package_dirs)
+                     for el in read_urdf_xml(urdf_path).iter("mesh")}
+            named = {p for p in paths if p is not None and p.stem == m.group(1)} - _REJECTED_MESHES
+            if not named:
+                raise
+            _REJECTED_MESHES.update(named)
+    return compile_fn()
+
+
 def _listing(items: list[str], most: int = 6) -> str:
     return "; ".join(items[:most]) + (f"; and {len(items) - most} more" if len(items) > most else "")
 
@@ -181,7 +233,7 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
 
         reorient_base(root, base_link, base_rpy)
     notes: list[str] = []
-    missing, unreadable, converted, rewritten = [], [], [], []
+    missing, unreadable, converted, rewritten, hulled, dropped = [], [], [], [], [], []
     for link in root.iter("link"):
         for v in link.findall("visual"):
             link.remove(v)
@@ -191,7 +243,11 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
                 continue
             name = mesh.get("filename", "")
             path = resolve_mesh(name, urdf_path, package_dirs)
-            if path is not None and path.suffix.lower() == ".stl" and _is_ascii_stl(path):
+            if path is not None and path in _REJECTED_MESHES:
+                hull = _convex_hull_mesh(path)
+                (hulled if hull is not None else dropped).append(f"{link.get('name')}: {path.name}")
+                path = hull
+            elif path is not None and path.suffix.lower() == ".stl" and _is_ascii_stl(path):
                 path = _binary_stl(path)  # MuJoCo reads binary STL only
                 rewritten.append(f"{link.get('name')}: {Path(name).name}")
             elif path is not None and path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
@@ -213,6 +269,13 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
         notes.append(f"{len(converted)} collision mesh(es) converted to STL with trimesh: {_listing(converted)}")
     if rewritten:
         notes.append(f"{len(rewritten)} ASCII STL mesh(es) rewritten as binary STL: {_listing(rewritten)}")
+    if hulled:
+        notes.append(f"{len(hulled)} collision mesh(es) MuJoCo rejects (\"mesh volume is too small\": open or "
+                     f"inconsistently wound) replaced by their convex hull, which MuJoCo collides with anyway: "
+                     f"{_listing(hulled)}")
+    if dropped:
+        notes.append(f"{len(dropped)} collision mesh(es) MuJoCo rejects (\"mesh volume is too small\") with a convex "
+                     f"hull of no volume either, left out: {_listing(dropped)}")
     moving = {j.find("child").get("link") for j in root.iter("joint")
               if j.get("type") != "fixed" and j.find("child") is not None}
     if base_link is not None:
