@@ -1,6 +1,7 @@
 """Every humanoid URDF of example-robot-data through `gaitref robot init` then `gaitref robot check`, no hand edits.
 
     python bench/robot_survey.py [--out docs/results/<day>-robots/survey.json] [--only NAME,...]
+    python bench/robot_survey.py --table docs/results/<day>-robots/survey.json   # its markdown table again
 
 Prints one line per URDF (init: spec or the refusal; check: READY / NOT READY with the first problem;
 the reachable vx range; the standing test) and writes them all to --out (JSON). Each URDF runs in a
@@ -67,11 +68,46 @@ print(json.dumps(row))
 '''
 
 
+def _did(row: dict) -> str:
+    """What init had to decide beyond the first version's spec, from its notes."""
+    out = []
+    for n in row.get("init_notes", []):
+        if n.startswith("[gait]: the geometric default with"):
+            out.append("gait searched: " + n.split("with", 1)[1].split("(shape")[0].strip())
+        elif "contact box" in n and "left" in n.lower()[:12] + "left":
+            out.append("contact box" + (" (visual bounds)" if "visual" in n and "no visual" not in n else ""))
+        elif "up axis is not z" in n:
+            out.append("turned z up")
+        elif "MuJoCo rejects" in n:
+            out.append("rejected mesh repaired")
+    return "; ".join(dict.fromkeys(out)) or "-"
+
+
+def markdown(rows: list[dict]) -> str:
+    """The survey as a markdown table (one row per URDF)."""
+    lines = ["| URDF | `robot init` | `robot check` | stands | reachable vx [m/s] | what init decided |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["init"] != "spec":
+            why = r["init_error"].split(": ", 1)[-1]
+            lines.append(f"| {r['urdf']} | refused: {why} | - | - | - | - |")
+            continue
+        vx = r["ranges"].get("vx", [float("nan")] * 2)
+        reach = "none" if vx[0] != vx[0] else f"{vx[0]:+.2f} .. {vx[1]:+.2f}"
+        check = "READY" if r["ready"] else "NOT READY: " + "; ".join(p.split("; ", 1)[-1] for p in r["problems"])
+        lines.append(f"| {r['urdf']} | spec | {check} | {'yes' if r['stands'] else 'no'} | {reach} | {_did(r)} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None, help="JSON file for the rows")
     ap.add_argument("--only", default="", help="comma-separated substrings of the URDF paths to run")
+    ap.add_argument("--table", type=Path, default=None, help="print the markdown table of this survey JSON and stop")
     args = ap.parse_args()
+    if args.table is not None:
+        print(markdown(json.loads(args.table.read_text())))
+        return
     from gaitref.robot import example_robot_data_dir
 
     erd = example_robot_data_dir()
@@ -99,6 +135,7 @@ def main() -> None:
             print(f"{rel:62s} {row['wall_s']:5.0f} s  {line}", flush=True)
     ready = sum(bool(r.get("ready")) for r in rows)
     print(f"{ready} of {len(rows)} READY")
+    print(markdown(rows))
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(rows, indent=1) + "\n")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,21 +36,38 @@ def read_urdf_xml(urdf_path: str | Path) -> ET.Element:
     return root
 
 
+def read_urdf_robot(urdf_path: str | Path) -> Any:
+    """The URDF's links and joints as yourdfpy's dataclasses (``yourdfpy.Robot``: ``links`` with their
+    inertial, visuals and collisions, ``joints`` with type, parent, child, axis and limit), meshes not loaded;
+    :func:`read_urdf_xml` first, so that an unreadable file gets its one-line :class:`RobotSpecError`."""
+    import yourdfpy
+
+    read_urdf_xml(urdf_path)
+    try:
+        return yourdfpy.URDF.load(str(urdf_path), build_scene_graph=False, build_collision_scene_graph=False,
+                                  load_meshes=False, load_collision_meshes=False).robot
+    except Exception as e:  # noqa: BLE001 - yourdfpy raises KeyError, ValueError, lxml errors for malformed URDFs
+        raise RobotSpecError(f"URDF {urdf_path}: yourdfpy cannot read it: {' '.join(str(e).split())}") from None
+
+
 def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
-    """URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    """URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll), rotations about the fixed x, y, z axes (scipy's
+    extrinsic ``"xyz"``)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_euler("xyz", np.asarray(rpy, dtype=float)).as_matrix()
 
 
 def matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
-    """Inverse of :func:`rpy_matrix` (pitch in [-pi/2, pi/2])."""
-    pitch = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
-    if abs(abs(pitch) - np.pi / 2) < 1e-9:  # gimbal lock: put it all in yaw
-        return 0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))
-    return float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0]))
+    """Inverse of :func:`rpy_matrix` (pitch in [-pi/2, pi/2]; at gimbal lock all of the turn is in yaw)."""
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    with warnings.catch_warnings():  # gimbal lock: scipy says so, and sets roll to zero (all of it in yaw)
+        warnings.simplefilter("ignore", UserWarning)
+        roll, pitch, yaw = Rotation.from_matrix(np.asarray(R, dtype=float)).as_euler("xyz")
+    return float(roll), float(pitch), float(yaw)
 
 
 def _floats(text: str | None, what: str) -> np.ndarray:

@@ -73,3 +73,36 @@ def test_no_import_cycle():
     for m in sorted(graph):
         if m not in state:
             visit(m)
+
+
+#: Runtime dependencies the code does not import by name, and the job each does.
+USED_INDIRECTLY = {
+    "example-robot-data": "its robots folder is found through importlib.metadata (gaitref.robot)",
+    "click": "typer's; pinned below Click 9",
+    "tensorboard": "torch.utils.tensorboard's writer (rl.training)",
+    "onnxscript": "torch.onnx's exporter (rl.runs.export)",
+    "imageio-ffmpeg": "imageio's MP4 writer (videos)",
+}
+#: Distribution name -> the module it is imported as, where they differ.
+MODULE_OF = {"pin": "pinocchio", "rsl-rl-lib": "rsl_rl"}
+
+
+def test_every_runtime_dependency_has_a_job():
+    """Each of pyproject's runtime dependencies is imported by gaitref, rl or gaitref_cli, or listed above with
+    the job it does (placo, which only a benchmark used, left them for the [peers] extra)."""
+    import re
+    import tomllib
+
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    names = [re.split(r"[<>=!~ \[]", d, maxsplit=1)[0].lower() for d in deps]
+    imported = set()
+    for pkg in PACKAGES:
+        for p in (ROOT / pkg).rglob("*.py"):
+            for node in ast.walk(ast.parse(p.read_text())):
+                if isinstance(node, ast.Import):
+                    imported |= {a.name.split(".")[0] for a in node.names}
+                elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                    imported.add(node.module.split(".")[0])
+    idle = [n for n in names if n not in USED_INDIRECTLY and MODULE_OF.get(n, n.replace("-", "_")) not in imported]
+    assert not idle, f"runtime dependencies nothing imports: {idle}"
+    assert "placo" not in names

@@ -1,11 +1,14 @@
 """``gaitref robot init``: a first robot spec from a URDF alone.
 
-:func:`init_spec` reads the URDF's kinematics (Pinocchio, fixed base, all joints at zero) and its
-collision geometry (MuJoCo, through the same import the scene uses) and writes a commented spec:
+:func:`init_spec` reads the URDF's structure (yourdfpy), kinematics (Pinocchio, fixed base, all joints at
+zero) and collision geometry (MuJoCo, through the same import the scene uses) and writes a commented spec:
 
+- a URDF modelled with another axis up (a human model's y) is turned so that z is up (``base_rpy``);
 - the base is the URDF's root link; the feet are the lowest leaf link on each side (+y left),
-  the legs the moving joints from the root down to them, hip first;
-- sole frames at the lowest collision point of each foot, centred on the foot's bottom;
+  the legs the moving joints from the root down to them, hip first; a robot whose limbs start above the
+  base (arms on a torso) or whose legs have fewer than 5 or more than 7 joints is refused with the reason;
+- sole frames at the lowest collision point of each foot, centred on the foot's bottom; a foot without
+  collision geometry gets a ``contact_box`` (the bounds of its visual geometry, else sized from the leg);
 - the layout is checked: feet below the base, the left foot at +y; a base whose x axis points
   backwards (the leg at +y named right) gets ``base_rpy = [0, 0, pi]``, and sole frames are turned
   where the foot links are, so that they point forward;
@@ -15,7 +18,9 @@ collision geometry (MuJoCo, through the same import the scene uses) and writes a
 - one actuator group for the legs with kp from the m g h rule (:func:`gaitref.onboarding.check.suggested_leg_kp`),
   one for everything else at half of it; kd the first of kp / 50, kp x 0.13 sqrt(h / g) (a damping
   time that scales with the pendulum's) and kp / 12 with which a 3 s standing test stands;
-- no ``[gait]``: its values come from the leg length (:func:`gaitref.robot.gait_from_geometry`).
+- a ``[gait]`` found by :func:`gaitref.onboarding.gait_search.search_gait` (the leg length's default
+  where it works: IK reaches stepping in place and a modest forward, sideways and turning walk with a
+  margin, and it stands), or none, with a note naming the joint limit that prevents every shape tried.
 """
 
 from __future__ import annotations
@@ -23,7 +28,6 @@ from __future__ import annotations
 import functools
 import re
 import tempfile
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +35,7 @@ import numpy as np
 
 from gaitref.errors import RobotSpecError
 from gaitref.urdf import matrix_rpy as _matrix_rpy
-from gaitref.urdf import read_urdf_xml
+from gaitref.urdf import read_urdf_robot
 from gaitref.urdf import rpy_matrix as _rpy_matrix
 
 #: Crouch of the nominal posture: hip drop below straight legs, as a fraction of the leg length.
@@ -44,46 +48,28 @@ KD_TIME = 0.13
 ARMATURE_STEP_S = 0.005
 
 
-def _joints(root: ET.Element) -> dict[str, dict]:
-    out = {}
-    for j in root.iter("joint"):
-        parent, child = j.find("parent"), j.find("child")
-        if parent is None or child is None:
-            continue
-        out[j.get("name")] = {"type": j.get("type"), "parent": parent.get("link"), "child": child.get("link")}
-    return out
+def _joints(urdf: Any) -> dict[str, dict]:
+    """Joint name -> its type, parent and child link, from yourdfpy's robot model."""
+    return {j.name: {"type": j.type, "parent": j.parent, "child": j.child} for j in urdf.joints}
 
 
-def _zero_outside_limits(root: ET.Element) -> dict[str, float]:
+def _zero_outside_limits(urdf: Any) -> dict[str, float]:
     """Joints whose range excludes zero -> a posture inside it (the nearer limit, 5 % of the range in)."""
     out = {}
-    for j in root.iter("joint"):
-        lim = j.find("limit")
-        if j.get("type") not in ("revolute", "prismatic") or lim is None:
+    for j in urdf.joints:
+        lim = j.limit
+        if j.type not in ("revolute", "prismatic") or lim is None:
             continue
-        try:
-            lo, hi = float(lim.get("lower", 0.0)), float(lim.get("upper", 0.0))
-        except ValueError:
-            continue
+        lo, hi = float(lim.lower or 0.0), float(lim.upper or 0.0)
         if hi > lo and not lo <= 0.0 <= hi:
-            out[j.get("name")] = lo + 0.05 * (hi - lo) if lo > 0 else hi - 0.05 * (hi - lo)
+            out[j.name] = lo + 0.05 * (hi - lo) if lo > 0 else hi - 0.05 * (hi - lo)
     return out
 
 
-def _without_limits(root: ET.Element) -> set[str]:
+def _without_limits(urdf: Any) -> set[str]:
     """Moving joints whose URDF <limit> gives no positive effort or velocity."""
-    out = set()
-    for j in root.iter("joint"):
-        if j.get("type") not in ("revolute", "prismatic", "continuous"):
-            continue
-        lim = j.find("limit")
-        try:
-            ok = lim is not None and float(lim.get("effort", 0)) > 0 and float(lim.get("velocity", 0)) > 0
-        except ValueError:
-            ok = False
-        if not ok:
-            out.add(j.get("name"))
-    return out
+    return {j.name for j in urdf.joints if j.type in ("revolute", "prismatic", "continuous")
+            and not (j.limit is not None and (j.limit.effort or 0) > 0 and (j.limit.velocity or 0) > 0)}
 
 
 def _chain(joints: dict[str, dict], root_link: str, link: str) -> list[str]:
@@ -214,10 +200,10 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     from gaitref.simulation.urdf_import import compile_repairing_meshes, prepare_urdf_file
 
     urdf_path = Path(urdf_path).resolve()
-    root = read_urdf_xml(urdf_path)
+    urdf = read_urdf_robot(urdf_path)
     notes: list[str] = []
-    joints = _joints(root)
-    links = [link.get("name") for link in root.iter("link")]
+    joints = _joints(urdf)
+    links = [link.name for link in urdf.links]
     children = {j["child"] for j in joints.values()}
     roots = [n for n in links if n not in children]
     if len(roots) != 1:
@@ -316,7 +302,7 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         z, xy = lowest(foot)
         T = data.oMf[model.getFrameId(foot)]
         if xy is None:  # no collision geometry: a contact box from the foot's visual geometry, or its size
-            z, xy, boxes[side], how = _contact_box(root, urdf_path, foot, T, base_z - z, model, data)
+            z, xy, boxes[side], how = _contact_box(urdf, urdf_path, foot, T, base_z - z, model, data)
             notes.append(f"{foot} has no collision geometry: the spec gives its sole frame a contact box of "
                          f"{' x '.join(f'{x * 1000:.0f}' for x in boxes[side])} mm ({how}); the scene adds it")
         if z >= base_z:
@@ -328,12 +314,9 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         sole_rpy[side] = _matrix_rpy(T.rotation.T @ R_bg)  # the sole frame points forward, flat
     leg_length = float(np.mean([pos[base][2] - bottom[s] for s in feet]))
 
-    name = name or re.sub(r"[^a-z0-9_]+", "_", (root.get("name") or urdf_path.stem).lower()).strip("_") or "robot"
+    name = name or re.sub(r"[^a-z0-9_]+", "_", (urdf.name or urdf_path.stem).lower()).strip("_") or "robot"
     spec_dir = Path(spec_dir).resolve() if spec_dir is not None else urdf_path.parent
-    try:
-        urdf_ref = str(urdf_path.relative_to(spec_dir))
-    except ValueError:
-        urdf_ref = str(urdf_path)
+    urdf_ref = _urdf_reference(urdf_path, spec_dir)
     moving = [n for n, j in joints.items() if j["type"] not in ("fixed", "floating", "planar")]
     leg_set = set(legs["left"] + legs["right"])
     others = [n for n in moving if n not in leg_set]
@@ -341,8 +324,8 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
     sole_names = {s: next(n for n in (f"{s}_sole", f"gaitref_{s}_sole", f"gaitref_{s}_sole_frame")
                           if n not in links) for s in ("left", "right")}
 
-    inside = _zero_outside_limits(root)
-    unlimited = _without_limits(root)
+    inside = _zero_outside_limits(urdf)
+    unlimited = _without_limits(urdf)
 
     def limits(joint_names: list[str] | set[str], kp: float) -> str:
         """effort / velocity lines for a group with joints the URDF gives no limits (else nothing)."""
@@ -455,7 +438,7 @@ def _searched_gait(text: str, spec_dir: Path, notes: list[str]) -> str:
 FOOT_BOX_PER_LEG = (0.30, 0.13, 0.04)
 
 
-def _contact_box(root: ET.Element, urdf_path: Path, foot: str, T: Any, leg_length_m: float, model: Any,
+def _contact_box(urdf: Any, urdf_path: Path, foot: str, T: Any, leg_length_m: float, model: Any,
                  data: Any) -> tuple[float, np.ndarray, tuple[float, float, float], str]:
     """A contact box for ``foot`` (world pose ``T``, all joints at zero, Pinocchio's ``model`` and ``data``
     posed so), which has no collision geometry: the world bounding box of the visual geometry of it and
@@ -463,8 +446,8 @@ def _contact_box(root: ET.Element, urdf_path: Path, foot: str, T: Any, leg_lengt
     :data:`FOOT_BOX_PER_LEG` x the leg length with its top at the link's origin. Returns the sole's world
     height [m], its xy [m], the box's sizes [m] and how it was sized."""
     world = []
-    for link in _fixed_group(root, foot):  # the foot and the links fixed to it (a sole, an IMU link)
-        points = _visual_points(root, urdf_path, link)
+    for link in _fixed_group(urdf, foot):  # the foot and the links fixed to it (a sole, an IMU link)
+        points = _visual_points(urdf, urdf_path, link)
         if points is not None and model.existFrame(link):
             L = data.oMf[model.getFrameId(link)]
             world.append(points @ L.rotation.T + L.translation)
@@ -480,14 +463,13 @@ def _contact_box(root: ET.Element, urdf_path: Path, foot: str, T: Any, leg_lengt
         f"no visual geometry either: {', '.join(f'{f:g}' for f in FOOT_BOX_PER_LEG)} x the leg length, below the link"
 
 
-def _fixed_group(root: ET.Element, link: str) -> list[str]:
+def _fixed_group(urdf: Any, link: str) -> list[str]:
     """``link`` and every link joined to it by fixed joints only (up and down the tree)."""
     edges: dict[str, list[str]] = {}
-    for j in root.iter("joint"):
-        parent, child = j.find("parent"), j.find("child")
-        if j.get("type") == "fixed" and parent is not None and child is not None:
-            edges.setdefault(parent.get("link"), []).append(child.get("link"))
-            edges.setdefault(child.get("link"), []).append(parent.get("link"))
+    for j in urdf.joints:
+        if j.type == "fixed":
+            edges.setdefault(j.parent, []).append(j.child)
+            edges.setdefault(j.child, []).append(j.parent)
     group, todo = [link], [link]
     while todo:
         for other in edges.get(todo.pop(), []):
@@ -497,43 +479,52 @@ def _fixed_group(root: ET.Element, link: str) -> list[str]:
     return group
 
 
-def _visual_points(root: ET.Element, urdf_path: Path, link_name: str) -> np.ndarray | None:
+def _visual_points(urdf: Any, urdf_path: Path, link_name: str) -> np.ndarray | None:
     """Vertices [m] of ``link_name``'s visual geometry in the link's frame (boxes' corners, meshes' vertices
-    through trimesh), or None when it has none that can be read."""
+    read with trimesh), or None when it has none that can be read."""
+    import trimesh
+
     from gaitref.simulation.urdf_import import resolve_mesh
 
-    link = next((lk for lk in root.iter("link") if lk.get("name") == link_name), None)
+    link = next((lk for lk in urdf.links if lk.name == link_name), None)
     out = []
-    for v in link.findall("visual") if link is not None else []:
-        origin = v.find("origin")
-        xyz = np.array([float(x) for x in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
-        rpy = tuple(float(x) for x in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split())
-        geom = v.find("geometry")
-        pts = None
-        if geom is not None and geom.find("box") is not None:
-            half = np.array([float(x) for x in geom.find("box").get("size", "0 0 0").split()]) / 2
+    for v in link.visuals if link is not None else []:
+        T = v.origin if v.origin is not None else np.eye(4)
+        geom, pts = v.geometry, None
+        if geom is not None and geom.box is not None:
+            half = np.asarray(geom.box.size, dtype=float) / 2
             pts = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-        elif geom is not None and geom.find("mesh") is not None:
-            mesh_el = geom.find("mesh")
-            path = resolve_mesh(mesh_el.get("filename", ""), urdf_path)
+        elif geom is not None and geom.mesh is not None:
+            path = resolve_mesh(geom.mesh.filename, urdf_path)
             try:
-                import trimesh
-
-                mesh = trimesh.load(str(path), force="mesh")
-                scale = np.array([float(x) for x in mesh_el.get("scale", "1 1 1").split()])
-                pts = np.asarray(mesh.vertices) * scale
-            except Exception:  # noqa: BLE001 - no trimesh, or a file it cannot read: no points from it
+                scale = 1.0 if geom.mesh.scale is None else np.asarray(geom.mesh.scale, dtype=float)
+                pts = np.asarray(trimesh.load(str(path), force="mesh").vertices) * scale
+            except Exception:  # noqa: BLE001 - a file trimesh cannot read (or none): no points from it
                 pts = None
         if pts is not None and len(pts):
-            out.append(pts @ _rpy_matrix(rpy).T + xyz)
+            out.append(pts @ T[:3, :3].T + T[:3, 3])
     return np.concatenate(out) if out else None
+
+
+def _urdf_reference(urdf_path: Path, spec_dir: Path) -> str:
+    """How the spec names its URDF: ``example-robot-data:<path>`` for the installed package's (so that the
+    spec works wherever the package is installed), else relative to the spec's folder, else absolute."""
+    from gaitref.robot import ERD_PREFIX, example_robot_data_dir
+
+    for folder, prefix in ((spec_dir, ""), (example_robot_data_dir(), ERD_PREFIX)):
+        try:
+            return prefix + str(urdf_path.relative_to(folder.resolve()))
+        except (ValueError, RobotSpecError):
+            continue
+    return str(urdf_path)
 
 
 def _with_absolute_urdf(text: str, spec_dir: Path) -> str:
     """``text`` with its ``urdf = ...`` line made absolute (for a draft written elsewhere)."""
     line = next(x for x in text.splitlines() if x.startswith("urdf = "))
     urdf = line.split('"')[1]
-    absolute = urdf if Path(urdf).is_absolute() else str((spec_dir / urdf).resolve())
+    absolute = urdf if Path(urdf).is_absolute() or urdf.startswith("example-robot-data:") else str(
+        (spec_dir / urdf).resolve())
     return text.replace(line, f'urdf = "{absolute}"')
 
 

@@ -1,6 +1,8 @@
-"""A robot's URDF made ready for MuJoCo: meshes resolved one by one (``package://`` paths, formats MuJoCo
-cannot read converted with trimesh where installed, ASCII STL rewritten as binary), invalid inertias
-replaced, the base re-oriented (``base_rpy``), and every repair listed as a note (``robot check``)."""
+"""A robot's URDF made ready for MuJoCo: meshes resolved one by one (``package://`` paths, by yourdfpy's
+filename handlers and the spec's package folders), formats MuJoCo cannot read converted with trimesh
+(COLLADA through pycollada, the ``meshes`` extra), ASCII STL rewritten as binary, meshes MuJoCo rejects
+replaced by their convex hull, invalid inertias replaced, the base re-oriented (``base_rpy``), and every
+repair listed as a note (``robot check``)."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ import numpy as np
 
 from gaitref.robot import Robot
 
-#: Mesh formats MuJoCo reads; others (COLLADA .dae, ...) are converted with trimesh where it is installed.
+#: Mesh formats MuJoCo reads; others (COLLADA .dae, ...) are converted with trimesh (.dae needs pycollada).
 MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
 
 
@@ -24,39 +26,46 @@ _REPAIR_MASS_KG = 1e-3
 
 
 def resolve_mesh(filename: str, urdf_path: Path, package_dirs: tuple[Path, ...] = ()) -> Path | None:
-    """The file a URDF mesh ``filename`` names: ``package://pkg/rel`` searched in the spec's package
-    folders and the URDF's parent folders (as ``pkg/rel`` and as ``rel``, and under a folder named
-    ``pkg``), ``file://`` and absolute paths as given, others relative to the URDF; None if it does
-    not exist."""
+    """The file a URDF mesh ``filename`` names, or None if it does not exist.
+
+    ``package://pkg/rel`` is looked for first in the spec's package folders (as ``pkg/rel`` and ``rel``);
+    then yourdfpy's filename handlers resolve it as URDF tools do: relative to the URDF's folder and each
+    folder above it, with the ``package://pkg/`` or ``file://`` directive removed (which also finds ``rel``
+    under a folder named ``pkg``); last, ``pkg/rel`` under a folder above the URDF (a workspace whose
+    packages sit beside the URDF's)."""
+    import logging
+
+    from yourdfpy import filename_handler_magic
+
     urdf_dir = Path(urdf_path).parent
-    if filename.startswith("package://"):
-        rel = filename[len("package://"):]
-        pkg, _, tail = rel.partition("/")
-        ancestors = [urdf_dir, *urdf_dir.parents]
-        roots = [*package_dirs, *ancestors]
-        candidates = [Path(d) / r for d in roots for r in (rel, tail)]
-        candidates += [a / tail for a in ancestors if a.name == pkg]  # ROS: the package's own folder
-    elif filename.startswith("file://"):
-        candidates = [Path(filename[len("file://"):])]
-    else:
-        candidates = [Path(filename) if Path(filename).is_absolute() else urdf_dir / filename]
-    return next((c.resolve() for c in candidates if c.is_file()), None)
+    rel = filename[len("package://"):] if filename.startswith("package://") else None
+    firsts = [Path(d) / r for d in package_dirs for r in (rel, rel.partition("/")[2])] if rel else []
+    found = next((c for c in firsts if c.is_file()), None)
+    if found is None:
+        handler_log = logging.getLogger("yourdfpy.urdf")
+        level = handler_log.level
+        handler_log.setLevel(logging.ERROR)  # it warns on stderr for every name it cannot resolve
+        try:
+            found = Path(filename_handler_magic(filename, dir=str(urdf_dir)))
+        finally:
+            handler_log.setLevel(level)
+        if not found.is_absolute() or not found.is_file():  # a relative answer is relative to the cwd: not ours
+            found = next((a / rel for a in [urdf_dir, *urdf_dir.parents] if rel and (a / rel).is_file()), None)
+    return found.resolve() if found is not None else None
 
 
 def _converted_mesh(path: Path) -> Path | None:
-    """``path`` converted to STL in gaitref's cache (trimesh, pycollada for .dae), or None without trimesh."""
-    try:
-        import trimesh
-    except ImportError:
-        return None
+    """``path`` converted to STL in gaitref's cache (trimesh, pycollada for .dae), or None if it cannot be read."""
+    import trimesh
+
     out = _cached_stl(path)
     if not out.is_file():
         try:
             mesh = trimesh.load(str(path), force="mesh")
+            if path.suffix.lower() == ".dae":
+                mesh.apply_transform(_collada_to_z_up(path))
         except Exception:  # noqa: BLE001 - trimesh/pycollada raise assorted errors for files they cannot read
             return None
-        if path.suffix.lower() == ".dae":
-            mesh.apply_transform(_collada_to_z_up(path))
         _write_cached(out, trimesh.exchange.stl.export_stl(mesh))
     return out
 
@@ -64,22 +73,16 @@ def _converted_mesh(path: Path) -> Path | None:
 def _collada_to_z_up(path: Path) -> np.ndarray:
     """The 4x4 transform that puts a COLLADA file's geometry in metres, z up, as URDF tools read it
     (assimp applies ``<unit meter>`` and ``<up_axis>``; trimesh keeps the raw coordinates): Y_UP maps
-    (x, y, z) to (x, -z, y), X_UP maps it to (-y, x, z)."""
-    import re
+    (x, y, z) to (x, -z, y), X_UP maps it to (-y, x, z). The asset's unit and up axis are pycollada's."""
+    import collada
 
-    head = path.read_text(errors="replace")[:20_000]  # <asset> comes first
+    asset = collada.Collada(str(path), ignore=[collada.common.DaeError]).assetInfo
     T = np.eye(4)
-    m = re.search(r"<unit\b[^>]*\bmeter=\"([0-9.eE+-]+)\"", head)
-    if m:
-        try:
-            T[:3, :3] *= float(m.group(1))
-        except ValueError:
-            pass
-    up = re.search(r"<up_axis>\s*([XYZ])_UP\s*</up_axis>", head)
-    axis = up.group(1) if up else "Y"  # COLLADA's default is Y_UP
+    unit = asset.unitmeter if asset.unitmeter and asset.unitmeter > 0 else 1.0
+    axis = {collada.asset.UP_AXIS.X_UP: "X", collada.asset.UP_AXIS.Z_UP: "Z"}.get(asset.upaxis, "Y")
     R = {"X": np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), "Y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
          "Z": np.eye(3)}[axis]
-    T[:3, :3] = R @ T[:3, :3]
+    T[:3, :3] = R * float(unit)
     return T
 
 
@@ -100,16 +103,12 @@ def _write_cached(out: Path, data: bytes) -> None:
 
 
 def binary_stl(triangles: np.ndarray) -> bytes:
-    """Binary STL of ``triangles`` ``(n, 3, 3)`` [m] (normals from the vertex order)."""
-    import struct
+    """Binary STL of ``triangles`` ``(n, 3, 3)`` [m] (trimesh; normals from the vertex order)."""
+    import trimesh
 
-    tri = np.asarray(triangles, dtype=np.float32)
-    body = bytearray(b"\0" * 80 + struct.pack("<I", len(tri)))
-    for t in tri:
-        n = np.cross(t[1] - t[0], t[2] - t[0])
-        n = n / (np.linalg.norm(n) or 1.0)
-        body += struct.pack("<12fH", *n, *t.ravel(), 0)
-    return bytes(body)
+    tri = np.asarray(triangles, dtype=float).reshape(-1, 3, 3)
+    mesh = trimesh.Trimesh(**trimesh.triangles.to_kwargs(tri), process=False)
+    return trimesh.exchange.stl.export_stl(mesh)
 
 
 def _is_ascii_stl(path: Path) -> bool:
@@ -119,12 +118,12 @@ def _is_ascii_stl(path: Path) -> bool:
 
 
 def _binary_stl(path: Path) -> Path:
-    """An ASCII STL rewritten as binary STL in gaitref's cache (numpy only)."""
+    """An ASCII STL rewritten as binary STL in gaitref's cache (read and written by trimesh)."""
+    import trimesh
+
     out = _cached_stl(path)
     if not out.is_file():
-        words = path.read_bytes().split()
-        verts = [float(words[i + k]) for i, w in enumerate(words) if w == b"vertex" for k in (1, 2, 3)]
-        _write_cached(out, binary_stl(np.array(verts).reshape(-1, 3, 3)))
+        _write_cached(out, trimesh.exchange.stl.export_stl(trimesh.load(str(path), file_type="stl", process=False)))
     return out
 
 
@@ -219,9 +218,11 @@ def prepare_urdf_file(urdf_path: Path, package_dirs: tuple[Path, ...], base_link
     - with a ``base_rpy``, the base link is re-expressed in gaitref's base frame (:mod:`gaitref.urdf`);
     - visuals are removed (the scene collides and renders with the collision geometry);
     - every collision mesh is resolved by its own path (:func:`resolve_mesh`), formats MuJoCo cannot
-      read are converted to STL with trimesh where it is installed, and a mesh that cannot be found or
+      read are converted to STL with trimesh (.dae with pycollada), and a mesh that cannot be found or
       read is left out (its link keeps its other collision geometry);
     - an ASCII STL is rewritten as binary STL (MuJoCo reads binary STL only);
+    - a mesh MuJoCo refused in this process ("mesh volume is too small", :func:`compile_repairing_meshes`)
+      is replaced by its convex hull, or left out where that has no volume either;
     - a moving link with no mass, or any link with an inertia that is not positive definite, gets a solid
       sphere's (its own mass, or 1 g; radius 10 % of the standing height, about a limb segment's), listed in the notes.
     """
