@@ -1,4 +1,4 @@
-"""Every humanoid URDF of example-robot-data through `gaitref robot init` then `gaitref robot check`, no hand edits.
+"""MOS and every humanoid URDF of example-robot-data through `robot init` then `robot check`, no hand edits.
 
     python bench/robot_survey.py [--out docs/results/<day>-robots/survey.json] [--only NAME,...]
     python bench/robot_survey.py --table docs/results/<day>-robots/survey.json   # its markdown table again
@@ -108,16 +108,18 @@ def main() -> None:
     if args.table is not None:
         print(markdown(json.loads(args.table.read_text())))
         return
-    from gaitref.robot import example_robot_data_dir
+    from gaitref.robot import ROBOTS_DIR, example_robot_data_dir
 
     erd = example_robot_data_dir()
     rows = []
-    names = [u for u in HUMANOIDS if not args.only or any(s in u for s in args.only.split(","))]
+    names = [u for u in ["mos (robots/mos/mos.urdf)", *HUMANOIDS]
+             if not args.only or any(s in u for s in args.only.split(","))]
     with tempfile.TemporaryDirectory() as tmp:
         for i, rel in enumerate(names):
             spec = Path(tmp) / f"robot{i}.toml"
             t = time.perf_counter()
-            p = subprocess.run([sys.executable, "-c", _ONE, str(erd / rel), str(spec), rel],
+            urdf = ROBOTS_DIR / "mos" / "mos.urdf" if rel.startswith("mos ") else erd / rel
+            p = subprocess.run([sys.executable, "-c", _ONE, str(urdf), str(spec), rel],
                                capture_output=True, text=True)
             try:
                 row = json.loads(p.stdout.strip().splitlines()[-1])

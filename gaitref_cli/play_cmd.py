@@ -74,7 +74,9 @@ def play(
         segments = [schedules.make_segment(seconds, list(cmd), "--seconds")]
     name = robot if robot is not None else info.robot
     if robot is None and name not in BUILTIN_ROBOTS:
-        raise GaitrefError(f"the policy is for robot {name!r}, which is not built in: pass --robot spec.toml")
+        name = _trained_spec(meta_path)  # a run folder records the spec it was trained with
+        if name is None:
+            raise GaitrefError(f"the policy is for robot {info.robot!r}, which is not built in: pass --robot spec.toml")
     r = load_robot(name)
     physics = info.training_physics if training_physics else player.SIM_TO_SIM_PHYSICS
 
@@ -137,3 +139,15 @@ def _print_report(policy: Path, rep, training_physics: bool) -> None:  # noqa: A
 
 def register(app: typer.Typer) -> None:
     app.command()(play)
+
+
+def _trained_spec(policy_json: Path) -> str | None:
+    """The robot spec a run folder's ``config.json`` (beside ``policy.json``) says it was trained with, if that
+    file still exists."""
+    import json
+
+    try:
+        spec = json.loads((Path(policy_json).parent / "config.json").read_text()).get("robot_spec")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return spec if isinstance(spec, str) and Path(spec).is_file() else None

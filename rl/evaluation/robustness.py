@@ -41,12 +41,12 @@ class PolicyUnderTest:
     def load(cls, run: str | Path, ref_path: str | Path | None = None) -> PolicyUnderTest:
         """The run's newest policy, on the reference at ``ref_path`` (default: the one the run records)."""
         from rl.evaluation.policy import load_policy
-        from rl.runs.folder import load_run_config, run_physics
+        from rl.runs.folder import load_run_config, run_physics, run_robot
 
         run = Path(run)
         saved = load_run_config(run)
         cfg = TrainConfig.from_dict(saved["train"])
-        ref, robot = reference.load_with_robot(ref_path or saved["reference_path"])
+        ref, robot = reference.load_with_robot(ref_path or saved["reference_path"], run_robot(saved))
         probe = MimicEnv(robot, ref, replace(cfg.env, num_envs=1, randomization=RandomizationConfig()),
                          physics=run_physics(saved))
         return cls(run=run, cfg=cfg, saved=saved, robot=robot, ref=ref, policy=load_policy(run, probe, cfg))

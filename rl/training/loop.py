@@ -179,6 +179,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
             ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
             write_text_atomic(run / "config.json", json.dumps(
                 {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
+                 "robot_spec": str(robot.spec.spec_path),
                  **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
             if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and player)
                 from gaitref.authoring import library
