@@ -68,6 +68,18 @@ print(json.dumps(row))
 '''
 
 
+#: Walks (where trained), by criterion v2: the result and the command behind it (data in docs/results/).
+TRAINED = {
+    "mos (robots/mos/mos.urdf)": "stably on task 1.1, seeds 1 and 2 in 8.5 and 7.2 min; seed 3 not in 10 "
+                                 "(docs/results/2026-12-17-criterion-v2/)",
+    "g1_description/urdf/g1_29dof_rev_1_0.urdf": "no stable walk in 15 min, seeds 1-3 (`bench/bench_learning.py "
+                                                 "--robot g1 --tasks 1.1 --seeds 1,2,3 --minutes 15`)",
+    "alexander_description/urdf/alexander_v1.lowerBodyOnly.urdf": "no in 30 min: vx 0.316 of 0.3, 0 falls, feet "
+                                                                  "slide 10.6 cm/s (`docs/results/2026-12-18-robots/"
+                                                                  "alexander.sh`)",
+}
+
+
 def _did(row: dict) -> str:
     """What init had to decide beyond the first version's spec, from its notes."""
     out = []
@@ -85,17 +97,18 @@ def _did(row: dict) -> str:
 
 def markdown(rows: list[dict]) -> str:
     """The survey as a markdown table (one row per URDF)."""
-    lines = ["| URDF | `robot init` | `robot check` | stands | reachable vx [m/s] | what init decided |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| URDF | `robot init` | `robot check` | stands | reachable vx [m/s] | what init decided | walks |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["init"] != "spec":
             why = r["init_error"].split(": ", 1)[-1]
-            lines.append(f"| {r['urdf']} | refused: {why} | - | - | - | - |")
+            lines.append(f"| {r['urdf']} | refused: {why} | - | - | - | - | - |")
             continue
         vx = r["ranges"].get("vx", [float("nan")] * 2)
         reach = "none" if vx[0] != vx[0] else f"{vx[0]:+.2f} .. {vx[1]:+.2f}"
         check = "READY" if r["ready"] else "NOT READY: " + "; ".join(p.split("; ", 1)[-1] for p in r["problems"])
-        lines.append(f"| {r['urdf']} | spec | {check} | {'yes' if r['stands'] else 'no'} | {reach} | {_did(r)} |")
+        lines.append(f"| {r['urdf']} | spec | {check} | {'yes' if r['stands'] else 'no'} | {reach} | {_did(r)} | "
+                     f"{TRAINED.get(r['urdf'], 'not trained')} |")
     return "\n".join(lines)
 
 

@@ -157,3 +157,24 @@ def test_nan_in_observations_names_the_block(tmp_path, mos, ref_file, monkeypatc
     monkeypatch.setattr(MimicEnv, "_observe", poisoned)
     with pytest.raises(TrainingError, match="'joint_vel'.*environment 3"):
         train(mos, ref, _tiny_cfg(), tmp_path / "run")
+
+
+@pytest.mark.slow
+def test_a_robot_onboarded_from_a_urdf_trains_evaluates_and_plays_without_robot_again(tmp_path, cli):
+    """`robot init` -> make -> train --robot SPEC: eval and play then find the spec in the run's config.json
+    (they said "not built in: pass --robot" before the run recorded it)."""
+    from synthetic_biped import write_biped
+
+    write_biped(tmp_path / "biped", gait=False)
+    spec = tmp_path / "biped.toml"
+    assert cli(["robot", "init", tmp_path / "biped" / "biped.urdf", "--out", spec])[0] == 0
+    ref = tmp_path / "ref.npz"
+    assert cli(["make", "--robot", spec, "--vx", "0.1", "--out", ref])[0] == 0
+    run = tmp_path / "run"
+    code, _, err = cli(["train", ref, "--robot", spec, "--target", "0.1,0,0", "--iterations", "1", "--out", run, *TINY])
+    assert code == 0, err
+    assert json.loads((run / "config.json").read_text())["robot_spec"] == str(spec.resolve())
+    code, out, err = cli(["eval", run, "--seconds", "0.5", "--envs", "2"])
+    assert code in (0, 3) and "not built in" not in err, err
+    code, out, err = cli(["play", run, "--seconds", "0.5", "--no-viewer"])
+    assert code in (0, 3) and "not built in" not in err, err
