@@ -560,9 +560,15 @@ def test_interrupts_held_delivers_a_signal_once_the_body_is_done():
     from gaitref.atomic import interrupts_held
 
     finished = []
-    with pytest.raises(KeyboardInterrupt):
-        with interrupts_held():
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.05)  # a signal not held would interrupt this
-            finished.append(True)
+    # Ctrl-C's own handler, whatever an earlier test left; the signal raised in this (the main) thread, so
+    # that no other thread of the process (torch's) takes it
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts_held():
+                signal.raise_signal(signal.SIGINT)
+                time.sleep(0.05)  # a signal not held would interrupt this
+                finished.append(True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert finished == [True]
