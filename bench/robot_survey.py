@@ -86,7 +86,7 @@ def _did(row: dict) -> str:
     for n in row.get("init_notes", []):
         if n.startswith("[gait]: the geometric default with"):
             out.append("gait searched: " + n.split("with", 1)[1].split("(shape")[0].strip())
-        elif "contact box" in n and "left" in n.lower()[:12] + "left":
+        elif "contact box" in n:
             out.append("contact box" + (" (visual bounds)" if "visual" in n and "no visual" not in n else ""))
         elif "up axis is not z" in n:
             out.append("turned z up")

@@ -142,12 +142,14 @@ def register(app: typer.Typer) -> None:
 
 
 def _trained_spec(policy_json: Path) -> str | None:
-    """The robot spec a run folder's ``config.json`` (beside ``policy.json``) says it was trained with, if that
-    file still exists."""
+    """The robot spec of the run folder holding ``policy_json`` (its ``config.json``), if that file still exists."""
     import json
 
+    from gaitref.deploy import policy_file
+
     try:
-        spec = json.loads((Path(policy_json).parent / "config.json").read_text()).get("robot_spec")
-    except (OSError, ValueError, AttributeError):
+        config = json.loads((Path(policy_json).parent / "config.json").read_text())
+        spec = policy_file.trained_robot_spec(config) if isinstance(config, dict) else None
+    except (OSError, ValueError):
         return None
-    return spec if isinstance(spec, str) and Path(spec).is_file() else None
+    return spec if spec is not None and Path(spec).is_file() else None

@@ -359,9 +359,9 @@ def evaluate(
         _deploy_card(run, path, envs, seconds, json_out, card)
         return
     from gaitref.authoring import library
-    from rl.runs.folder import run_robot
+    from gaitref.deploy.policy_file import trained_robot_spec
 
-    ref, r = library.load_with_robot(path, run_robot(cfg))
+    ref, r = library.load_with_robot(path, trained_robot_spec(cfg))
     if ref.meta["content_hash"] != cfg.get("reference_hash"):
         raise GaitrefError(f"{path} is not the reference {run} was trained on (content hash differs)")
     from rl.evaluation.policy import EnvRecorder

@@ -238,6 +238,15 @@ def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str,
                          "base_ang_vel": in_heading_frame(c.base_yaw, c.base_ang_vel)}
 
 
+def trained_robot_spec(config: dict[str, Any]) -> str | None:
+    """The robot spec a run folder's ``config.json`` (``config``) says it was trained with: None for a built-in
+    robot (its name is enough) and for runs from before the file recorded it (``robot_spec``)."""
+    from gaitref.robot import BUILTIN_ROBOTS
+
+    spec = config.get("robot_spec")
+    return spec if config.get("robot") not in BUILTIN_ROBOTS and isinstance(spec, str) else None
+
+
 def policy_files(path: str | Path) -> tuple[Path, Path]:
     """``(policy.onnx, policy.json)`` of a run folder, a policy folder, or a ``policy.onnx`` path."""
     path = Path(path)

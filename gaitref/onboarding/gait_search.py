@@ -66,10 +66,6 @@ class GaitSearch:
     trials: list[GaitTrial] = field(default_factory=list)
     how: str = ""
 
-    @property
-    def chosen(self) -> GaitTrial | None:
-        return next((t for t in self.trials if t.gait == self.gait), None) if self.gait else None
-
 
 def probe_commands(robot: Any, step_period_s: float) -> dict[str, tuple[float, float, float]]:
     """The commands (vx [m/s], vy [m/s], wz [rad/s]) a searched gait must reach: stepping in place, and a
@@ -155,7 +151,8 @@ def search_gait(robot: Any, *, margin_rad: float = MARGIN_RAD) -> GaitSearch:
     default = gait_from_geometry(robot)
     commands = probe_commands(robot, default["step_period"])
     trials: list[GaitTrial] = []
-    for shape in candidate_shapes(default, leg_length(robot)):
+    shapes = candidate_shapes(default, leg_length(robot))
+    for shape in shapes:
         probes = probe_commands(robot, shape["step_period"])
         t = _trial(robot, shape, probes)
         if t.margin_rad >= margin_rad:
@@ -166,7 +163,7 @@ def search_gait(robot: Any, *, margin_rad: float = MARGIN_RAD) -> GaitSearch:
             what = ("the geometric default" if not changed else
                     "the geometric default with " + ", ".join(f"{k} {default[k]:g} -> {shape[k]:g}" for k in changed))
             probe = ", ".join(f"{n} ({', '.join(f'{x:g}' for x in c)})" for n, c in probes.items())
-            how = (f"{what} (shape {len(trials)} of {len(candidate_shapes(default, 1.0))} tried): IK reaches two "
+            how = (f"{what} (shape {len(trials)} of {len(shapes)} tried): IK reaches two "
                    f"cycles of {probe} [vx m/s, vy m/s, wz rad/s] with every leg joint >= {t.margin_rad:.3f} rad "
                    f"inside its limits (binding: {t.binding}), and its first frame stands for 3 s")
             return GaitSearch(shape, probes, trials, how)

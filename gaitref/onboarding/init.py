@@ -218,8 +218,12 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         raise RobotSpecError(f"Pinocchio cannot load {urdf_path}: {' '.join(str(e).split())}") from e
     data = model.createData()
     q0 = pin.neutral(model)
-    pin.framesForwardKinematics(model, data, q0)
-    pos = {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+
+    def link_positions() -> dict[str, np.ndarray]:
+        pin.framesForwardKinematics(model, data, q0)
+        return {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+
+    pos = link_positions()
     up_rpy = _up_axis_rpy(pos, leaves)
     if any(up_rpy):  # the URDF's z axis is not up: re-express its base so that it is, and say so
         from gaitref.urdf import reoriented_urdf_text
@@ -227,22 +231,23 @@ def init_spec(urdf_path: str | Path, *, name: str | None = None,
         with _captured_stderr():
             model = pin.buildModelFromXML(reoriented_urdf_text(urdf_path, base, up_rpy))
         data = model.createData()
-        pin.framesForwardKinematics(model, data, q0)
-        pos = {n: data.oMf[model.getFrameId(n)].translation.copy() for n in links if model.existFrame(n)}
+        pos = link_positions()
         notes.append(f"the URDF's up axis is not z (its longest extent, with two feet at the bottom end): the spec "
                      f"turns gaitref's base frame by rpy ({', '.join(f'{x:.4f}' for x in up_rpy)}) so that z is up")
 
     # collision geometry, through the scene's own URDF import (fixed base at the origin, joints at 0)
-    def imported() -> Any:
-        return prepare_urdf_file(urdf_path, (urdf_path.parent,), base if any(up_rpy) else None, 0.01,
-                                 base_rpy=up_rpy)
+    import_notes: list[str] = []
+
+    def compiled() -> Any:
+        text, import_notes[:] = prepare_urdf_file(urdf_path, (urdf_path.parent,), base if any(up_rpy) else None,
+                                                  0.01, base_rpy=up_rpy)
+        return mujoco.MjModel.from_xml_string(text)
 
     try:
-        mj = compile_repairing_meshes(urdf_path, (urdf_path.parent,),
-                                      lambda: mujoco.MjModel.from_xml_string(imported()[0]))
+        mj = compile_repairing_meshes(urdf_path, (urdf_path.parent,), compiled)
     except ValueError as e:
         raise RobotSpecError(f"MuJoCo cannot read {urdf_path}: {' '.join(str(e).split())}") from e
-    notes += [f"MuJoCo import: {n}" for n in imported()[1]]
+    notes += [f"MuJoCo import: {n}" for n in import_notes]
     md = mujoco.MjData(mj)
     mujoco.mj_forward(mj, md)
 

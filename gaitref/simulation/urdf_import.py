@@ -86,13 +86,14 @@ def _collada_to_z_up(path: Path) -> np.ndarray:
     return T
 
 
-def _cached_stl(path: Path) -> Path:
-    """Where gaitref's cache keeps the STL made from mesh ``path`` (named by its content's hash)."""
+def _cached_stl(path: Path, kind: str = "z") -> Path:
+    """Where gaitref's cache keeps the STL made from mesh ``path`` (named by its content's hash and ``kind``:
+    ``"z"`` converted to metres and z up (:func:`_collada_to_z_up`; files made before that are not reused),
+    ``"hull"`` its convex hull)."""
     import hashlib
 
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gaitref" / "meshes"
-    # "-z": converted to metres and z up (_collada_to_z_up); files made before that are not reused
-    return cache / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}-z.stl"
+    return cache / f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}-{kind}.stl"
 
 
 def _write_cached(out: Path, data: bytes) -> None:
@@ -138,12 +139,10 @@ _MIN_HULL_VOLUME_M3 = 1e-12
 def _convex_hull_mesh(path: Path) -> Path | None:
     """The convex hull of mesh ``path`` as binary STL in gaitref's cache (trimesh), or None if it cannot be
     read or its hull has no volume either."""
-    import hashlib
-
     try:
         import trimesh
 
-        out = _cached_stl(path).with_name(f"{path.stem}-{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}-hull.stl")
+        out = _cached_stl(path, "hull")
         if not out.is_file():
             hull = trimesh.load(str(path), force="mesh").convex_hull
             if not hull.volume > _MIN_HULL_VOLUME_M3:

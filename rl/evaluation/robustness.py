@@ -40,13 +40,14 @@ class PolicyUnderTest:
     @classmethod
     def load(cls, run: str | Path, ref_path: str | Path | None = None) -> PolicyUnderTest:
         """The run's newest policy, on the reference at ``ref_path`` (default: the one the run records)."""
+        from gaitref.deploy.policy_file import trained_robot_spec
         from rl.evaluation.policy import load_policy
-        from rl.runs.folder import load_run_config, run_physics, run_robot
+        from rl.runs.folder import load_run_config, run_physics
 
         run = Path(run)
         saved = load_run_config(run)
         cfg = TrainConfig.from_dict(saved["train"])
-        ref, robot = reference.load_with_robot(ref_path or saved["reference_path"], run_robot(saved))
+        ref, robot = reference.load_with_robot(ref_path or saved["reference_path"], trained_robot_spec(saved))
         probe = MimicEnv(robot, ref, replace(cfg.env, num_envs=1, randomization=RandomizationConfig()),
                          physics=run_physics(saved))
         return cls(run=run, cfg=cfg, saved=saved, robot=robot, ref=ref, policy=load_policy(run, probe, cfg))

@@ -139,15 +139,6 @@ def restore_latest(run: Path, alg: Any) -> tuple[int, Path, list[str]]:
     raise TrainingError(f"{run}: no usable checkpoint in {Path(run) / 'checkpoints'}{why}")
 
 
-def run_robot(saved: dict[str, Any]) -> str | None:
-    """The robot to load a run's reference with: None for a built-in robot (the reference names it), else the
-    spec file the run was trained with (``config.json``'s ``robot_spec``; runs from before it: None)."""
-    from gaitref.robot import BUILTIN_ROBOTS
-
-    spec = saved.get("robot_spec")
-    return spec if saved.get("robot") not in BUILTIN_ROBOTS and isinstance(spec, str) else None
-
-
 def load_run_config(run: Path) -> dict[str, Any]:
     """The run's ``config.json``, with its ``train`` section validated (a :class:`TrainConfig` builds from it)."""
     run = Path(run)

@@ -207,9 +207,9 @@ def filmstrip_frames(run: RunResult, *, count: int = 6, start_s: float = 2.0, ev
     from rl.evaluation.policy import evaluate
 
     cfg = json.loads((run.path / "config.json").read_text())
-    from rl.runs.folder import run_robot
+    from gaitref.deploy.policy_file import trained_robot_spec
 
-    ref, robot = reference.load_with_robot(cfg["reference_path"], run_robot(cfg))
+    ref, robot = reference.load_with_robot(cfg["reference_path"], trained_robot_spec(cfg))
     frames: list[Any] = []
     recorder: VideoRecorder | None = None
     first = None
