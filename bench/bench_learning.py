@@ -62,6 +62,9 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=None, help="budget per run (default: the task's target)")
     ap.add_argument("--fine-tracking", action="store_true",
                     help="half of each velocity term's scale on its fine twin (rl.rewards.terms.with_fine_tracking)")
+    ap.add_argument("--rewards", type=Path, default=None, metavar="FILE",
+                    help="a TOML file of reward groups, each replacing the preset's (as gaitref train --rewards); "
+                         "the run folder's name gets the file's stem")
     ap.add_argument("--no-stop", action="store_true", help="train for the whole budget even after walking")
     ap.add_argument("--ppo", action="append", default=[], metavar="NAME=VALUE",
                     help="override a PPOConfig field of the preset, e.g. --ppo num_learning_epochs=3 (repeatable; "
@@ -78,7 +81,9 @@ def main() -> None:
     from gaitref.authoring import reference
     from gaitref.authoring.gait import GaitParams
     from gaitref.defaults import VERDICT_SECONDS
+    from gaitref.errors import GaitrefError
     from gaitref.robot import load_robot
+    from gaitref.validate import read_toml
     from rl.evaluation.policy import evaluate
     from rl.presets import preset_config
     from rl.rewards.terms import with_fine_tracking
@@ -86,6 +91,7 @@ def main() -> None:
     from rl.training.loop import train
 
     robot = load_robot(args.robot)
+    groups = read_toml(args.rewards, GaitrefError, "rewards file") if args.rewards is not None else None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for task in args.tasks.split(","):
@@ -103,10 +109,12 @@ def main() -> None:
                           iterations=1_000_000)
             if args.fine_tracking:
                 cfg = replace(cfg, env=replace(cfg.env, rewards=with_fine_tracking(cfg.env.rewards)))
+            if groups is not None:
+                cfg = replace(cfg, env=replace(cfg.env, rewards=cfg.env.rewards.with_groups(groups)))
             cfg = replace(cfg, ppo=_overrides(cfg.ppo, args.ppo, "--ppo"),
                           env=_overrides(cfg.env, args.env, "--env"))
-            fine = ("_fine" if args.fine_tracking else "") + "".join(
-                f"_{o.replace('=', '')}" for o in args.ppo + args.env)
+            fine = ("_fine" if args.fine_tracking else "") + (f"_{args.rewards.stem}" if args.rewards else "")
+            fine += "".join(f"_{o.replace('=', '')}" for o in args.ppo + args.env)
             run = out / f"{prefix}task{task}_{args.preset}{fine}_{args.weights}_seed{seed}"
             if run.exists():
                 raise SystemExit(f"{run} exists: remove it or choose another --out")
@@ -135,7 +143,7 @@ def main() -> None:
             ttw, held = record.get("time_to_walk"), record.get("stable_walk")
             rep = evaluate(robot, ref, run, VERDICT_SECONDS)
             row = {"robot": robot.spec.name, "task": task, "seed": seed, "preset": args.preset,
-                   "fine_tracking": args.fine_tracking,
+                   "fine_tracking": args.fine_tracking, "rewards_file": args.rewards and str(args.rewards),
                    "ppo_overrides": args.ppo, "env_overrides": args.env,
                    "budget_min": budget_min,
                    "time_to_walk_s": ttw and round(ttw["wall_s"], 1), "samples_to_walk": ttw and ttw["samples"],

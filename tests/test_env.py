@@ -10,6 +10,7 @@ from gaitref.authoring import reference
 from gaitref.authoring.gait import GaitParams
 from rl.config import EnvConfig
 from rl.env.mimic import MimicEnv
+from rl.rewards.terms import RewardConfig
 
 
 @pytest.fixture(scope="module")
@@ -282,3 +283,21 @@ def test_the_observation_after_a_reset_is_of_the_new_state(mos, ref):
     angle = 2 * np.pi * np.array([0, 7, 13]) / env.fpc
     np.testing.assert_allclose(obs[:, start:start + 2], np.stack([np.sin(angle), np.cos(angle)], axis=1), atol=1e-6)
     np.testing.assert_allclose(obs, env._observe()["policy"].numpy(), atol=1e-6)
+
+
+def test_foot_slip_is_the_speed_of_a_sole_on_the_floor_at_both_ends_of_the_step(mos, ref):
+    """A stance sole moved 1 cm between two steps reads 0.5 m/s at dt 0.02 s; a sole that was in the air at the
+    step's start, and every sole on an episode's first step, reads 0."""
+    env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(regularization={"feet_slip": -1.0}))
+    env.step(torch.zeros(2, mos.nj))
+    assert np.all(env.last_quantities.foot_slip == 0.0)  # the first step of an episode
+    env.step(torch.zeros(2, mos.nj))
+    s = env.last_quantities
+    # the speed is the sole's displacement over the step, for the feet on the floor at both its ends
+    env._foot_xy_prev = s.foot_xy - np.array([0.01, 0.0])
+    env._contact_prev = np.array([[True, False], [True, True]])
+    q = env.quantities()
+    on = q.contact & env._contact_prev
+    np.testing.assert_allclose(q.foot_slip[on], 0.01 / env.dt, rtol=1e-6)
+    assert np.all(q.foot_slip[~on] == 0.0)
+    assert not on[0, 1]

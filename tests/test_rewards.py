@@ -166,3 +166,11 @@ def test_with_fine_tracking_splits_each_velocity_scale_and_keeps_r_star(base):
     np.testing.assert_allclose(group(cfg, "performance", s), R.r_star(DT))
     off = quantities(v_base=np.tile([0.3, 0.0, 0.0], (2, 1)))
     assert np.all(group(cfg, "performance", off) < group(base, "performance", off))
+
+
+def test_feet_slip_sums_the_soles_floor_speeds():
+    """feet_slip adds both soles' speeds [m/s]; a sole in the air (speed 0 by the env's rule) adds nothing."""
+    s = quantities(foot_slip=np.array([[0.1, 0.05], [0.0, 0.0]]))
+    np.testing.assert_allclose(R.feet_slip(s), [0.15, 0.0])
+    cfg = R.RewardConfig(regularization={"feet_slip": -1.0})
+    np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])

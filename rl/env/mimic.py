@@ -84,7 +84,8 @@ class ObsLayout:
 
 
 def _empty_step_means() -> dict[str, float]:
-    return {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "vx": 0.0, "vy": 0.0, "wz": 0.0, "steps": 0}
+    return {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "encouraged": 0.0, "discouraged": 0.0,
+            "vx": 0.0, "vy": 0.0, "wz": 0.0, "steps": 0}
 
 
 class MimicEnv(VecEnv):
@@ -172,6 +173,8 @@ class MimicEnv(VecEnv):
             self._scratch = mujoco.MjData(self.model)
         self._all = np.arange(cfg.num_envs)
         self.q_nominal = robot.q_nominal
+        #: The anchor's reference share s under the adaptive anchor (rl.env.anchor); the training loop moves it.
+        self.anchor_share = float(cfg.anchor_share)
         lo, hi = self.model.actuator_ctrlrange[self.index.actuator].T
         self._ctrl_lo, self._ctrl_hi = lo, hi
 
@@ -183,6 +186,9 @@ class MimicEnv(VecEnv):
         self.last_action = np.zeros((n, nj))
         self.action = np.zeros((n, nj))
         self.qd_prev = np.zeros((n, nj))
+        # the soles' floor positions and contacts at the last step's end (the feet_slip term's speeds)
+        self._foot_xy_prev = np.zeros((n, 2, 2))
+        self._contact_prev = np.zeros((n, 2), dtype=bool)
         self.term_names = [f"{g}/{t}" for g in R.GROUPS for t in getattr(self.rewards, g)]
         self._sums = {k: np.zeros(n) for k in ("performance", "imitation", "omega", "vx", "vy", "wz", "reward",
                                                 *self.term_names)}
@@ -238,6 +244,7 @@ class MimicEnv(VecEnv):
         self._accumulate(r_p, r_i, w_p, s, reward, terms)
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
+        self._foot_xy_prev, self._contact_prev = s.foot_xy, s.contact
         done = fell | timeout
         if self.box is not None and not self._held:  # new commands for the environments whose time is up
             self._cmd_steps += 1
@@ -385,6 +392,7 @@ class MimicEnv(VecEnv):
         self.last_action[ids] = a
         self.action[ids] = a
         self.qd_prev[ids] = qd0
+        self._contact_prev[ids] = False  # a new episode's first step has no slip to measure
         for v in self._sums.values():
             v[ids] = 0.0
         self._obs_stale = True
@@ -403,11 +411,15 @@ class MimicEnv(VecEnv):
         self._obs_stale = True
 
     def action_offset(self) -> np.ndarray:
-        """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, or the reference frame
-        held during this step (:func:`gaitref.simulation.timing.target_frame`)."""
+        """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during
+        this step (:func:`gaitref.simulation.timing.target_frame`), or (adaptive) the nominal posture plus
+        :attr:`anchor_share` of the way to that frame."""
+        if self.cfg.action_offset == "nominal":
+            return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))
+        q_ref = self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
         if self.cfg.action_offset == "reference":
-            return self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
-        return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))
+            return q_ref
+        return self.q_nominal + self.anchor_share * (q_ref - self.q_nominal)
 
     def phase_index(self) -> np.ndarray:
         """Reference frame (within the steady cycle) of each environment's current state."""
@@ -430,6 +442,10 @@ class MimicEnv(VecEnv):
         ref_idx = compared_frame(self.phase0 + self.ep_len) % self.fpc  # the frame this step ends on
         foot_z_ref = (self.cycle_foot_z[ref_idx] if self.box is None
                       else self._cycles["foot_z"][self._all, ref_idx])
+        contact = self.foot_contacts()
+        foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
+        held = contact & self._contact_prev  # on the floor at both ends of the step
+        slip = np.where(held, np.linalg.norm(foot_xy - self._foot_xy_prev, axis=-1) / self.dt, 0.0)
         return R.StepQuantities(
             dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_idx)[:, self.imitated],
             v_base=quat_rotate_inverse(quat, qvel[:, :3]), w_base=qvel[:, 3:6],
@@ -437,7 +453,7 @@ class MimicEnv(VecEnv):
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
             qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
-            contact=self.foot_contacts(), contact_ref=self.cycle_contact[ref_idx],
+            contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip,
             servo_load=self.robot.motor_torque(self._force[:, idx.actuator], qd) / self.robot.continuous_torque,
         )
 
@@ -447,6 +463,8 @@ class MimicEnv(VecEnv):
         m["performance"] += float(r_p.mean()) / R.r_star(self.dt)
         m["imitation"] += float(r_i.mean()) / R.r_star(self.dt)
         m["omega"] += float(w_p.mean())
+        m["encouraged"] += float((w_p < 1.0).mean())  # Eq. 6 pays for imitation (1 - w^P > 0)
+        m["discouraged"] += float((w_p > 1.0).mean())  # ... or against it
         m["vx"] += float(s.v_base[:, 0].mean())
         m["vy"] += float(s.v_base[:, 1].mean())
         m["wz"] += float(s.w_base[:, 2].mean())
@@ -477,8 +495,8 @@ class MimicEnv(VecEnv):
         })
 
     def pop_step_means(self) -> dict[str, float]:
-        """Mean r^P / R*, r^I / R*, w^P and base-frame vx [m/s], vy [m/s], wz [rad/s] over the steps (and
-        environments) since the last call."""
+        """Mean r^P / R*, r^I / R*, w^P, the shares of steps with w^P < 1 (encouraged) and > 1 (discouraged)
+        and base-frame vx [m/s], vy [m/s], wz [rad/s] over the steps (and environments) since the last call."""
         m = self.step_means
         n = max(m["steps"], 1)
         out = {k: v / n for k, v in m.items() if k != "steps"}

@@ -36,6 +36,9 @@ class StepQuantities:
         fall_height: [m]. qd: joint velocities (N, nj) [rad/s].
         foot_z, foot_z_ref: sole heights above the floor and the reference's (N, 2) [m].
         contact, contact_ref: feet on the floor and the reference's stance pattern (N, 2) bool.
+        foot_xy: the soles' positions on the floor plane (N, 2, 2) [m], world frame.
+        foot_slip: each sole's horizontal speed over the step when it was on the floor at both of its ends, else 0
+            (N, 2) [m/s] (what the walking criterion's sliding check averages).
         servo_load: each servo's motor torque over its continuous torque (N, nj) [-]
             (:meth:`gaitref.robot.Robot.motor_torque`, :attr:`gaitref.robot.Robot.continuous_torque`).
     """
@@ -58,6 +61,8 @@ class StepQuantities:
     contact: np.ndarray | None = None
     contact_ref: np.ndarray | None = None
     servo_load: np.ndarray | None = None
+    foot_xy: np.ndarray | None = None
+    foot_slip: np.ndarray | None = None
 
 
 def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
@@ -165,6 +170,12 @@ def action_rate(s: StepQuantities) -> np.ndarray:
     return np.sum((s.action - s.last_action) ** 2, axis=1)
 
 
+def feet_slip(s: StepQuantities) -> np.ndarray:
+    """sum over the feet of the sole's horizontal speed while it stays on the floor [m/s] (a stance foot that
+    slides, spins about its sole or chatters)."""
+    return s.foot_slip.sum(axis=1)
+
+
 def fell(s: StepQuantities) -> np.ndarray:
     """1 when the base is below the fall height (the episode then ends), else 0."""
     return (s.height < s.fall_height).astype(float)
@@ -179,7 +190,7 @@ TERMS: dict[str, Term] = {
     "lin_vel_coarse": lin_vel_coarse,
     "torque": torque, "servo_heat": servo_heat,
     "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
-    "action_rate": action_rate, "fell": fell,
+    "action_rate": action_rate, "feet_slip": feet_slip, "fell": fell,
 }
 #: Terms counted once per event, not per second: their reward is scale * value (no dt).
 EVENT_TERMS = frozenset({"fell"})
