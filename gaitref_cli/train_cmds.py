@@ -127,7 +127,9 @@ def train(
     anchor: Annotated[
         str | None, typer.Option(help="What a zero action means: 'reference' (the reference's joint positions at the "
                                       "phase: residual actions, the default preset) or 'nominal' (the robot's nominal "
-                                      "posture, the paper). Default: the preset's.")
+                                      "posture, the paper) or 'adaptive' (the reference's, sliding to the nominal "
+                                      "posture while Eq. 6 discourages imitation, w^P > 1, and back while it "
+                                      "encourages it: rl/env/anchor.py). Default: the preset's.")
     ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",

@@ -14,6 +14,7 @@ from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
 from gaitref.validate import is_number, number_problem
+from rl.env.anchor import DEFAULT_FADE_SAMPLES
 from rl.env.cadence import CADENCES
 from rl.env.curriculum import MAX_LEAD
 from rl.env.randomization import RandomizationConfig
@@ -25,7 +26,7 @@ MAX_STEPS_PER_ENV = 10_000
 MAX_ITERATIONS = 1_000_000
 MAX_HIDDEN = 4096
 MAX_COMMAND = 10.0  # |vx|, |vy| [m/s], |wz| [rad/s]
-ACTION_OFFSETS = ("nominal", "reference")
+ACTION_OFFSETS = ("nominal", "reference", "adaptive")
 ACTIVATIONS = ("elu", "relu", "selu", "tanh", "leaky_relu", "sigmoid", "softsign", "gelu", "mish", "silu")
 
 
@@ -78,7 +79,13 @@ class EnvConfig:
             spread over iterations (legged_gym's ``init_at_random_ep_len``).
         action_offset: what an action of zero means: ``"nominal"`` (the paper: the robot's nominal
             posture) or ``"reference"`` (the reference's joint positions at the current phase, so the
-            policy learns a residual on top of the casual reference).
+            policy learns a residual on top of the casual reference) or ``"adaptive"`` (the reference's, sliding
+            toward the nominal posture while Eq. 6 discourages imitation: :mod:`rl.env.anchor`; single
+            references only).
+        anchor_fade_samples: with ``action_offset = "adaptive"``: environment steps, all with w^P > 1, that
+            move the anchor from the reference to the nominal posture.
+        anchor_share: with ``action_offset = "adaptive"``: the anchor's reference share at the start, in [0, 1]
+            (a trained run's config as loaded holds its newest share: :func:`rl.runs.folder.load_run_config`).
         randomization: domain randomisation (physics, latency, noise, pushes); default: none.
         commands: with a gait library: the box of commands ((lo, hi) of vx [m/s], vy [m/s], wz [rad/s])
             each environment samples from (:mod:`rl.env.commands`); ``target`` is then the command of the
@@ -105,6 +112,8 @@ class EnvConfig:
     rewards: RewardConfig = field(default_factory=paper_rewards)
     random_initial_episode_length: bool = False
     action_offset: str = "nominal"
+    anchor_fade_samples: float = DEFAULT_FADE_SAMPLES
+    anchor_share: float = 1.0
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
     command_resample_s: float = 4.0
@@ -136,6 +145,8 @@ class EnvConfig:
             _int_problem("solver_iterations", self.solver_iterations, 1, 100),
             _int_problem("threads", self.threads, 0, 1024),
             number_problem("target_curriculum_lead", self.target_curriculum_lead, 0.0, MAX_LEAD, why="m/s, rad/s"),
+            number_problem("anchor_fade_samples", self.anchor_fade_samples, 0.0, 1e12, lo_open=True, why="samples"),
+            number_problem("anchor_share", self.anchor_share, 0.0, 1.0),
         )
         if not isinstance(self.rewards, RewardConfig):
             raise ConfigError("rewards must be a RewardConfig")
@@ -147,6 +158,8 @@ class EnvConfig:
             raise ConfigError("target_curriculum needs one reference: a command box samples its own commands")
         if self.action_offset not in ACTION_OFFSETS:
             raise ConfigError(f"action_offset must be one of {', '.join(ACTION_OFFSETS)} (got {self.action_offset!r})")
+        if self.action_offset == "adaptive" and self.commands is not None:
+            raise ConfigError("the adaptive anchor needs one reference (a command box's anchors are its library's)")
         if not isinstance(self.randomization, RandomizationConfig):
             raise ConfigError("randomization must be a RandomizationConfig")
         c = self.commands

@@ -75,7 +75,11 @@ class PolicyController:
     def offset(self) -> np.ndarray:
         """Joint targets of a zero action at the current frame [rad]."""
         info = self.info
-        return self._cycle[self.frame] if info.action_offset == "reference" else info.q_nominal
+        if info.action_offset == "nominal":
+            return info.q_nominal
+        if info.action_offset == "reference":
+            return self._cycle[self.frame]
+        return info.q_nominal + info.anchor_share * (self._cycle[self.frame] - info.q_nominal)
 
     def reference_q(self) -> np.ndarray:
         """The reference's joint positions at the current frame (of the current command's cycle) [rad]."""

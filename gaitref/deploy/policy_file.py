@@ -73,7 +73,9 @@ class PolicyInfo:
         robot: robot name; model_hash: hash of the model it was trained on.
         joint_names: joints in action and observation order.
         q_nominal: nominal posture [rad]; action_scale: [rad] per unit action.
-        action_offset: ``"nominal"`` or ``"reference"`` (targets around the reference's frame).
+        action_offset: ``"nominal"``, ``"reference"`` (targets around the reference's frame) or ``"adaptive"``
+            (targets around q_nominal + anchor_share (reference frame - q_nominal)).
+        anchor_share: the adaptive anchor's reference share in [0, 1] (1 for the other offsets).
         cycle_q: ``(frames, nj)`` the reference's steady cycle [rad].
         control_dt: control period [s].
         actor_terms: ``(name, size)`` of the observation blocks, in order.
@@ -106,6 +108,7 @@ class PolicyInfo:
     initial_state: dict[str, np.ndarray] | None = None
     library: Any = None
     training_physics: PhysicsConfig = LEGACY_TRAINING_PHYSICS
+    anchor_share: float = 1.0
 
     def at_command(self, command: np.ndarray) -> PolicyInfo:
         """This info with the reference cycle and initial states of ``command`` (a command-box policy's
@@ -158,8 +161,11 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         if not isinstance(meta.get(key), str):
             raise PlayerError(f"{where}: {key!r} must be a string")
     offset = meta.get("action_offset", "nominal")
-    if offset not in ("nominal", "reference"):
+    if offset not in ("nominal", "reference", "adaptive"):
         raise PlayerError(f"{where}: unknown action_offset {offset!r}")
+    share = meta.get("anchor_share", 1.0)
+    if offset == "adaptive" and (not is_number(share) or not 0.0 <= share <= 1.0):
+        raise PlayerError(f"{where}: 'anchor_share' must be a number in [0, 1]")
     scale = meta.get("action_scale")
     if not is_number(scale) or not 0 < scale < 10:
         raise PlayerError(f"{where}: 'action_scale' must be a number in (0, 10)")
@@ -223,7 +229,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         cycle_q=cycle, control_dt=1.0 / float(rate), actor_terms=terms,
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
         imitated=imitated, initial_state=init, library=lib, training_physics=physics,
-        double_support=float(double_support),
+        double_support=float(double_support), anchor_share=float(share) if offset == "adaptive" else 1.0,
     )
 
 

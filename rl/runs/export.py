@@ -30,9 +30,12 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         "robot": robot.name, "model_hash": robot.model_hash, "reference_hash": ref.meta.get("content_hash"),
         "joint_names": list(robot.joint_names), "q_nominal": robot.q_nominal.tolist(),
         "action_scale": cfg.env.action_scale, "action_offset": cfg.env.action_offset,
-        "action": ("joint target = q_nominal + action_scale * action [rad]" if cfg.env.action_offset == "nominal"
-                   else "joint target = reference_cycle_joint_pos[i] + action_scale * action [rad], i = the frame "
-                        "of the current phase"),
+        "action": {"nominal": "joint target = q_nominal + action_scale * action [rad]",
+                   "reference": "joint target = reference_cycle_joint_pos[i] + action_scale * action [rad], i = the "
+                                "frame of the current phase",
+                   "adaptive": "joint target = q_nominal + anchor_share * (reference_cycle_joint_pos[i] - q_nominal) "
+                               "+ action_scale * action [rad], i = the frame of the current phase"
+                   }[cfg.env.action_offset],
         "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
         "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
         "training_physics": asdict(env.physics),
@@ -43,6 +46,8 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
                  "double_support": env.double_support, "imitated_step_period_s": env.imitated_step_period_s},
         "imitated_joints": [int(i) for i in env.imitated],
     }
+    if cfg.env.action_offset == "adaptive":  # where Eq. 6 has moved the anchor (rl.env.anchor)
+        meta["anchor_share"] = float(env.anchor_share)
     if env.library is not None:  # the offsets depend on the command: the controller needs the library
         meta["library"] = {"content_hash": ref.meta.get("content_hash"),
                            "commands": [list(b) for b in cfg.env.commands]}

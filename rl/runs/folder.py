@@ -50,6 +50,11 @@ TEXT_COLUMNS = ("eval_failed",)
 CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "command_wz")
 
 
+#: Columns of the adaptive anchor (``EnvConfig.action_offset = "adaptive"``, :mod:`rl.env.anchor`): the shares of
+#: the iteration's steps with w^P < 1 and w^P > 1, and the anchor's reference share for the next iteration.
+ANCHOR_COLUMNS = ("imitation_encouraged", "imitation_discouraged", "anchor_share")
+
+
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
     episode sum (``term_<group>_<term>``)."""
@@ -57,7 +62,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
 
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
     curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + terms
+    anchor = ANCHOR_COLUMNS if cfg.env.action_offset == "adaptive" else ()
+    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + terms
 
 
 # -- checkpoints -------------------------------------------------------------------------------
@@ -157,7 +163,30 @@ def load_run_config(run: Path) -> dict[str, Any]:
         TrainConfig.from_dict(d["train"])
     except (GaitrefError, TypeError) as e:
         raise TrainingError(f"{path}: invalid training settings: {e}") from e
+    env = d["train"].get("env")
+    if isinstance(env, dict) and env.get("action_offset") == "adaptive":
+        # the adaptive anchor moved in training (rl.env.anchor): a trained policy's anchor is its newest share
+        env["anchor_share"] = trained_anchor_share(run / "progress.csv", float(env.get("anchor_share", 1.0)))
     return d
+
+
+def trained_anchor_share(progress_csv: Path, default: float) -> float:
+    """The adaptive anchor's reference share after the newest iteration in ``progress_csv`` (``default`` when it
+    has none)."""
+    share = default
+    try:
+        with progress_csv.open(newline="") as f:
+            for row in csv.DictReader(f):
+                value = row.get("anchor_share") or ""
+                try:
+                    number = float(value)
+                except ValueError:
+                    continue
+                if 0.0 <= number <= 1.0:
+                    share = number
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return default
+    return share
 
 
 def truncate_progress(path: Path, last_iteration: int, fieldnames: tuple[str, ...]) -> dict[str, str] | None:

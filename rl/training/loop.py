@@ -35,6 +35,7 @@ from gaitref.authoring.reference import Reference
 from gaitref.errors import Interrupted, TrainingError
 from gaitref.robot import Robot
 from rl.config import TrainConfig
+from rl.env.anchor import AnchorFade
 from rl.env.curriculum import TargetCurriculum
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
@@ -149,6 +150,9 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         try:
             prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
             progress = float((kept or {}).get("curriculum_progress") or 0.0)
+            if cfg.env.action_offset == "adaptive":
+                env.anchor_share = eval_env.anchor_share = float((kept or {}).get("anchor_share")
+                                                                 or cfg.env.anchor_share)
             record = json.loads((run / "walking.json").read_text())
             earlier = record["time_to_walk"]
             # a walk past the checkpoint was lost
@@ -180,7 +184,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
             write_text_atomic(run / "config.json", json.dumps(
                 {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
                  "robot_spec": str(robot.spec.spec_path),
-                 **{k: v for k, v in meta.items() if k != "training_physics"}}, indent=2))
+                 # (the adaptive anchor's share moves: progress.csv and policy.json hold it, not this file)
+                 **{k: v for k, v in meta.items() if k not in ("training_physics", "anchor_share")}}, indent=2))
             if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and player)
                 from gaitref.authoring import library
 
@@ -248,6 +253,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     completed: tuple[int, dict[str, Any] | None] = (start_it - 1, None)  # last finished iteration, its state
     saved_it = start_it - 1  # newest iteration on disk
     cur, progress = curriculum if curriculum is not None else (None, 0.0)
+    fade = AnchorFade(cfg.env.anchor_fade_samples) if cfg.env.action_offset == "adaptive" else None
     if cur is not None:
         env.hold_commands(cur.command(progress))
     obs = env.get_observations()
@@ -319,6 +325,11 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                     env.hold_commands(cur.command(advanced))
                     obs = env.get_observations()
                 progress = row["curriculum_progress"] = advanced
+            if fade is not None:  # Eq. 6 moves the anchor (rl.env.anchor); the evaluation uses the same one
+                share = fade.advance(env.anchor_share, steps["encouraged"], steps["discouraged"], samples_per_it)
+                env.anchor_share = eval_env.anchor_share = share
+                row.update(imitation_encouraged=steps["encouraged"], imitation_discouraged=steps["discouraged"],
+                           anchor_share=share)
             final = it == total - 1 or stop.out_of_time(row["wall_s"])
             if (it + 1) % cfg.eval_interval == 0 or final:
                 rep = evaluate(cfg.seed + it)
@@ -384,6 +395,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     done_it, state = completed
     if state is not None and done_it > saved_it:
         save_checkpoint(state, done_it, run)
+    if fade is not None:
+        meta = {**meta, "anchor_share": float(env.anchor_share)}
     export_policy(runner, run, meta)
     return run
 
