@@ -33,6 +33,17 @@ def test_joint_signs_come_from_the_axes(mos):
     assert np.all(perm[perm] == np.arange(mos.nj))
 
 
+@pytest.mark.parametrize("left, right", [("left_hip", "right_hip"), ("LeftHip", "RightHip"),
+                                         ("LEFT_HIP_X", "RIGHT_HIP_X"), ("l_hip", "r_hip"), ("LHipPitch", "RHipPitch")])
+def test_left_and_right_joints_pair_in_the_usual_spellings(left, right):
+    """Alexander's URDF spells its joints LEFT_HIP_X / RIGHT_HIP_X (the mirror refused them before)."""
+    from rl.env.symmetry import _partner
+
+    names = {left, right, "waist"}
+    assert _partner(left, names) == right and _partner(right, names) == left
+    assert _partner("waist", names) == "waist"
+
+
 def test_the_steady_cycle_mirrors_onto_itself_half_a_cycle_later(mos, env):
     perm, sign = joint_mirror(mos)
     q, h = env.cycle_q, env.fpc // 2

@@ -20,7 +20,7 @@ from tensordict import TensorDict
 
 from gaitref.errors import GaitrefError
 
-_PAIRS = (("left", "right"), ("Left", "Right"), ("l_", "r_"), ("L", "R"))
+_PAIRS = (("left", "right"), ("Left", "Right"), ("LEFT", "RIGHT"), ("l_", "r_"), ("L", "R"))
 
 
 def _partner(name: str, names: set[str]) -> str:
