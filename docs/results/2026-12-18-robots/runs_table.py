@@ -1,6 +1,8 @@
 """The training table of docs/robots.md (2026-12-18) from the runs' files kept here.
 
-    python docs/results/2026-12-18-robots/runs_table.py
+    python docs/results/2026-12-18-robots/runs_table.py [FOLDER]
+
+FOLDER (default: this one) holds the runs' files, e.g. docs/results/2026-12-18-stance-anchor.
 
 Each <name>_progress.csv / <name>_walking.json pair is one run (copied from its run folder); a row gives
 the first walk and the first stable walk by criterion v2 (wall time and samples, or "no"), the first
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import json
+import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
@@ -22,12 +25,13 @@ def _walk(entry: dict | None) -> str:
 
 
 def main() -> None:
+    here = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE
     print("| run | walks (first) | walks stably | first walking or fall-free evaluation | last evaluation |")
     print("|---|---|---|---|---|")
-    for walking in sorted(HERE.glob("*_walking.json")):
+    for walking in sorted(here.glob("*_walking.json")):
         name = walking.name[: -len("_walking.json")]
         w = json.loads(walking.read_text())
-        rows = [r for r in csv.DictReader(open(HERE / f"{name}_progress.csv")) if r.get("eval_failed") is not None
+        rows = [r for r in csv.DictReader(open(here / f"{name}_progress.csv")) if r.get("eval_failed") is not None
                 and r.get("eval_vx") not in (None, "")]
         # the first evaluation that walks, else the first in which no robot fell
         best = min(rows, key=lambda r: (r["eval_failed"] != "", "fell" in r["eval_failed"]))
