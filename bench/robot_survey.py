@@ -75,8 +75,9 @@ TRAINED = {
     "g1_description/urdf/g1_29dof_rev_1_0.urdf": "no stable walk in 15 min, seeds 1-3 (`bench/bench_learning.py "
                                                  "--robot g1 --tasks 1.1 --seeds 1,2,3 --minutes 15`)",
     "alexander_description/urdf/alexander_v1.lowerBodyOnly.urdf": (
-        "stably at vx 0.3 in 20.2 min (8.36 M samples) with `--rewards examples/stance_and_speed.toml --symmetry`; "
-        "in play's physics fails hops (1.0/s) (`docs/results/2026-12-18-stance-anchor/alexander_stance.sh`); "
+        "seed 1 stably at vx 0.3 in 20.2 min (8.36 M samples) with `--rewards examples/stance_and_speed.toml "
+        "--symmetry`, seed 2 not in 22 min (hops); "
+        "seed 1 in play's physics fails hops (1.0/s) (`docs/results/2026-12-18-stance-anchor/alexander_stance.sh`); "
         "default preset: no in 30 min, feet slide 10.6 cm/s"),
 }
 
