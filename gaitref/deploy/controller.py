@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitref.deploy.policy_file import PolicyInfo, actor_observation
+from gaitref.deploy.policy_file import PolicyInfo, actor_observation, zero_action_targets
 from gaitref.errors import PlayerError
 
 
@@ -75,11 +75,7 @@ class PolicyController:
     def offset(self) -> np.ndarray:
         """Joint targets of a zero action at the current frame [rad]."""
         info = self.info
-        if info.action_offset == "nominal":
-            return info.q_nominal
-        if info.action_offset == "reference":
-            return self._cycle[self.frame]
-        return info.q_nominal + info.anchor_share * (self._cycle[self.frame] - info.q_nominal)
+        return zero_action_targets(info.action_offset, info.q_nominal, self._cycle[self.frame], info.anchor_share)
 
     def reference_q(self) -> np.ndarray:
         """The reference's joint positions at the current frame (of the current command's cycle) [rad]."""

@@ -65,6 +65,18 @@ def actor_observation(terms: tuple[str, ...] | list[str], *, base_quat_wxyz: np.
     return [np.asarray(make[t](), dtype=float).reshape(n, -1) for t in terms]
 
 
+def zero_action_targets(action_offset: str, q_nominal: np.ndarray, q_ref: np.ndarray,
+                        anchor_share: float = 1.0) -> np.ndarray:
+    """Joint targets of a zero action [rad], shaped like ``q_ref`` (the reference's joints at the phase, (nj,) or
+    (N, nj)), for ``action_offset`` ``"nominal"`` (q_nominal), ``"reference"`` (q_ref) or ``"adaptive"``
+    (q_nominal + anchor_share (q_ref - q_nominal)): the one definition training and the controller share."""
+    if action_offset == "nominal":
+        return np.broadcast_to(q_nominal, np.shape(q_ref))
+    if action_offset == "reference":
+        return q_ref
+    return q_nominal + anchor_share * (q_ref - q_nominal)
+
+
 @dataclass(frozen=True)
 class PolicyInfo:
     """What ``policy.json`` says about a policy (see ``docs/robustness.md`` for the fields).

@@ -31,7 +31,7 @@ from tensordict import TensorDict
 
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
-from gaitref.deploy.policy_file import KNOWN_TERMS, actor_observation, actor_term_sizes
+from gaitref.deploy.policy_file import KNOWN_TERMS, actor_observation, actor_term_sizes, zero_action_targets
 from gaitref.errors import ConfigError, GaitrefError
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
@@ -414,12 +414,8 @@ class MimicEnv(VecEnv):
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during
         this step (:func:`gaitref.simulation.timing.target_frame`), or (adaptive) the nominal posture plus
         :attr:`anchor_share` of the way to that frame."""
-        if self.cfg.action_offset == "nominal":
-            return np.broadcast_to(self.q_nominal, (self.num_envs, self.robot.nj))
         q_ref = self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
-        if self.cfg.action_offset == "reference":
-            return q_ref
-        return self.q_nominal + self.anchor_share * (q_ref - self.q_nominal)
+        return zero_action_targets(self.cfg.action_offset, self.q_nominal, q_ref, self.anchor_share)
 
     def phase_index(self) -> np.ndarray:
         """Reference frame (within the steady cycle) of each environment's current state."""

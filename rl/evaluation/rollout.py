@@ -43,7 +43,7 @@ def record_step(rec: Samples, k: int, env: MimicEnv, alive: np.ndarray) -> None:
     s = env.last_quantities
     rec.record(k, up=alive.copy(), v_base=s.v_base, w_base=s.w_base, contact=s.contact, foot_z=s.foot_z, q=s.q,
                q_ref=s.q_ref, torque=s.torque, torque_limit=env.model.actuator_forcerange[env.index.actuator, 1],
-               qd=s.qd, v_max=env.robot.v_max, foot_xy=env._site_xpos[:, env.index.sole_site, :2],
+               qd=s.qd, v_max=env.robot.v_max, foot_xy=s.foot_xy,
                base_quat_wxyz=env._qpos[:, 3:7])
 
 
