@@ -4,7 +4,8 @@ Each run trains from a reference toward a target with a preset, evaluates the wa
 every ``eval_interval`` iterations, and stops at the first confirmed walk or at the budget. It
 prints, per run, the wall time and the samples at which the policy first walked (or "did not
 walk" with the last evaluation's failed checks), and the final deterministic evaluation.
-Run one benchmark at a time, with nothing else on the machine: 2 cores are the budget.
+Run one benchmark at a time, with nothing else on the machine: 2 cores are the budget. ``kill -TERM``
+ends the current run after its iteration as its budget would (saved, exported, evaluated, recorded).
 
     python bench/bench_learning.py --tasks 1.1,1.2 --seeds 1,2            # the issue's targets
     python bench/bench_learning.py --tasks 1.3,2.2,2.3 --minutes 20
@@ -76,6 +77,7 @@ def main() -> None:
     ap.add_argument("--out", default="runs/bench_learning", help="folder for the run folders and references")
     args = ap.parse_args()
 
+    import signal
     from dataclasses import replace
 
     from gaitref.authoring import reference
@@ -90,6 +92,13 @@ def main() -> None:
     from rl.tasks import PAPER_TASKS
     from rl.training.loop import train
 
+    stop = {"asked": False}
+
+    def _stop(signum: int, frame: object) -> None:  # SIGTERM: end the run after this iteration, as at its budget
+        stop["asked"] = True
+        print("SIGTERM: the run stops after this iteration (saved, exported and evaluated)", flush=True)
+
+    signal.signal(signal.SIGTERM, _stop)
     robot = load_robot(args.robot)
     groups = read_toml(args.rewards, GaitrefError, "rewards file") if args.rewards is not None else None
     out = Path(args.out)
@@ -122,7 +131,7 @@ def main() -> None:
             last: dict = {}
 
             def on_iteration(row: dict, done: int, total: int, last: dict = last, t0: float = t0, task: str = task,
-                             seed: int = seed) -> None:
+                             seed: int = seed) -> bool:
                 last.update(row)
                 if done % 20 == 0 or row.get("walks", "") != "":
                     print(f"  task {task} seed {seed}: it {row['iteration']} {time.perf_counter() - t0:6.0f} s "
@@ -131,10 +140,13 @@ def main() -> None:
                               f", eval vx {row['eval_vx']:+.2f} {row['eval_step_hz']:.1f} Hz "
                               f"{row['eval_clearance_m'] * 1000:.0f} mm falls {row['eval_falls']}"
                               if row.get("walks", "") != "" else ""), flush=True)
+                return stop["asked"]
 
             print(f"task {task}: ref vx {ref_vx:+.2f} -> target {target}, {args.preset} preset"
                   f"{' with fine tracking' if args.fine_tracking else ''}, {args.weights}, "
                   f"seed {seed}, budget {budget_min:g} min", flush=True)
+            if stop["asked"]:
+                break
             train(robot, ref, cfg, run, reference_path=ref_path, on_iteration=on_iteration, minutes=budget_min,
                   until_walks=not args.no_stop)
             wall = time.perf_counter() - t0
@@ -157,6 +169,7 @@ def main() -> None:
             _record(out / "results.json", row)
             a = rep.achieved
             verdict = (f"walks at {ttw['wall_s']:.0f} s ({ttw['samples'] / 1e6:.2f} M samples)" if ttw
+                       else f"did not walk before SIGTERM ({wall:.0f} s)" if stop["asked"]
                        else f"did not walk in {budget_min:g} min")
             verdict += (f", stably at {held['wall_s']:.0f} s ({held['samples'] / 1e6:.2f} M samples)" if held
                         else ", not stably" if ttw else "")
