@@ -1,13 +1,13 @@
 """Where a stance foot's sliding comes from: a trained run's policy, deterministically, split by cause.
 
 Criterion v2's sliding figure is the mean horizontal speed of the sole frame while the foot stays on the
-floor. That speed has three possible sources, which call for different fixes:
+floor. It has two possible sources, which call for different fixes, and a timing worth separating:
 
 - **slip**: the foot's contact geometry itself moves on the floor (the slowest-moving of the foot's collision
   geoms that touch the floor still moves): friction or the contact model gives way;
 - **pivot**: the foot turns about a point that does not slide (yaw about one contact, or pitch/roll while
   one edge is down): the sole frame moves, the contact does not;
-- the two summed over the phase of the stance (first and last 40 ms of a stance against its middle), which
+- and, for either, the phase of the stance (first and last 40 ms of a stance against its middle), which
   shows touch-downs with a swing foot still moving and lift-offs that drag.
 
 Prints one table; ``--json`` writes it. Run alone (it is a short simulation, a few seconds).
@@ -87,7 +87,7 @@ def main() -> None:
             for s in env.index.sole_site:
                 body = int(m.site_bodyid[s])
                 feet.append([g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_contype[g]])
-            state.update(feet=feet, geom_xpos=env.batch.bind("geom_xpos"), xquat=env.batch.bind("xquat"),
+            state.update(dt=env.dt, feet=feet, geom_xpos=env.batch.bind("geom_xpos"), xquat=env.batch.bind("xquat"),
                          bodies=[int(m.site_bodyid[s]) for s in env.index.sole_site],
                          bottom=[[float(_bottom(m, g)) for g in f] for f in feet])
         s = env.last_quantities
@@ -100,7 +100,7 @@ def main() -> None:
                                      1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2)))
 
     report = evaluate(robot, ref, args.run, args.seconds, frame_callback=callback)
-    dt = 0.02
+    dt = state["dt"]  # the control period: one sample per control step
     site = np.array(rec["site"])  # (T, N, 2, 2)
     contact = np.array(rec["contact"])  # (T, N, 2)
     yaw = np.unwrap(np.array(rec["yaw"]), axis=0)
