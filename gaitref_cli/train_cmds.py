@@ -39,6 +39,15 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
     return dims
 
 
+def _parse_noise_decay(text: str) -> tuple[int, int]:
+    try:
+        start, end = (int(float(x)) for x in text.split(","))
+    except ValueError:
+        raise GaitrefError(f"--noise-decay must be START,END in samples, e.g. 2000000,4000000 (got {text!r})"
+                           ) from None
+    return start, end
+
+
 def _check_source(ref_path: Path, commands: object) -> None:
     """A gait library needs --commands, a reference none (rl.env.commands.check_source), before other checks."""
     from gaitref.authoring.library import is_library
@@ -111,6 +120,16 @@ def train(
     ] = None,
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
+    ] = None,
+    noise_final: Annotated[
+        float | None, typer.Option(help="Lower the exploration noise's ceiling from the preset's initial action std "
+                                        "to this std over --noise-decay samples (rl/training/noise.py), so that the "
+                                        "deployed mean action, not the noisy one, learns the gait. Default: the "
+                                        "preset's (off: the std is learned freely).")
+    ] = None,
+    noise_decay: Annotated[
+        str | None, typer.Option(help="With --noise-final: START,END [samples] of the ceiling's geometric decay. "
+                                      "Default: 2000000,4000000.")
     ] = None,
     epochs: Annotated[
         int | None, typer.Option(help="PPO epochs over each iteration's samples. Default: the preset's (paper 5).")
@@ -185,6 +204,8 @@ def train(
             target=_parse_target(target), weighting=weights, commands=box, num_envs=envs, num_steps_per_env=steps,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef,
+            final_noise_std=noise_final,
+            noise_decay_samples=_parse_noise_decay(noise_decay) if noise_decay is not None else None,
             num_learning_epochs=epochs, num_mini_batches=mini_batches,
             cadence=None if retime is None else ("target" if retime else "reference"), action_offset=anchor,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,

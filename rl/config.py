@@ -199,6 +199,10 @@ class PPOConfig:
     activation: str = "elu"
     mixed_precision: bool = False  # bf16 autocast in the PPO update
     symmetry: bool = False  # left/right mirror augmentation of every mini-batch (rsl-rl's Symmetry, rl/env/symmetry.py)
+    #: the exploration noise's ceiling falls from init_noise_std to this std over noise_decay_samples
+    #: (start, end) [samples] (rl.training.noise); 0: the std is learned freely (rsl-rl's default)
+    final_noise_std: float = 0.0
+    noise_decay_samples: tuple[int, int] = (2_000_000, 4_000_000)
 
     def __post_init__(self) -> None:
         _raise_first(
@@ -214,6 +218,7 @@ class PPOConfig:
             number_problem("max_grad_norm", self.max_grad_norm, 0.0, 1e6, lo_open=True),
             number_problem("desired_kl", self.desired_kl, 0.0, 10.0, lo_open=True),
             number_problem("init_noise_std", self.init_noise_std, 0.0, 100.0, lo_open=True),
+            number_problem("final_noise_std", self.final_noise_std, 0.0, 100.0),
             _dims_problem("--hidden (actor_hidden)", self.actor_hidden),
             _dims_problem("--hidden (critic_hidden)", self.critic_hidden),
         )
@@ -225,6 +230,13 @@ class PPOConfig:
             raise ConfigError(f"mixed_precision must be true or false (got {self.mixed_precision!r})")
         if not isinstance(self.symmetry, bool):
             raise ConfigError(f"symmetry must be true or false (got {self.symmetry!r})")
+        d = self.noise_decay_samples
+        if not (isinstance(d, tuple) and len(d) == 2 and all(isinstance(v, int) and not isinstance(v, bool)
+                                                               for v in d) and 0 <= d[0] < d[1]):
+            raise ConfigError(f"noise_decay_samples must be two sample counts, start < end (got {d!r})")
+        if self.final_noise_std > self.init_noise_std:
+            raise ConfigError(f"final_noise_std {self.final_noise_std:g} is above init_noise_std "
+                              f"{self.init_noise_std:g}: the schedule only lowers the noise")
 
 
 @dataclass(frozen=True)
@@ -277,7 +289,7 @@ class TrainConfig:
             env["rewards"] = RewardConfig.from_dict(env["rewards"])
         if "randomization" in env:
             env["randomization"] = RandomizationConfig.from_dict(env["randomization"])
-        for k in ("actor_hidden", "critic_hidden"):
+        for k in ("actor_hidden", "critic_hidden", "noise_decay_samples"):
             if isinstance(ppo.get(k), list):
                 ppo[k] = tuple(ppo[k])
         rest = {k: v for k, v in d.items() if k not in ("env", "ppo")}

@@ -249,6 +249,9 @@ def test_absurd_command_reports_the_true_reachable_range(mos):
     (["train", "{ref}", "--hidden", "0", "--out", "{tmp}/run"], "--hidden"),
     (["train", "{ref}", "--seed=-1", "--out", "{tmp}/run"], "--seed"),
     (["train", "{ref}", "--entropy-coef", "nan", "--out", "{tmp}/run"], "--entropy-coef"),
+    (["train", "{ref}", "--noise-final", "0.5", "--out", "{tmp}/run"], "only lowers the noise"),
+    (["train", "{ref}", "--noise-final", "0.05", "--noise-decay", "4e6", "--out", "{tmp}/run"], "--noise-decay"),
+    (["train", "{ref}", "--noise-final", "0.05", "--noise-decay", "4e6,1e6", "--out", "{tmp}/run"], "start < end"),
     (["train", "{ref}", "--envs", "10000000", "--out", "{tmp}/run"], "--envs"),
     (["train", "{ref}", "--out", "{tmp}/afile"], "is not empty"),
 ])

@@ -52,6 +52,7 @@ from rl.runs.folder import (
     save_checkpoint,
     truncate_progress,
 )
+from rl.training.noise import cap_noise_std, noise_ceiling, noise_std
 from rl.training.runner import make_runner
 
 
@@ -293,6 +294,9 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 t1 = time.perf_counter()
                 alg.compute_returns(obs)
             losses = alg.update()
+            samples_done = prior_samples + (it - start_it + 1) * samples_per_it
+            cap_noise_std(actor, noise_ceiling(samples_done, cfg.ppo.init_noise_std, cfg.ppo.final_noise_std,
+                                               cfg.ppo.noise_decay_samples))
             learn = time.perf_counter() - t1
             for name, val in losses.items():
                 if not math.isfinite(float(val)):
@@ -306,14 +310,14 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                         "fall_fraction": float(eps["fell"].mean()), "vx": float(eps["vx"].mean()),
                         "vy": float(eps["vy"].mean()), "wz": float(eps["wz"].mean())}
             row = {
-                "iteration": it, "samples": prior_samples + (it - start_it + 1) * samples_per_it,
+                "iteration": it, "samples": samples_done,
                 "wall_s": time.perf_counter() - t_start, "samples_per_s": samples_per_it / (collect + learn),
                 **last, "omega_mean": steps["omega"], "performance_step": steps["performance"],
                 "imitation_step": steps["imitation"], "episodes": len(eps.get("performance", ())),
                 "value_loss": float(losses.get("value", losses.get("value_function", float("nan")))),
                 "surrogate_loss": float(losses.get("surrogate", float("nan"))),
                 "entropy": float(losses.get("entropy", float("nan"))), "learning_rate": float(alg.learning_rate),
-                "action_std": float(alg.get_policy().output_std.detach().mean()),
+                "action_std": noise_std(actor),
                 "collect_s": collect, "learn_s": learn,
                 **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
                    for k in env.term_names},
