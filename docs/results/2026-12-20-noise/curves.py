@@ -2,7 +2,7 @@
 
     python docs/results/2026-12-20-noise/curves.py   # writes noise_curves.png beside this file, prints the table
 
-Every <name>_progress.csv here is one run with the ceiling (rl/training/noise.py); the baselines are the same
+Every g1_<name>_progress.csv here is one G1 run with the ceiling (rl/training/noise.py); the baselines are the same
 settings without it, seeds 1-3 of docs/results/2026-12-20-g1 (g1_bent_fell10_kl0.05_dm0.5_seed*). The speed
 panel draws the periodic evaluation's vx (the mean action, solid) and the training episodes' vx (with the
 noise, dotted): where they part, training rewards a gait the deployed policy does not walk.
@@ -29,7 +29,7 @@ def _rows(path: Path) -> list[dict]:
 
 def main() -> None:
     runs = {f"no ceiling, {p.name.split('_')[-2]} (2026-12-20-g1)": p for p in BASELINES}
-    runs.update({p.name[: -len("_progress.csv")]: p for p in sorted(HERE.glob("*_progress.csv"))})
+    runs.update({p.name[: -len("_progress.csv")]: p for p in sorted(HERE.glob("g1_*_progress.csv"))})
     fig, (ax_std, ax_vx, ax_ep) = plt.subplots(1, 3, figsize=(16, 4.5))
     print("| run | mean episode >= 15 s at | last evaluation: samples, vx mean action | training vx (noisy) | std |")
     print("|---|---|---|---|---|")
