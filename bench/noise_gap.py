@@ -50,13 +50,13 @@ def main() -> None:
 
     from gaitref.authoring import reference
     from gaitref.robot import load_robot
-    from rl.evaluation.policy import _eval_env
+    from rl.evaluation.policy import evaluation_env
     from rl.evaluation.rollout import evaluate_walking
     from rl.training.noise import noise_std
 
     robot = load_robot(args.robot)
     ref = reference.load(args.ref, robot)
-    env, actor, cfg = _eval_env(robot, ref, args.run, args.robots, args.seconds, args.checkpoint)
+    env, actor, cfg = evaluation_env(robot, ref, args.run, args.robots, args.seconds, args.checkpoint)
     mean = evaluate_walking(env, actor, args.seconds, seed=cfg.seed)
     torch.manual_seed(args.noise_seed)
     noisy = evaluate_walking(env, lambda obs: actor(obs, stochastic_output=True), args.seconds, seed=cfg.seed)

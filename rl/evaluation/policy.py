@@ -52,7 +52,7 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     return actor
 
 
-def _eval_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None
+def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None
               ) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
     nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
@@ -70,7 +70,7 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_S
              frame_callback: Callable[[MimicEnv, int], None] | None = None) -> WalkReport:
     """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do."""
     check_seconds(seconds)
-    env, policy, cfg = _eval_env(robot, ref, run, envs, seconds)
+    env, policy, cfg = evaluation_env(robot, ref, run, envs, seconds)
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)
 
 
@@ -87,12 +87,12 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
         raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
                            "--schedule / --map (or gaitref play --schedule)")
     schedule = schedule or default_schedule(box)
-    env, policy, _ = _eval_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
+    env, policy, _ = evaluation_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
     rep = evaluate_schedule(env, policy, schedule)
     grid_rep = None
     if map_counts is not None:
         commands = command_grid(box, map_counts)
-        env, policy, _ = _eval_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
+        env, policy, _ = evaluation_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
         grid_rep = evaluate_map(env, policy, commands)
     return rep, grid_rep
 

@@ -1,10 +1,11 @@
 """The exploration noise's ceiling: a schedule that lowers the Gaussian policy's action std during training.
 
 PPO learns the std of its action noise with the mean. Where noise helps the sampled returns, the std stays up or
-grows, and the mean is optimised *for a noisy robot*: the G1's policies of 2026-12-20 walk 0.38 m/s with their
+grows, and the mean is optimised *for a noisy robot*: a G1 policy of 2026-12-20 walks 0.36 m/s with its
 training noise (std 0.27 rad on every joint target) and 0.26 m/s without it, which is how the deterministic
-policy, the one that is evaluated and deployed, is run (``docs/results/2026-12-20-noise/``). The ceiling makes
-the noise fall, so that the mean has to produce the gait itself:
+policy, the one that is evaluated and deployed, is run (``bench/noise_gap.py``,
+``docs/results/2026-12-20-noise/``). The ceiling makes the noise fall, so that the mean has to produce the gait
+itself:
 
     ceiling(s) = init_std                                   for s <= start
                = init_std * (final_std / init_std) ** f     f = (s - start) / (end - start), start < s < end
