@@ -342,6 +342,10 @@ def evaluate(
                                 "--json writes every row's figures.")
     ] = False,
     card: Annotated[Path | None, typer.Option(help="With --deploy: the report card as a picture (.png).")] = None,
+    sim_to_sim: Annotated[
+        bool, typer.Option(help="Judge the policy in gaitref play's physics (2.5 ms step, 50 solver iterations) "
+                                "instead of the physics it trained in (one-target runs).")
+    ] = False,
 ) -> None:
     """Run a trained policy deterministically on its target: does it walk? Velocity, falls, gait statistics.
     A command-box run is also run through a command schedule (tracking per segment); --deploy prints the
@@ -373,6 +377,9 @@ def evaluate(
         check_writable(card, (".png",))
         if not deploy:
             raise GaitrefError("--card goes with --deploy")
+    if sim_to_sim and (deploy or cfg["train"]["env"].get("commands") is not None):
+        raise GaitrefError("--sim-to-sim is for one-target runs without --deploy (the deploy report card has "
+                           "its own sim-to-sim row)")
     if deploy:
         if any(o is not None for o in (video, schedule, plot, map_out)):
             raise GaitrefError("--deploy runs its own conditions: leave out --video, --schedule, --plot and --map")
@@ -400,8 +407,12 @@ def evaluate(
         from gaitref.deploy.schedule import read_schedule
 
         segments = read_schedule(schedule)
-    rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=recorder)
-    print_walk_report(f"eval {run}" + (" at its target" if boxed else ""), rep)
+    physics = None
+    if sim_to_sim:
+        from gaitref.deploy.player import SIM_TO_SIM_PHYSICS as physics
+    rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=recorder, physics=physics)
+    print_walk_report(f"eval {run}" + (" at its target" if boxed else "")
+                      + (" in play's physics (2.5 ms, 50 solver iterations)" if sim_to_sim else ""), rep)
     result: dict[str, Any] = rep.to_dict()
     if boxed:
         result = {"target": result, **_eval_box(r, ref, run, segments, envs, plot, map_out)}

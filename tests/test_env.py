@@ -301,3 +301,22 @@ def test_foot_slip_is_the_speed_of_a_sole_on_the_floor_at_both_ends_of_the_step(
     np.testing.assert_allclose(q.foot_slip[on], 0.01 / env.dt, rtol=1e-6)
     assert np.all(q.foot_slip[~on] == 0.0)
     assert not on[0, 1]
+
+
+def test_the_environment_averages_the_base_velocity_over_its_last_cycle_and_restarts_with_each_episode(mos, ref):
+    env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(performance={"lin_vel": 0.5, "lin_vel_cycle": 0.5}))
+    seen: list[list[np.ndarray]] = [[], []]
+    for _ in range(env.fpc + 5):
+        env.step(torch.zeros(2, mos.nj))
+        s = env.last_quantities
+        for e in range(2):
+            seen[e].append(np.array([s.v_base[e, 0], s.v_base[e, 1], s.w_base[e, 2]]))
+            np.testing.assert_allclose(s.velocity_cycle_mean[e], np.mean(seen[e][-env.fpc:], axis=0), atol=1e-9)
+            if env.ep_len[e] == 0:  # it fell and was reset: its next window starts empty
+                seen[e] = []
+    assert max(len(v) for v in seen) > env.fpc  # a full window was tested
+    env.reset_envs(np.array([0]))
+    env.step(torch.zeros(2, mos.nj))
+    s = env.last_quantities
+    np.testing.assert_allclose(s.velocity_cycle_mean[0], [s.v_base[0, 0], s.v_base[0, 1], s.w_base[0, 2]],
+                               atol=1e-12)

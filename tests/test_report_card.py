@@ -98,3 +98,21 @@ def test_progress_names_the_failed_check_of_each_evaluation(tiny_run):
     for r in rows:
         assert (r["eval_failed"] == "") == (r["walks"] == "1")
     assert "eval_failed" not in read_progress(tiny_run.path)
+
+
+def test_eval_sim_to_sim_judges_in_plays_physics_like_the_cards_row(cli, tiny_run, tmp_path):
+    """``eval --sim-to-sim`` is the card's sim-to-sim row alone: the same figures for the same robots and seconds,
+    and not the training physics' figures; with --deploy it is refused before anything runs."""
+    args = ["--envs", 2, "--seconds", 1.0]
+    for name, extra in (("train", []), ("s2s", ["--sim-to-sim"])):
+        code, out, err = cli(["eval", tiny_run.path, *args, *extra, "--json", tmp_path / f"{name}.json"])
+        assert code == 0, err
+    assert "in play's physics" in out
+    code, _, err = cli(["eval", tiny_run.path, "--deploy", *args, "--json", tmp_path / "card.json"])
+    card = {r["name"]: r["figures"] for r in json.loads((tmp_path / "card.json").read_text())["rows"]}
+    s2s, train = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("s2s", "train"))
+    np.testing.assert_allclose(s2s["achieved"], card["sim-to-sim physics"]["achieved"])
+    np.testing.assert_allclose(train["achieved"], card["training physics"]["achieved"])
+    assert not np.allclose(s2s["achieved"], train["achieved"])
+    code, _, err = cli(["eval", tiny_run.path, "--deploy", "--sim-to-sim"])
+    assert code == 2 and "--sim-to-sim is for one-target runs without --deploy" in err

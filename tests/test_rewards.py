@@ -174,3 +174,21 @@ def test_feet_slip_sums_the_soles_floor_speeds():
     np.testing.assert_allclose(R.feet_slip(s), [0.15, 0.0])
     cfg = R.RewardConfig(regularization={"feet_slip": -1.0})
     np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])
+
+
+def test_a_sway_that_averages_out_costs_the_cycle_terms_nothing_where_a_drift_costs_them_much():
+    """Over one cycle a sideways sway of +-0.2 m/s averages to zero; a constant 0.05 m/s drift (the criterion's
+    tolerance) costs the cycle term exp(-1/2), Table 3's instantaneous kernel only 1.6 %."""
+    swaying = quantities(v_base=np.array([[0.4, 0.2, 0.0], [0.4, -0.2, 0.0]]),
+                         velocity_cycle_mean=np.array([[0.4, 0.0, 0.0], [0.4, 0.0, 0.0]]))
+    np.testing.assert_allclose(R.lin_vel_cycle(swaying), 1.0)
+    assert np.all(R.lin_vel(swaying) < 0.8)
+    drift = quantities(v_base=np.array([[0.4, 0.05, 0.0]] * 2), w_base=np.array([[0.0, 0.0, 0.1]] * 2),
+                       velocity_cycle_mean=np.array([[0.4, 0.05, 0.1]] * 2))
+    np.testing.assert_allclose(R.lin_vel_cycle(drift), math.exp(-0.5))
+    np.testing.assert_allclose(R.ang_vel_cycle(drift), math.exp(-0.5))
+    assert R.lin_vel(drift)[0] == pytest.approx(math.exp(-0.0025 / 0.16))
+    # both are bounded in [0, 1], so the performance group may use them (Eq. 4)
+    cfg = R.RewardConfig(performance={"lin_vel": 0.375, "lin_vel_cycle": 0.375, "ang_vel": 0.125,
+                                    "ang_vel_cycle": 0.125})
+    assert sum(R.group_terms(cfg.performance, swaying).values())[0] <= R.r_star(0.02) + 1e-12

@@ -40,6 +40,7 @@ from gaitref.simulation.timing import compared_frame, target_frame
 from rl.config import EnvConfig
 from rl.env.cadence import reference_for_target
 from rl.env.commands import CommandBox
+from rl.env.cycle_mean import CycleMean
 from rl.env.randomization import Randomizer
 from rl.rewards import terms as R
 from rl.rewards.weights import parse_weighting
@@ -81,6 +82,11 @@ class ObsLayout:
 
     def size(self, group: str) -> int:
         return sum(n for _, n in getattr(self, group))
+
+
+def _planar_velocity(v_base: np.ndarray, w_base: np.ndarray) -> np.ndarray:
+    """(N, 3): (vx [m/s], vy [m/s], wz [rad/s]) of the base, base frame: what the walking criterion averages."""
+    return np.concatenate([v_base[:, :2], w_base[:, 2:3]], axis=1)
 
 
 def _empty_step_means() -> dict[str, float]:
@@ -189,6 +195,8 @@ class MimicEnv(VecEnv):
         # the soles' floor positions and contacts at the last step's end (the feet_slip term's speeds)
         self._foot_xy_prev = np.zeros((n, 2, 2))
         self._contact_prev = np.zeros((n, 2), dtype=bool)
+        # (vx, vy, wz) of the base over each environment's last gait cycle (the *_cycle terms)
+        self._cycle_velocity = CycleMean(n, self.fpc, 3)
         self.term_names = [f"{g}/{t}" for g in R.GROUPS for t in getattr(self.rewards, g)]
         self._sums = {k: np.zeros(n) for k in ("performance", "imitation", "omega", "vx", "vy", "wz", "reward",
                                                 *self.term_names)}
@@ -245,6 +253,7 @@ class MimicEnv(VecEnv):
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         self._foot_xy_prev, self._contact_prev = s.foot_xy, s.contact
+        self._cycle_velocity.push(_planar_velocity(s.v_base, s.w_base))
         done = fell | timeout
         if self.box is not None and not self._held:  # new commands for the environments whose time is up
             self._cmd_steps += 1
@@ -393,6 +402,7 @@ class MimicEnv(VecEnv):
         self.action[ids] = a
         self.qd_prev[ids] = qd0
         self._contact_prev[ids] = False  # a new episode's first step has no slip to measure
+        self._cycle_velocity.clear(ids)
         for v in self._sums.values():
             v[ids] = 0.0
         self._obs_stale = True
@@ -442,9 +452,11 @@ class MimicEnv(VecEnv):
         foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
         held = contact & self._contact_prev  # on the floor at both ends of the step
         slip = np.where(held, np.linalg.norm(foot_xy - self._foot_xy_prev, axis=-1) / self.dt, 0.0)
+        v_base, w_base = quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6]
         return R.StepQuantities(
             dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_idx)[:, self.imitated],
-            v_base=quat_rotate_inverse(quat, qvel[:, :3]), w_base=qvel[:, 3:6],
+            v_base=v_base, w_base=w_base,
+            velocity_cycle_mean=self._cycle_velocity.mean_with(_planar_velocity(v_base, w_base)),
             command=self.command if self.box is None else self.commands,
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,

@@ -52,25 +52,27 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     return actor
 
 
-def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None
-              ) -> tuple[MimicEnv, Any, TrainConfig]:
+def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None,
+                   physics: Any = None) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
     nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
-    ``checkpoint``), and its config."""
+    ``checkpoint``), and its config. ``physics``: a :class:`gaitref.simulation.scene.PhysicsConfig` instead of
+    the run's (e.g. ``gaitref play``'s :data:`gaitref.deploy.player.SIM_TO_SIM_PHYSICS`)."""
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
     env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
                       randomization=RandomizationConfig())
-    env = MimicEnv(robot, source, env_cfg, seed=cfg.seed, physics=run_physics(saved))
+    env = MimicEnv(robot, source, env_cfg, seed=cfg.seed, physics=physics or run_physics(saved))
     return env, load_policy(run, env, cfg, checkpoint), cfg
 
 
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_SECONDS, *, envs: int = VERDICT_ROBOTS,
-             frame_callback: Callable[[MimicEnv, int], None] | None = None) -> WalkReport:
-    """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do."""
+             frame_callback: Callable[[MimicEnv, int], None] | None = None, physics: Any = None) -> WalkReport:
+    """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do
+    (in the run's physics, or ``physics``: see :func:`evaluation_env`)."""
     check_seconds(seconds)
-    env, policy, cfg = evaluation_env(robot, ref, run, envs, seconds)
+    env, policy, cfg = evaluation_env(robot, ref, run, envs, seconds, physics=physics)
     return evaluate_walking(env, policy, seconds, seed=cfg.seed, frame_callback=frame_callback)
 
 

@@ -39,6 +39,8 @@ class StepQuantities:
         foot_xy: the soles' positions on the floor plane (N, 2, 2) [m], world frame.
         foot_slip: each sole's horizontal speed over the step when it was on the floor at both of its ends, else 0
             (N, 2) [m/s] (what the walking criterion's sliding check averages).
+        velocity_cycle_mean: (vx, vy, wz) of the base averaged over the environment's last gait cycle (fewer
+            steps early in an episode), base frame (N, 3) [m/s, m/s, rad/s] (:mod:`rl.env.cycle_mean`).
         servo_load: each servo's motor torque over its continuous torque (N, nj) [-]
             (:meth:`gaitref.robot.Robot.motor_torque`, :attr:`gaitref.robot.Robot.continuous_torque`).
     """
@@ -63,6 +65,7 @@ class StepQuantities:
     servo_load: np.ndarray | None = None
     foot_xy: np.ndarray | None = None
     foot_slip: np.ndarray | None = None
+    velocity_cycle_mean: np.ndarray | None = None
 
 
 def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
@@ -129,6 +132,28 @@ def ang_vel_fine(s: StepQuantities) -> np.ndarray:
     return _yaw_rate_rbf(s, ANG_VEL_FINE_SIGMA2)
 
 
+#: sigma^2 of the gait-cycle mean velocity RBFs: the walking criterion's tolerance (0.05 m/s on vx or vy,
+#: 0.1 rad/s on wz) costs exp(-1/2) = 39 % of the term, where it costs Table 3's instantaneous kernels 1.6 % and 0.4 %.
+LIN_VEL_CYCLE_SIGMA2 = 0.005
+ANG_VEL_CYCLE_SIGMA2 = 0.02
+
+
+def lin_vel_cycle(s: StepQuantities) -> np.ndarray:
+    """RBF(mean [vx, vy], [vx*, vy*], 0.005) over the last gait cycle, base frame: a constant drift, not the sway
+    within a step (:mod:`rl.env.cycle_mean`)."""
+    return _cycle_rbf(s.velocity_cycle_mean[:, :2], s.command, slice(0, 2), LIN_VEL_CYCLE_SIGMA2)
+
+
+def ang_vel_cycle(s: StepQuantities) -> np.ndarray:
+    """RBF(mean wz, wz*, 0.02) over the last gait cycle: a steady turn, not the yaw sway of each step."""
+    return _cycle_rbf(s.velocity_cycle_mean[:, 2:3], s.command, slice(2, 3), ANG_VEL_CYCLE_SIGMA2)
+
+
+def _cycle_rbf(mean: np.ndarray, command: np.ndarray, part: slice, sigma2: float) -> np.ndarray:
+    cmd = np.broadcast_to(command, (mean.shape[0], 3))
+    return rbf(mean, cmd[:, part], sigma2)
+
+
 #: sigma^2 of the coarse linear-velocity RBF [m^2/s^2]: 1 m/s of error still pays exp(-1) = 37 % of it
 #: (Table 3's ``lin_vel`` pays 0.2 %), so a policy far from its target still has a slope to climb.
 LIN_VEL_COARSE_SIGMA2 = 1.0
@@ -187,7 +212,7 @@ Term = Callable[[StepQuantities], np.ndarray]
 TERMS: dict[str, Term] = {
     "joint_pos": joint_pos, "foot_height": foot_height, "contact": contact,
     "lin_vel": lin_vel, "ang_vel": ang_vel, "lin_vel_fine": lin_vel_fine, "ang_vel_fine": ang_vel_fine,
-    "lin_vel_coarse": lin_vel_coarse,
+    "lin_vel_coarse": lin_vel_coarse, "lin_vel_cycle": lin_vel_cycle, "ang_vel_cycle": ang_vel_cycle,
     "torque": torque, "servo_heat": servo_heat,
     "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
     "action_rate": action_rate, "feet_slip": feet_slip, "fell": fell,
@@ -196,7 +221,7 @@ TERMS: dict[str, Term] = {
 EVENT_TERMS = frozenset({"fell"})
 #: Terms bounded in [0, 1]: the only ones r^I and r^P may use (Eq. 4: 0 <= r <= R*).
 BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel", "lin_vel_fine",
-                           "ang_vel_fine", "lin_vel_coarse"})
+                           "ang_vel_fine", "lin_vel_coarse", "lin_vel_cycle", "ang_vel_cycle"})
 GROUPS = ("imitation", "performance", "regularization", "other")
 
 
