@@ -13,6 +13,7 @@ from gaitref.authoring.reference import Reference
 from gaitref.defaults import VERDICT_ROBOTS, VERDICT_SECONDS
 from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
+from gaitref.simulation.scene import PhysicsConfig
 from gaitref.validate import number_problem
 from rl.config import TrainConfig
 from rl.env.mimic import MimicEnv
@@ -53,11 +54,11 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
 
 
 def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None,
-                   physics: Any = None) -> tuple[MimicEnv, Any, TrainConfig]:
+                   physics: PhysicsConfig | None = None) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
     nominal physics: the criterion is judged without randomisation), its policy (newest checkpoint, or
-    ``checkpoint``), and its config. ``physics``: a :class:`gaitref.simulation.scene.PhysicsConfig` instead of
-    the run's (e.g. ``gaitref play``'s :data:`gaitref.deploy.player.SIM_TO_SIM_PHYSICS`)."""
+    ``checkpoint``), and its config. ``physics``: instead of the run's physics (e.g. ``gaitref play``'s
+    :data:`gaitref.deploy.player.SIM_TO_SIM_PHYSICS`)."""
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
@@ -68,7 +69,8 @@ def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: flo
 
 
 def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_SECONDS, *, envs: int = VERDICT_ROBOTS,
-             frame_callback: Callable[[MimicEnv, int], None] | None = None, physics: Any = None) -> WalkReport:
+             frame_callback: Callable[[MimicEnv, int], None] | None = None,
+             physics: PhysicsConfig | None = None) -> WalkReport:
     """Run the run's policy deterministically in ``envs`` robots for ``seconds``, as training's evaluations do
     (in the run's physics, or ``physics``: see :func:`evaluation_env`)."""
     check_seconds(seconds)

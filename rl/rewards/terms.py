@@ -93,26 +93,24 @@ def contact(s: StepQuantities) -> np.ndarray:
     return np.mean(s.contact == s.contact_ref, axis=1)
 
 
-def _planar_velocity_rbf(s: StepQuantities, sigma2: float) -> np.ndarray:
-    """RBF([vx, vy], [vx*, vy*], sigma2), base frame."""
-    cmd = np.broadcast_to(s.command, s.v_base.shape)
-    return rbf(s.v_base[:, :2], cmd[:, :2], sigma2)
+def _planar_velocity_rbf(v_xy: np.ndarray, command: np.ndarray, sigma2: float) -> np.ndarray:
+    """RBF([vx, vy], [vx*, vy*], sigma2) of an (N, 2) base-frame velocity against the (N, 3) or (3,) command."""
+    return rbf(v_xy, np.broadcast_to(command, (len(v_xy), 3))[:, :2], sigma2)
 
 
-def _yaw_rate_rbf(s: StepQuantities, sigma2: float) -> np.ndarray:
-    """RBF(wz, wz*, sigma2), base frame."""
-    cmd = np.broadcast_to(s.command, s.w_base.shape)
-    return rbf(s.w_base[:, 2:3], cmd[:, 2:3], sigma2)
+def _yaw_rate_rbf(wz: np.ndarray, command: np.ndarray, sigma2: float) -> np.ndarray:
+    """RBF(wz, wz*, sigma2) of an (N, 1) yaw rate against the (N, 3) or (3,) command."""
+    return rbf(wz, np.broadcast_to(command, (len(wz), 3))[:, 2:3], sigma2)
 
 
 def lin_vel(s: StepQuantities) -> np.ndarray:
     """RBF([vx, vy], [vx*, vy*], 0.16), base frame (Table 3)."""
-    return _planar_velocity_rbf(s, 0.16)
+    return _planar_velocity_rbf(s.v_base[:, :2], s.command, 0.16)
 
 
 def ang_vel(s: StepQuantities) -> np.ndarray:
     """RBF(wz, wz*, 2.5) (Table 3)."""
-    return _yaw_rate_rbf(s, 2.5)
+    return _yaw_rate_rbf(s.w_base[:, 2:3], s.command, 2.5)
 
 
 #: sigma^2 of the fine velocity-tracking RBFs, for command-box training: 0.08 m/s of vx error costs
@@ -124,12 +122,12 @@ ANG_VEL_FINE_SIGMA2 = 0.1
 
 def lin_vel_fine(s: StepQuantities) -> np.ndarray:
     """RBF([vx, vy], [vx*, vy*], 0.02), base frame: Table 3's term made eight times sharper."""
-    return _planar_velocity_rbf(s, LIN_VEL_FINE_SIGMA2)
+    return _planar_velocity_rbf(s.v_base[:, :2], s.command, LIN_VEL_FINE_SIGMA2)
 
 
 def ang_vel_fine(s: StepQuantities) -> np.ndarray:
     """RBF(wz, wz*, 0.1): Table 3's term made 25 times sharper."""
-    return _yaw_rate_rbf(s, ANG_VEL_FINE_SIGMA2)
+    return _yaw_rate_rbf(s.w_base[:, 2:3], s.command, ANG_VEL_FINE_SIGMA2)
 
 
 #: sigma^2 of the gait-cycle mean velocity RBFs: the walking criterion's tolerance (0.05 m/s on vx or vy,
@@ -141,17 +139,12 @@ ANG_VEL_CYCLE_SIGMA2 = 0.02
 def lin_vel_cycle(s: StepQuantities) -> np.ndarray:
     """RBF(mean [vx, vy], [vx*, vy*], 0.005) over the last gait cycle, base frame: a constant drift, not the sway
     within a step (:mod:`rl.env.cycle_mean`)."""
-    return _cycle_rbf(s.velocity_cycle_mean[:, :2], s.command, slice(0, 2), LIN_VEL_CYCLE_SIGMA2)
+    return _planar_velocity_rbf(s.velocity_cycle_mean[:, :2], s.command, LIN_VEL_CYCLE_SIGMA2)
 
 
 def ang_vel_cycle(s: StepQuantities) -> np.ndarray:
     """RBF(mean wz, wz*, 0.02) over the last gait cycle: a steady turn, not the yaw sway of each step."""
-    return _cycle_rbf(s.velocity_cycle_mean[:, 2:3], s.command, slice(2, 3), ANG_VEL_CYCLE_SIGMA2)
-
-
-def _cycle_rbf(mean: np.ndarray, command: np.ndarray, part: slice, sigma2: float) -> np.ndarray:
-    cmd = np.broadcast_to(command, (mean.shape[0], 3))
-    return rbf(mean, cmd[:, part], sigma2)
+    return _yaw_rate_rbf(s.velocity_cycle_mean[:, 2:3], s.command, ANG_VEL_CYCLE_SIGMA2)
 
 
 #: sigma^2 of the coarse linear-velocity RBF [m^2/s^2]: 1 m/s of error still pays exp(-1) = 37 % of it
@@ -161,7 +154,7 @@ LIN_VEL_COARSE_SIGMA2 = 1.0
 
 def lin_vel_coarse(s: StepQuantities) -> np.ndarray:
     """RBF([vx, vy], [vx*, vy*], 1.0), base frame: Table 3's term made six times broader."""
-    return _planar_velocity_rbf(s, LIN_VEL_COARSE_SIGMA2)
+    return _planar_velocity_rbf(s.v_base[:, :2], s.command, LIN_VEL_COARSE_SIGMA2)
 
 
 def torque(s: StepQuantities) -> np.ndarray:
