@@ -231,6 +231,15 @@ def roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch], axis=-1)
 
 
+def step_air_samples(*, dt: float, step_period_s: float, double_support: float,
+                     criterion: WalkCriterion | None = None) -> int:
+    """The fewest control samples [-] of an air phase that the walking criterion counts as a step: a shorter
+    one is a hop (``hop_fraction`` of the reference's swing time, step period x (1 - double support))."""
+    c = criterion or WalkCriterion()
+    swing_s = step_period_s * (1.0 - double_support)
+    return max(AIRBORNE_SAMPLES, int(np.ceil(c.hop_fraction * swing_s / dt - 1e-9)))
+
+
 def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s: float, swing_height_m: float,
               double_support: float, criterion: WalkCriterion | None = None,
               mass_kg: float | None = None) -> WalkReport:
@@ -243,8 +252,8 @@ def summarize(samples: Samples, *, dt: float, target: np.ndarray, step_period_s:
     s = samples
     steps, n = s.valid.shape
     ok = s.valid[-1] if steps else np.ones(n, dtype=bool)  # up the whole time
-    swing_s = step_period_s * (1.0 - double_support)
-    min_step = max(AIRBORNE_SAMPLES, int(np.ceil(criterion.hop_fraction * swing_s / dt - 1e-9)))
+    min_step = step_air_samples(dt=dt, step_period_s=step_period_s, double_support=double_support,
+                                criterion=criterion)
     counts, hops, peaks, order = gait_events(s.contact[:, ok], s.foot_height[:, ok], min_step)
     valid = s.valid
     achieved = (s.velocity * valid[:, :, None]).sum(axis=(0, 1)) / max(1, int(valid.sum()))

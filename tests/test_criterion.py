@@ -83,6 +83,25 @@ def test_hops_are_not_steps():
     assert hopping.hop_rate_hz > WalkCriterion().hop_rate_max_hz
 
 
+@pytest.mark.parametrize("kw", [{}, {"stance_hop_every_s": 0.6}, {"air_s": (0.06, 0.06)}, {"air_s": (0.15, 0.285)}])
+def test_the_per_step_hop_rule_counts_what_the_criterion_counts(kw):
+    """The hops reward term's rule (hops_now, one control step at a time, as the environment runs it) finds the
+    hops the criterion's summary finds over the whole recording."""
+    from gaitref.criterion import step_air_samples
+    from gaitref.simulation.contacts import hops_now
+
+    s = gait(**kw)
+    min_step = step_air_samples(dt=DT, step_period_s=PERIOD, double_support=DS)
+    air, hops = np.zeros((s.contact.shape[1], 2), dtype=int), 0
+    for contact in s.contact:
+        hop, air = hops_now(contact, air, min_step)
+        hops += int(hop.sum())
+    rep = summarize(s, dt=DT, target=np.array([0.4, 0, 0]), step_period_s=PERIOD, swing_height_m=SWING_H,
+                    double_support=DS)
+    assert hops / (s.contact.shape[1] * rep.seconds) == pytest.approx(rep.hop_rate_hz)
+    assert (hops > 0) == (rep.hop_rate_hz > 0) == bool(kw.get("stance_hop_every_s") or kw.get("air_s") == (0.06, 0.06))
+
+
 def test_the_reference_kinematic_gait_passes(mos_ref_04):
     """The casual reference's own contacts and sole paths, at its commanded velocity, walk by the criterion."""
     ref = mos_ref_04

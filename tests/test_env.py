@@ -303,6 +303,21 @@ def test_foot_slip_is_the_speed_of_a_sole_on_the_floor_at_both_ends_of_the_step(
     assert not on[0, 1]
 
 
+def test_a_foot_put_down_after_a_short_air_phase_is_a_hop_and_a_reset_forgets_the_air_phase(mos, ref):
+    """The hops term's flags: a foot on the floor now after 2 control steps in the air (shorter than a step by
+    the criterion) is a hop, after a swing of a step's length it is not; a new episode starts with no air time."""
+    env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(regularization={"hops": -0.5}))
+    env.step(torch.zeros(2, mos.nj))
+    assert env._step_air_steps > 2
+    on = env.foot_contacts()
+    env._air_steps = np.where(on, np.array([[2, 2], [env._step_air_steps] * 2]), 0)
+    q = env.quantities()
+    np.testing.assert_array_equal(q.hops, on & np.array([[True, True], [False, False]]))
+    assert on[0].any()
+    env.reset_envs(np.array([0]))
+    assert np.all(env._air_steps[0] == 0)
+
+
 def test_the_environment_averages_the_base_velocity_over_its_last_cycle_and_restarts_with_each_episode(mos, ref):
     env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(performance={"lin_vel": 0.5, "lin_vel_cycle": 0.5}))
     seen: list[list[np.ndarray]] = [[], []]

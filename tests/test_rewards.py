@@ -176,6 +176,14 @@ def test_feet_slip_sums_the_soles_floor_speeds():
     np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])
 
 
+def test_hops_count_each_hopping_touch_down_once_not_per_second():
+    """An event term: a foot put down after a hop costs its scale (no dt), two at once twice."""
+    s = quantities(hops=np.array([[True, True], [False, False]]))
+    np.testing.assert_array_equal(R.hops(s), [2.0, 0.0])
+    cfg = R.RewardConfig(regularization={"hops": -0.5})
+    np.testing.assert_allclose(group(cfg, "regularization", s), [-1.0, 0.0])
+
+
 def test_a_sway_that_averages_out_costs_the_cycle_terms_nothing_where_a_drift_costs_them_much():
     """Over one cycle a sideways sway of +-0.2 m/s averages to zero; a constant 0.05 m/s drift (the criterion's
     tolerance) costs the cycle term exp(-1/2), Table 3's instantaneous kernel only 1.6 %."""

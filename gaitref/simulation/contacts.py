@@ -57,3 +57,18 @@ def gait_events(contact: np.ndarray, height: np.ndarray, min_step_samples: int
                     peak = max(peak, float(height[t, e, f]))
         order.append([f for _, f in sorted(events)])
     return steps, hops, peaks, order
+
+
+def hops_now(contact: np.ndarray, air_samples: np.ndarray, min_step_samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """One control sample of :func:`gait_events`'s rule, for robots stepping now.
+
+    Args:
+        contact: ``(N, 2)`` feet on the floor after this sample. air_samples: ``(N, 2)`` samples each foot has
+            been off the floor up to this one. min_step_samples: as in :func:`gait_events`.
+
+    Returns:
+        ``(N, 2)`` feet that touch down now after a hop's air phase (at least :data:`AIRBORNE_SAMPLES`, fewer
+        than ``min_step_samples``), and the air counters after this sample.
+    """
+    hop = contact & (air_samples >= AIRBORNE_SAMPLES) & (air_samples < min_step_samples)
+    return hop, np.where(contact, 0, air_samples + 1)

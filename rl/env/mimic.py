@@ -31,10 +31,12 @@ from tensordict import TensorDict
 
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
+from gaitref.criterion import step_air_samples
 from gaitref.deploy.policy_file import KNOWN_TERMS, actor_observation, actor_term_sizes, zero_action_targets
 from gaitref.errors import ConfigError, GaitrefError
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
+from gaitref.simulation.contacts import hops_now
 from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
 from gaitref.simulation.timing import compared_frame, target_frame
 from rl.config import EnvConfig
@@ -195,6 +197,10 @@ class MimicEnv(VecEnv):
         # the soles' floor positions and contacts at the last step's end (the feet_slip term's speeds)
         self._foot_xy_prev = np.zeros((n, 2, 2))
         self._contact_prev = np.zeros((n, 2), dtype=bool)
+        # control steps each foot has been off the floor, and the shortest air phase that is a step (the hops term)
+        self._air_steps = np.zeros((n, 2), dtype=np.int64)
+        self._step_air_steps = step_air_samples(dt=self.dt, step_period_s=self.step_period_s,
+                                                double_support=self.double_support)
         # (vx, vy, wz) of the base over each environment's last gait cycle (the *_cycle terms)
         self._cycle_velocity = CycleMean(n, self.fpc, 3)
         self.term_names = [f"{g}/{t}" for g in R.GROUPS for t in getattr(self.rewards, g)]
@@ -253,6 +259,7 @@ class MimicEnv(VecEnv):
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         self._foot_xy_prev, self._contact_prev = s.foot_xy, s.contact
+        _, self._air_steps = hops_now(s.contact, self._air_steps, self._step_air_steps)
         self._cycle_velocity.push(_planar_velocity(s.v_base, s.w_base))
         done = fell | timeout
         if self.box is not None and not self._held:  # new commands for the environments whose time is up
@@ -402,6 +409,7 @@ class MimicEnv(VecEnv):
         self.action[ids] = a
         self.qd_prev[ids] = qd0
         self._contact_prev[ids] = False  # a new episode's first step has no slip to measure
+        self._air_steps[ids] = 0
         self._cycle_velocity.clear(ids)
         for v in self._sums.values():
             v[ids] = 0.0
@@ -452,6 +460,7 @@ class MimicEnv(VecEnv):
         foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
         held = contact & self._contact_prev  # on the floor at both ends of the step
         slip = np.where(held, np.linalg.norm(foot_xy - self._foot_xy_prev, axis=-1) / self.dt, 0.0)
+        hop, _ = hops_now(contact, self._air_steps, self._step_air_steps)
         v_base, w_base = quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6]
         return R.StepQuantities(
             dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_idx)[:, self.imitated],
@@ -461,7 +470,7 @@ class MimicEnv(VecEnv):
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
             qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
-            contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip,
+            contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip, hops=hop,
             servo_load=self.robot.motor_torque(self._force[:, idx.actuator], qd) / self.robot.continuous_torque,
         )
 

@@ -4,7 +4,7 @@ Every term takes a :class:`StepQuantities` of batched arrays and returns ``(N,)`
 values. A :class:`RewardConfig` gives, for each group of Eq. 1 (imitation r^I, performance r^P,
 regularisation r^R, other r^O), a mapping term -> scale; a term's reward is
 ``scale * value * dt`` (the paper's Table 3 multiplies every per-step term by dt), except the
-event terms in :data:`EVENT_TERMS` (the fall penalty), which are ``scale * value``.
+event terms in :data:`EVENT_TERMS` (the fall penalty, the hops), which are ``scale * value``.
 :func:`paper_rewards` is Table 3 exactly; :func:`default_rewards` adds the reference's rhythm
 (see ``docs/training.md`` for why and what it measured). RBF(x, y, s2) = exp(-|x - y|^2 / s2).
 """
@@ -41,6 +41,8 @@ class StepQuantities:
             (N, 2) [m/s] (what the walking criterion's sliding check averages).
         velocity_cycle_mean: (vx, vy, wz) of the base averaged over the environment's last gait cycle (fewer
             steps early in an episode), base frame (N, 3) [m/s, m/s, rad/s] (:mod:`rl.env.cycle_mean`).
+        hops: feet that touched down in this step after an air phase the walking criterion calls a hop, shorter
+            than half the reference's swing time (N, 2) bool (:func:`gaitref.simulation.contacts.hops_now`).
         servo_load: each servo's motor torque over its continuous torque (N, nj) [-]
             (:meth:`gaitref.robot.Robot.motor_torque`, :attr:`gaitref.robot.Robot.continuous_torque`).
     """
@@ -66,6 +68,7 @@ class StepQuantities:
     foot_xy: np.ndarray | None = None
     foot_slip: np.ndarray | None = None
     velocity_cycle_mean: np.ndarray | None = None
+    hops: np.ndarray | None = None
 
 
 def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
@@ -194,6 +197,12 @@ def feet_slip(s: StepQuantities) -> np.ndarray:
     return s.foot_slip.sum(axis=1)
 
 
+def hops(s: StepQuantities) -> np.ndarray:
+    """Feet that touched down in this step after a hop [count]: a stance foot lifted and put down again sooner
+    than half the reference's swing time (what the walking criterion's hop check counts); an event term."""
+    return s.hops.sum(axis=1).astype(float)
+
+
 def fell(s: StepQuantities) -> np.ndarray:
     """1 when the base is below the fall height (the episode then ends), else 0."""
     return (s.height < s.fall_height).astype(float)
@@ -208,10 +217,10 @@ TERMS: dict[str, Term] = {
     "lin_vel_coarse": lin_vel_coarse, "lin_vel_cycle": lin_vel_cycle, "ang_vel_cycle": ang_vel_cycle,
     "torque": torque, "servo_heat": servo_heat,
     "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
-    "action_rate": action_rate, "feet_slip": feet_slip, "fell": fell,
+    "action_rate": action_rate, "feet_slip": feet_slip, "hops": hops, "fell": fell,
 }
 #: Terms counted once per event, not per second: their reward is scale * value (no dt).
-EVENT_TERMS = frozenset({"fell"})
+EVENT_TERMS = frozenset({"fell", "hops"})
 #: Terms bounded in [0, 1]: the only ones r^I and r^P may use (Eq. 4: 0 <= r <= R*).
 BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel", "lin_vel_fine",
                            "ang_vel_fine", "lin_vel_coarse", "lin_vel_cycle", "ang_vel_cycle"})
