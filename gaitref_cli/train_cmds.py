@@ -121,6 +121,10 @@ def train(
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
     ] = None,
+    desired_kl: Annotated[
+        float | None, typer.Option(help="KL target of PPO's adaptive learning rate. Default: the preset's (paper 0.01, "
+                                        "default 0.03).")
+    ] = None,
     noise_final: Annotated[
         float | None, typer.Option(help="Lower the exploration noise's ceiling from the preset's initial action std "
                                         "to this std over --noise-decay samples (rl/training/noise.py), so that the "
@@ -203,7 +207,7 @@ def train(
         cfg = build_config(preset, TrainOptions(
             target=_parse_target(target), weighting=weights, commands=box, num_envs=envs, num_steps_per_env=steps,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
-            eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef,
+            eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,
             final_noise_std=noise_final,
             noise_decay_samples=_parse_noise_decay(noise_decay) if noise_decay is not None else None,
             num_learning_epochs=epochs, num_mini_batches=mini_batches,

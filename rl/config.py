@@ -216,7 +216,7 @@ class PPOConfig:
             number_problem("--entropy-coef (entropy_coef)", self.entropy_coef, 0.0, 10.0),
             number_problem("learning_rate", self.learning_rate, 0.0, 1.0, lo_open=True),
             number_problem("max_grad_norm", self.max_grad_norm, 0.0, 1e6, lo_open=True),
-            number_problem("desired_kl", self.desired_kl, 0.0, 10.0, lo_open=True),
+            number_problem("--desired-kl (desired_kl)", self.desired_kl, 0.0, 10.0, lo_open=True),
             number_problem("init_noise_std", self.init_noise_std, 0.0, 100.0, lo_open=True),
             number_problem("final_noise_std", self.final_noise_std, 0.0, 100.0),
             _dims_problem("--hidden (actor_hidden)", self.actor_hidden),

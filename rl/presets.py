@@ -112,6 +112,7 @@ class TrainOptions:
     bf16: bool | None = None
     symmetry: bool | None = None
     entropy_coef: float | None = None
+    desired_kl: float | None = None
     final_noise_std: float | None = None
     noise_decay_samples: tuple[int, int] | None = None
     num_learning_epochs: int | None = None
@@ -132,7 +133,7 @@ class TrainOptions:
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
 _ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "action_offset",
                 "target_curriculum", "target_curriculum_lead", "randomization")
-_PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "final_noise_std", "noise_decay_samples",
+_PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")
 

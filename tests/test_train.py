@@ -82,6 +82,7 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, cli):
     (["--weights", "adamimic"], "unknown weighting"),
     (["--iterations", "0"], "must be >= 1"),
     (["--entropy-coef", "-1"], "--entropy-coef (entropy_coef) must be >= 0"),
+    (["--desired-kl", "0"], "--desired-kl (desired_kl) must be > 0"),
     (["--epochs", "0"], "--epochs (num_learning_epochs) must be"),
     (["--mini-batches", "0"], "--mini-batches (num_mini_batches) must be"),
 ])
@@ -178,3 +179,13 @@ def test_a_robot_onboarded_from_a_urdf_trains_evaluates_and_plays_without_robot_
     assert code in (0, 3) and "not built in" not in err, err
     code, out, err = cli(["play", run, "--seconds", "0.5", "--no-viewer"])
     assert code in (0, 3) and "not built in" not in err, err
+
+
+def test_desired_kl_sets_the_ppo_kl_target_over_the_preset():
+    """--desired-kl (TrainOptions.desired_kl) replaces the preset's KL target; the rest of PPO is the preset's."""
+    from rl.presets import TrainOptions, build_config
+
+    base, cfg = build_config("default"), build_config("default", TrainOptions(desired_kl=0.05))
+    assert base.ppo.desired_kl == 0.03 and cfg.ppo.desired_kl == 0.05
+    assert cfg.ppo.entropy_coef == base.ppo.entropy_coef
+
