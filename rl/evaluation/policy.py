@@ -15,7 +15,7 @@ from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
 from gaitref.simulation.scene import PhysicsConfig
 from gaitref.validate import number_problem
-from rl.config import TrainConfig
+from rl.config import EnvConfig, TrainConfig
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
 from rl.evaluation.rollout import WalkReport, evaluate_walking
@@ -53,6 +53,14 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     return actor
 
 
+def evaluation_env_config(env: EnvConfig, envs: int, seconds: float,
+                          randomization: RandomizationConfig | None = None) -> EnvConfig:
+    """A run's environment settings for a deterministic evaluation: ``envs`` robots, episodes longer than
+    ``seconds``, no random initial episode length, and ``randomization`` (default none: nominal physics)."""
+    return replace(env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
+                   randomization=randomization or RandomizationConfig())
+
+
 def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None,
                    physics: PhysicsConfig | None = None) -> tuple[MimicEnv, Any, TrainConfig]:
     """The run's environment for a deterministic evaluation (``envs`` robots, episodes longer than ``seconds``,
@@ -62,9 +70,8 @@ def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: flo
 
     saved = load_run_config(Path(run))
     cfg = TrainConfig.from_dict(saved["train"])
-    env_cfg = replace(cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                      randomization=RandomizationConfig())
-    env = MimicEnv(robot, source, env_cfg, seed=cfg.seed, physics=physics or run_physics(saved))
+    env = MimicEnv(robot, source, evaluation_env_config(cfg.env, envs, seconds), seed=cfg.seed,
+                   physics=physics or run_physics(saved))
     return env, load_policy(run, env, cfg, checkpoint), cfg
 
 

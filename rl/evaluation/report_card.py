@@ -38,6 +38,7 @@ from gaitref.robot import Robot
 from gaitref.servos import variant
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig, robust_randomization
+from rl.evaluation.policy import evaluation_env_config
 from rl.evaluation.robustness import PolicyUnderTest, push_once
 from rl.evaluation.rollout import WalkReport, evaluate_walking
 
@@ -199,9 +200,8 @@ def report_card(run: str | Path, *, robots: int = VERDICT_ROBOTS, seconds: float
 
     def env(rnd: RandomizationConfig = RandomizationConfig(), *, robot: Robot | None = None,  # noqa: B008
             phys: Any = None) -> MimicEnv:
-        c = replace(p.cfg.env, num_envs=robots, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                    randomization=rnd)
-        return MimicEnv(robot or p.robot, p.ref, c, seed=seed, physics=phys or physics)
+        return MimicEnv(robot or p.robot, p.ref, evaluation_env_config(p.cfg.env, robots, seconds, rnd), seed=seed,
+                        physics=phys or physics)
 
     def walk(e: MimicEnv, **kw: Any) -> WalkReport:
         return evaluate_walking(e, p.policy, seconds, seed=seed, **kw)
