@@ -72,8 +72,10 @@ print(json.dumps(row))
 TRAINED = {
     "mos (robots/mos/mos.urdf)": "stably on task 1.1, seeds 1 and 2 in 8.5 and 7.2 min; seed 3 not in 10 "
                                  "(docs/results/2026-12-17-criterion-v2/)",
-    "g1_description/urdf/g1_29dof_rev_1_0.urdf": "no stable walk in 15 min, seeds 1-3 (`bench/bench_learning.py "
-                                                 "--robot g1 --tasks 1.1 --seeds 1,2,3 --minutes 15`)",
+    "g1_description/urdf/g1_29dof_rev_1_0.urdf": (
+        "stably on task 1.1, seeds 1-4 in 9.5-12.8 min (3.44-4.42 M samples), the pelvis 2.5 cm lower, with "
+        "`bash examples/g1_walk.sh` (docs/results/2026-12-20-hops/); default preset: no stable walk in 15 min, "
+        "seeds 1-3 (`bench/bench_learning.py --robot g1 --tasks 1.1 --seeds 1,2,3 --minutes 15`)"),
     "alexander_description/urdf/alexander_v1.lowerBodyOnly.urdf": (
         "seed 1 stably at vx 0.3 in 20.2 min (8.36 M samples) with `--rewards examples/stance_and_speed.toml "
         "--symmetry`, seed 2 not in 22 min (hops); "
