@@ -415,15 +415,17 @@ def evaluate(
     if sim_to_sim:
         from gaitref.deploy.player import SIM_TO_SIM_PHYSICS as physics
     rep = run_eval(r, ref, run, seconds, envs=envs, frame_callback=recorder, physics=physics)
+    from gaitref.atomic import write_json_atomic
+
+    result: dict[str, Any] = rep.to_dict()
+    if json_out is not None and not boxed:  # the figures are on disk before anything is printed (eval | head)
+        write_json_atomic(json_out, result)
     print_walk_report(f"eval {run}" + (" at its target" if boxed else "")
                       + (" in play's physics (2.5 ms, 50 solver iterations)" if sim_to_sim else ""), rep)
-    result: dict[str, Any] = rep.to_dict()
     if boxed:
         result = {"target": result, **_eval_box(r, ref, run, segments, envs, plot, map_out)}
-    if json_out is not None:
-        from gaitref.atomic import write_json_atomic
-
-        write_json_atomic(json_out, result)
+        if json_out is not None:
+            write_json_atomic(json_out, result)
     if recorder is not None:
         from gaitref.simulation.video import beside_open_loop_reference, write_png, write_video
 
@@ -459,20 +461,21 @@ def _deploy_card(run: Path, ref_path: Path, envs: int, seconds: float, json_out:
 
     with bar:
         rep = report_card(run, robots=envs, seconds=seconds, ref_path=ref_path, progress=advance)
+    if json_out is not None:  # the files are on disk before anything is printed (eval --deploy | head)
+        from gaitref.atomic import write_json_atomic
+
+        write_json_atomic(json_out, rep.to_dict())
+    if card_png is not None:
+        plot_card(rep, card_png)
     print(f"deploy report card of {run} ({rep.robots} robots x {rep.seconds:g} s each, criterion v2, "
           f"{time.perf_counter() - t0:.0f} s)")
     width = max(len(r.name) for r in rep.rows)
     for r in rep.rows:
         mark = {True: "PASS", False: "FAIL", None: "skip"}[r.passed]
         print(f"  {r.name:<{width}}  {mark}  {r.line}")
-    if json_out is not None:
-        from gaitref.atomic import write_json_atomic
-
-        write_json_atomic(json_out, rep.to_dict())
-        print(f"wrote {json_out}")
-    if card_png is not None:
-        plot_card(rep, card_png)
-        print(f"wrote {card_png}")
+    for written in (json_out, card_png):
+        if written is not None:
+            print(f"wrote {written}")
     if not rep.passed:
         raise CheckFailed(f"NOT READY FOR HARDWARE: {len(rep.failed)} of {len(rep.rows)} rows fail",
                           [f"{r.name}: {r.line}" for r in rep.failed])

@@ -339,6 +339,16 @@ def test_eval_reads_no_pickle_and_ignores_a_corrupt_export(run_gaitref, tmp_path
     assert "velocity" in res.stdout and not marker.exists()
 
 
+def test_eval_writes_its_json_before_printing_so_a_closed_pipe_loses_no_figures(tmp_path, tiny_run):
+    """`gaitref eval RUN --json F | head -0`: the reader is gone before the first line, and F is still written."""
+    out = tmp_path / "eval.json"
+    proc = subprocess.Popen([sys.executable, "-m", "gaitref_cli.main", "eval", str(tiny_run.path), "--seconds", "0.2",
+                             "--envs", "2", "--json", str(out)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    proc.stdout.close()  # the reader exits at once
+    proc.wait(timeout=300)
+    assert json.loads(out.read_text())["envs"] == 2
+
+
 def test_truncated_newest_checkpoint_falls_back_to_the_previous(run_gaitref, tmp_path, tiny_run, ref_file):
     """A checkpoint cut short (a kill during a non-atomic write) is skipped; the previous one resumes."""
     run = copy_run(tiny_run.path, tmp_path)
