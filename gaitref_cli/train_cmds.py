@@ -166,6 +166,11 @@ def train(
                                         "slope of Table 3's velocity kernel). Default 0: the walking criterion's "
                                         "tolerances.")
     ] = None,
+    curriculum_max_falls: Annotated[
+        float | None, typer.Option(help="With --target-curriculum: advance the command only after an iteration in "
+                                        "which at most this share of the finished episodes ended in a fall, so "
+                                        "that robots still learning to stand do not move it. Default 1: always.")
+    ] = None,
     randomization: Annotated[
         Path | None, typer.Option(help="TOML file of domain randomisation ranges (examples/randomization.toml, "
                                        "docs/robustness.md); replaces the preset's.")
@@ -213,6 +218,7 @@ def train(
             num_learning_epochs=epochs, num_mini_batches=mini_batches,
             cadence=None if retime is None else ("target" if retime else "reference"), action_offset=anchor,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
+            target_curriculum_max_falls=curriculum_max_falls,
             randomization=_read_randomization(randomization) if randomization is not None else None,
             reward_groups=_read_rewards(rewards) if rewards is not None else None))
         tgt = "box" if box is not None else "_".join(f"{x:g}" for x in cfg.env.target)

@@ -100,6 +100,8 @@ class EnvConfig:
             only; the walking evaluation always commands ``target``). Off in every preset.
         target_curriculum_lead: with ``target_curriculum``: how far the command may lead the
             achieved velocity [m/s, rad/s] and still advance; 0: the walking criterion's tolerances.
+        target_curriculum_max_falls: with ``target_curriculum``: the command advances only after an iteration
+            in which at most this share of the finished episodes ended in a fall; 1 (default): always.
     """
 
     num_envs: int = 2048
@@ -122,6 +124,7 @@ class EnvConfig:
     solver: str = "newton"
     target_curriculum: bool = False
     target_curriculum_lead: float = 0.0
+    target_curriculum_max_falls: float = 1.0
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -145,6 +148,8 @@ class EnvConfig:
             _int_problem("solver_iterations", self.solver_iterations, 1, 100),
             _int_problem("threads", self.threads, 0, 1024),
             number_problem("target_curriculum_lead", self.target_curriculum_lead, 0.0, MAX_LEAD, why="m/s, rad/s"),
+            number_problem("--curriculum-max-falls (target_curriculum_max_falls)", self.target_curriculum_max_falls,
+                           0.0, 1.0),
             number_problem("anchor_fade_samples", self.anchor_fade_samples, 0.0, 1e12, lo_open=True, why="samples"),
             number_problem("anchor_share", self.anchor_share, 0.0, 1.0),
         )

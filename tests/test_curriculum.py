@@ -60,6 +60,21 @@ def test_with_a_lead_the_command_advances_while_it_runs_at_most_that_far_ahead()
             EnvConfig(target_curriculum=True, target_curriculum_lead=bad)
 
 
+def test_with_max_falls_the_command_waits_for_robots_that_stay_up():
+    """max_falls 0.5: an iteration that tracks but had more than half of its finished episodes end in a fall leaves
+    the command where it was; at or below half it advances; the default (1) never waits on falls."""
+    cur = TargetCurriculum(start=(-0.4, 0.0, 0.0), target=(0.6, 0.0, 0.0), increment=0.1, lead=0.28, max_falls=0.5)
+    assert cur.advance(0.3, (-0.3, 0.0, 0.0), fall_fraction=0.9) == pytest.approx(0.3)
+    assert cur.advance(0.3, (-0.3, 0.0, 0.0), fall_fraction=0.5) == pytest.approx(0.4)
+    assert cur.advance(0.3, (-0.5, 0.0, 0.0), fall_fraction=0.0) == pytest.approx(0.3)  # up, but 0.4 behind
+    assert replace(cur, max_falls=1.0).advance(0.3, (-0.3, 0.0, 0.0), fall_fraction=1.0) == pytest.approx(0.4)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ConfigError, match="max_falls"):
+            TargetCurriculum(start=(0, 0, 0), target=(1, 0, 0), max_falls=bad)
+        with pytest.raises(ConfigError, match="--curriculum-max-falls"):
+            EnvConfig(target_curriculum=True, target_curriculum_max_falls=bad)
+
+
 def test_the_curriculum_needs_one_reference():
     with pytest.raises(ConfigError, match="one reference"):
         EnvConfig(target_curriculum=True, commands=((-0.2, 0.4), (0.0, 0.0), (0.0, 0.0)), target=(0.2, 0.0, 0.0))

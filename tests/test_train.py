@@ -83,6 +83,8 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, cli):
     (["--iterations", "0"], "must be >= 1"),
     (["--entropy-coef", "-1"], "--entropy-coef (entropy_coef) must be >= 0"),
     (["--desired-kl", "0"], "--desired-kl (desired_kl) must be > 0"),
+    (["--target-curriculum", "--curriculum-max-falls", "2"],
+     "--curriculum-max-falls (target_curriculum_max_falls) must be <= 1"),
     (["--epochs", "0"], "--epochs (num_learning_epochs) must be"),
     (["--mini-batches", "0"], "--mini-batches (num_mini_batches) must be"),
 ])

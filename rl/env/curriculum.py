@@ -14,7 +14,9 @@ tolerances (:class:`gaitref.criterion.WalkCriterion`: 0.05 m/s at low speeds). A
 velocity kernel's steepest slope (sigma / sqrt(2) = 0.28 m/s for Table 3's sigma^2 0.16) keeps the
 command where a little more speed pays the most: on task 2.3 it reversed the gait in half the
 samples, but the policies stepped at two to three times the reference's rhythm (docs/training.md), so
-the default stays the tolerances. The periodic walking evaluation always commands the target itself.
+the default stays the tolerances. ``max_falls`` (``--curriculum-max-falls``) holds the command while more than
+that share of an iteration's finished episodes end in a fall, so that robots still learning to stand (whose
+velocity is that of falling) do not move it. The periodic walking evaluation always commands the target itself.
 """
 
 from __future__ import annotations
@@ -44,16 +46,20 @@ class TargetCurriculum:
         increment: fraction of the way added per tracked iteration, in (0, 1].
         lead: how far [m/s, rad/s] the command may run ahead of the achieved velocity and still
             advance; 0: the walking criterion's tolerances.
+        max_falls: the largest share of the iteration's finished episodes that may end in a fall for the
+            command to advance, in [0, 1]; 1: no such condition (robots still learning to stand may move it).
     """
 
     start: tuple[float, float, float]
     target: tuple[float, float, float]
     increment: float = DEFAULT_INCREMENT
     lead: float = 0.0
+    max_falls: float = 1.0
 
     def __post_init__(self) -> None:
         problem = (number_problem("curriculum increment", self.increment, 0.0, 1.0, lo_open=True)
-                   or number_problem("curriculum lead", self.lead, 0.0, MAX_LEAD, why="m/s, rad/s"))
+                   or number_problem("curriculum lead", self.lead, 0.0, MAX_LEAD, why="m/s, rad/s")
+                   or number_problem("curriculum max_falls", self.max_falls, 0.0, 1.0))
         if problem:
             raise ConfigError(problem)
 
@@ -75,7 +81,10 @@ class TargetCurriculum:
         moved = [i for i in range(3) if self.start[i] != self.target[i]]
         return all(abs(float(achieved[i]) - cmd[i]) <= tol[i] for i in moved)
 
-    def advance(self, progress: float, achieved: Sequence[float], criterion: WalkCriterion | None = None) -> float:
-        """The progress after an iteration that achieved ``achieved``: one increment further if it tracked."""
-        step = self.increment if self.tracks(achieved, progress, criterion) else 0.0
+    def advance(self, progress: float, achieved: Sequence[float], criterion: WalkCriterion | None = None,
+                fall_fraction: float = 0.0) -> float:
+        """The progress after an iteration that achieved ``achieved``, ``fall_fraction`` of its finished episodes
+        ending in a fall: one increment further if it tracked and no more than ``max_falls`` of them fell."""
+        up = fall_fraction <= self.max_falls
+        step = self.increment if up and self.tracks(achieved, progress, criterion) else 0.0
         return min(1.0, float(progress) + step)

@@ -174,7 +174,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
     if cfg.env.target_curriculum:
         g = env.ref.gait
         curriculum = (TargetCurriculum(start=(g.vx, g.vy, g.wz), target=cfg.env.target,
-                                       lead=cfg.env.target_curriculum_lead), progress)
+                                       lead=cfg.env.target_curriculum_lead,
+                                       max_falls=cfg.env.target_curriculum_max_falls), progress)
         say(f"target curriculum (rl.env.curriculum): commands from the reference's ({g.vx:+.2f}, {g.vy:+.2f}, "
             f"{g.wz:+.2f}) to the target, {progress:.0%} of the way now")
     # a fresh run that fails or is interrupted before its first checkpoint leaves no run folder behind
@@ -324,7 +325,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             }
             if cur is not None:  # the command of this iteration, then the next one's
                 row.update(zip(CURRICULUM_COLUMNS[1:], (float(c) for c in env.command), strict=True))
-                advanced = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]))
+                advanced = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]),
+                                       fall_fraction=last["fall_fraction"])
                 if advanced != progress:
                     env.hold_commands(cur.command(advanced))
                     obs = env.get_observations()
