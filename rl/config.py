@@ -100,8 +100,8 @@ class EnvConfig:
             only; the walking evaluation always commands ``target``). Off in every preset.
         target_curriculum_lead: with ``target_curriculum``: how far the command may lead the
             achieved velocity [m/s, rad/s] and still advance; 0: the walking criterion's tolerances.
-        target_curriculum_max_falls: with ``target_curriculum``: the command advances only after an iteration
-            in which at most this share of the finished episodes ended in a fall; 1 (default): always.
+        target_curriculum_max_falls: with ``target_curriculum``: the command advances only while at most this
+            share of the finished episodes of the latest iteration that had any ended in a fall; 1 (default): always.
     """
 
     num_envs: int = 2048

@@ -198,8 +198,7 @@ def report_card(run: str | Path, *, robots: int = VERDICT_ROBOTS, seconds: float
     physics = run_physics(p.saved)
     seed = p.cfg.seed
 
-    def env(rnd: RandomizationConfig = RandomizationConfig(), *, robot: Robot | None = None,  # noqa: B008
-            phys: Any = None) -> MimicEnv:
+    def env(rnd: RandomizationConfig | None = None, *, robot: Robot | None = None, phys: Any = None) -> MimicEnv:
         return MimicEnv(robot or p.robot, p.ref, evaluation_env_config(p.cfg.env, robots, seconds, rnd), seed=seed,
                         physics=phys or physics)
 

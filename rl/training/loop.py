@@ -326,7 +326,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             if cur is not None:  # the command of this iteration, then the next one's
                 row.update(zip(CURRICULUM_COLUMNS[1:], (float(c) for c in env.command), strict=True))
                 advanced = cur.advance(progress, (steps["vx"], steps["vy"], steps["wz"]),
-                                       fall_fraction=last["fall_fraction"])
+                                       fall_fraction=last["fall_fraction"])  # the latest iteration with episodes
                 if advanced != progress:
                     env.hold_commands(cur.command(advanced))
                     obs = env.get_observations()
