@@ -15,9 +15,9 @@ Run alone: it is a short simulation (two 20 s evaluations of 16 robots; about 20
 
 from __future__ import annotations
 
-import argparse
 import json
-from pathlib import Path
+
+from policy_args import load_policy_env, policy_parser
 
 #: The figures printed, from the WalkReport: (label, attribute or achieved index, format).
 ROWS = (("vx [m/s]", 0, "{:+.3f}"), ("vy [m/s]", 1, "{:+.3f}"), ("wz [rad/s]", 2, "{:+.3f}"),
@@ -35,28 +35,16 @@ def _value(rep, key):
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run", type=Path, help="a training run folder")
-    ap.add_argument("--robot", default="mos", help="built-in robot or a robot spec .toml")
-    ap.add_argument("--ref", type=Path, required=True, help="the run's reference .npz")
-    ap.add_argument("--checkpoint", type=Path, default=None, help="a checkpoint of the run (default: the newest)")
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--robots", type=int, default=16)
+    ap = policy_parser(__doc__)
     ap.add_argument("--noise-seed", type=int, default=0)
-    ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
 
     import torch
 
-    from gaitref.authoring import reference
-    from gaitref.robot import load_robot
-    from rl.evaluation.policy import evaluation_env
     from rl.evaluation.rollout import evaluate_walking
     from rl.training.noise import noise_std
 
-    robot = load_robot(args.robot)
-    ref = reference.load(args.ref, robot)
-    env, actor, cfg = evaluation_env(robot, ref, args.run, args.robots, args.seconds, args.checkpoint)
+    _, env, actor, cfg = load_policy_env(args)
     mean = evaluate_walking(env, actor, args.seconds, seed=cfg.seed)
     torch.manual_seed(args.noise_seed)
     noisy = evaluate_walking(env, lambda obs: actor(obs, stochastic_output=True), args.seconds, seed=cfg.seed)

@@ -48,6 +48,14 @@ def _parse_noise_decay(text: str) -> tuple[int, int]:
     return start, end
 
 
+def _parse_pair(text: str, flag: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise GaitrefError(f"{flag} must be LO,HI, two numbers (got {text!r})") from None
+    return lo, hi
+
+
 def _check_source(ref_path: Path, commands: object) -> None:
     """A gait library needs --commands, a reference none (rl.env.commands.check_source), before other checks."""
     from gaitref.authoring.library import is_library
@@ -154,6 +162,18 @@ def train(
                                       "posture while Eq. 6 discourages imitation, w^P > 1, and back while it "
                                       "encourages it: rl/env/anchor.py). Default: the preset's.")
     ] = None,
+    clock: Annotated[
+        str | None, typer.Option(help="How the reference's phase advances: 'reference' (one frame per control step, "
+                                      "the reference's rhythm: every preset) or 'learned' (the policy sets the rate, "
+                                      "0.75-1.3 times the reference's, with one more action; the anchor, the "
+                                      "imitation terms and the phase it observes follow: gaitref/simulation/"
+                                      "timing.py). Default: the preset's.")
+    ] = None,
+    clock_rates: Annotated[
+        str | None, typer.Option(help="With --clock learned: the lowest and highest phase rate as LO,HI, multiples "
+                                      "of the reference's (LO in [-3, 1], HI in [1, 3]; a negative LO lets the "
+                                      "policy play the reference backwards in time). Default: 0.75,1.3.")
+    ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
                                   help="Command the training robots a velocity moving from the reference's to the "
@@ -217,6 +237,8 @@ def train(
             noise_decay_samples=_parse_noise_decay(noise_decay) if noise_decay is not None else None,
             num_learning_epochs=epochs, num_mini_batches=mini_batches,
             cadence=None if retime is None else ("target" if retime else "reference"), action_offset=anchor,
+            clock=clock,
+            clock_rate_range=_parse_pair(clock_rates, "--clock-rates") if clock_rates is not None else None,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             target_curriculum_max_falls=curriculum_max_falls,
             randomization=_read_randomization(randomization) if randomization is not None else None,

@@ -13,6 +13,7 @@ from typing import Any
 from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
+from gaitref.simulation.timing import CLOCK_RATE_RANGE, CLOCKS
 from gaitref.validate import is_number, number_problem
 from rl.env.anchor import DEFAULT_FADE_SAMPLES
 from rl.env.cadence import CADENCES
@@ -102,6 +103,12 @@ class EnvConfig:
             achieved velocity [m/s, rad/s] and still advance; 0: the walking criterion's tolerances.
         target_curriculum_max_falls: with ``target_curriculum``: the command advances only while at most this
             share of the finished episodes of the latest iteration that had any ended in a fall; 1 (default): always.
+        clock: how the reference's phase advances (:data:`gaitref.simulation.timing.CLOCKS`): ``"reference"`` (one
+            frame per control step: the reference's rhythm, the paper) or ``"learned"`` (the policy sets the rate
+            with one more action, :func:`gaitref.simulation.timing.phase_rate`, within ``clock_rate_range``; the
+            anchor, the imitation terms and the phase observation follow its phase).
+        clock_rate_range: with ``clock = "learned"``: the lowest and highest rate, as multiples of the reference's
+            (a negative lowest rate lets the policy play the reference backwards in time).
     """
 
     num_envs: int = 2048
@@ -125,12 +132,21 @@ class EnvConfig:
     target_curriculum: bool = False
     target_curriculum_lead: float = 0.0
     target_curriculum_max_falls: float = 1.0
+    clock: str = "reference"
+    clock_rate_range: tuple[float, float] = CLOCK_RATE_RANGE
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
             raise ConfigError(f"solver must be one of {', '.join(SOLVERS)} (got {self.solver!r})")
         if self.cadence not in CADENCES:
             raise ConfigError(f"cadence must be one of {', '.join(CADENCES)} (got {self.cadence!r})")
+        if self.clock not in CLOCKS:
+            raise ConfigError(f"clock must be one of {', '.join(CLOCKS)} (got {self.clock!r})")
+        r = self.clock_rate_range
+        if not (isinstance(r, tuple) and len(r) == 2 and all(is_number(v) for v in r)
+                and -3.0 <= r[0] <= 1.0 <= r[1] <= 3.0):
+            raise ConfigError(f"clock_rate_range must be (lo, hi) with -3 <= lo <= 1 <= hi <= 3 (got {r!r}; a negative "
+                              "rate plays the reference backwards in time)")
         target = self.target
         if not isinstance(target, tuple) or len(target) != 3 or not all(is_number(v) for v in target):
             raise ConfigError(f"target must be three numbers vx, vy, wz (got {target!r})")
@@ -286,8 +302,9 @@ class TrainConfig:
         _check_known(PPOConfig, d.get("ppo", {}))
         env = dict(d.get("env", {}))
         ppo = dict(d.get("ppo", {}))
-        if isinstance(env.get("target"), list):
-            env["target"] = tuple(env["target"])
+        for k in ("target", "clock_rate_range"):
+            if isinstance(env.get(k), list):
+                env[k] = tuple(env[k])
         if isinstance(env.get("commands"), list):
             env["commands"] = tuple(tuple(b) if isinstance(b, list) else b for b in env["commands"])
         if "rewards" in env:

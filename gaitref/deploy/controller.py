@@ -10,6 +10,7 @@ import numpy as np
 
 from gaitref.deploy.policy_file import PolicyInfo, actor_observation, zero_action_targets
 from gaitref.errors import PlayerError
+from gaitref.simulation.timing import at_phase, phase_rate
 
 
 @dataclass
@@ -40,7 +41,8 @@ class PolicyController:
     """``policy.onnx`` + ``policy.json`` -> joint targets at the control rate, from sensor readings.
 
     Args:
-        onnx_path: the exported network (input ``obs`` (1, d), output ``actions`` (1, nj)).
+        onnx_path: the exported network (input ``obs`` (1, d), output ``actions`` (1, nj), or (1, nj + 1) under the
+            learned clock: the last is the phase rate's action).
         info: its ``policy.json`` (:func:`read_policy_info`).
         phase: starting frame of the reference cycle.
     """
@@ -61,6 +63,9 @@ class PolicyController:
         if len(inputs) != 1 or inputs[0].shape[-1] != info.obs_size:
             got = [tuple(i.shape) for i in inputs]
             raise PlayerError(f"{onnx_path}: expects inputs {got}; policy.json describes one of {info.obs_size}")
+        width = outputs[0].shape[-1] if outputs else None
+        if isinstance(width, int) and width != info.num_actions:
+            raise PlayerError(f"{onnx_path}: outputs {width} actions; policy.json describes {info.num_actions}")
         self._input, self._output = inputs[0].name, outputs[0].name
         self.info = info
         self.reset(phase)
@@ -68,18 +73,20 @@ class PolicyController:
     def reset(self, phase: int = 0) -> None:
         """Start over at ``phase`` (a frame of the reference cycle), with a zero-residual last action."""
         self._cycle, self._command = self.info.cycle_q, tuple(self.info.target)
-        self.frame = check_phase(phase, len(self.info.cycle_q))
+        self.frame: int | float = check_phase(phase, len(self.info.cycle_q))
+        if self.info.clock_rate_range is not None:
+            self.frame = float(self.frame)  # the learned clock's phase is fractional
         # as training's resets: the action that would have held the reference's posture
-        self.last_action = (self.info.cycle_q[self.frame] - self.offset()) / self.info.action_scale
+        self.last_action = (self.info.cycle_q[int(self.frame)] - self.offset()) / self.info.action_scale
 
     def offset(self) -> np.ndarray:
         """Joint targets of a zero action at the current frame [rad]."""
         info = self.info
-        return zero_action_targets(info.action_offset, info.q_nominal, self._cycle[self.frame], info.anchor_share)
+        return zero_action_targets(info.action_offset, info.q_nominal, self.reference_q(), info.anchor_share)
 
     def reference_q(self) -> np.ndarray:
-        """The reference's joint positions at the current frame (of the current command's cycle) [rad]."""
-        return self._cycle[self.frame]
+        """The reference's joint positions at the current phase (of the current command's cycle) [rad]."""
+        return at_phase(self._cycle, np.asarray([self.frame]))[0]
 
     def _follow(self, command: np.ndarray) -> None:
         """A command-box policy's reference cycle is its library's blend at the command."""
@@ -100,17 +107,25 @@ class PolicyController:
         return np.concatenate(blocks, axis=1).astype(np.float32)
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
-        """The network's raw actions ``(nj,)`` for one observation."""
+        """The network's raw actions ``(nj,)`` (``(nj + 1,)`` under the learned clock) for one observation."""
         return self._session.run([self._output], {self._input: obs})[0][0].astype(float)
 
     def step(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
-        """Joint targets [rad] for this control period; advances the phase by one frame."""
+        """Joint targets [rad] for this control period; advances the phase by one frame (under the learned clock,
+        by the rate the policy set)."""
         self._follow(np.asarray(command, dtype=float))
         a = self.actions(self.observation(sensors, np.asarray(command, dtype=float)))
         if not np.all(np.isfinite(a)):
             raise PlayerError("the policy output NaN or infinity")
         a = np.clip(a, -100.0, 100.0)
-        targets = self.offset() + self.info.action_scale * a
+        info = self.info
+        a, a_clock = a[:info.nj], a[info.nj:]
+        targets = self.offset() + info.action_scale * a
         self.last_action = a
-        self.frame = (self.frame + 1) % len(self.info.cycle_q)
+        frames = len(info.cycle_q)
+        if info.clock_rate_range is None:
+            self.frame = (self.frame + 1) % frames
+        else:
+            self.frame = float(np.mod(self.frame + phase_rate(a_clock[0], info.clock_rate_range, info.clock_gain),
+                                      frames))
         return targets

@@ -111,7 +111,7 @@ class PolicySim:
         self.index = SceneIndex(self.model, robot)
         self.info = info.at_command(np.asarray(command, dtype=float))  # start in the first command's cycle
         self.controller = PolicyController(onnx_path, self.info, phase)
-        start_state(self.model, self.data, self.index, self.info, self.controller.frame, start)
+        start_state(self.model, self.data, self.index, self.info, int(self.controller.frame), start)
 
     @property
     def fallen(self) -> bool:

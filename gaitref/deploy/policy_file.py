@@ -18,6 +18,7 @@ import numpy as np
 from gaitref.errors import PlayerError
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.simulation.scene import PhysicsConfig
+from gaitref.simulation.timing import CLOCK_GAIN
 from gaitref.validate import is_number
 
 #: Training's physics for a policy.json written before it recorded ``training_physics``.
@@ -101,6 +102,9 @@ class PolicyInfo:
             ``initial_state`` are those of ``target``.
         training_physics: the physics it was trained on (policies exported before it was recorded:
             Newton at 4 iterations, 5 ms).
+        clock_rate_range: under the learned clock (``policy.json``'s ``clock``), the rates its last action sets
+            (:func:`gaitref.simulation.timing.phase_rate`, with ``clock_gain``); None: the phase advances one frame
+            per control step.
     """
 
     robot: str
@@ -121,6 +125,8 @@ class PolicyInfo:
     library: Any = None
     training_physics: PhysicsConfig = LEGACY_TRAINING_PHYSICS
     anchor_share: float = 1.0
+    clock_rate_range: tuple[float, float] | None = None
+    clock_gain: float = CLOCK_GAIN
 
     def at_command(self, command: np.ndarray) -> PolicyInfo:
         """This info with the reference cycle and initial states of ``command`` (a command-box policy's
@@ -137,6 +143,11 @@ class PolicyInfo:
     @property
     def obs_size(self) -> int:
         return sum(n for _, n in self.actor_terms)
+
+    @property
+    def num_actions(self) -> int:
+        """The network's outputs: a target per joint, and the phase rate under the learned clock."""
+        return self.nj + (1 if self.clock_rate_range is not None else 0)
 
 
 def _array(meta: dict[str, Any], key: str, shape: tuple[int | None, ...], where: str) -> np.ndarray:
@@ -229,6 +240,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         s, f = meta["reference_cycle_state"], len(cycle)
         init = {k: _array(s, k, shape, f"{where} reference_cycle_state") for k, shape in
                 (("base_height_m", (f,)), ("base_lin_vel", (f, 3)), ("base_ang_vel", (f, 3)), ("joint_vel", (f, nj)))}
+    rates, gain = _clock(meta.get("clock"), where)
     physics = LEGACY_TRAINING_PHYSICS
     if "training_physics" in meta:
         try:
@@ -242,7 +254,25 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
         imitated=imitated, initial_state=init, library=lib, training_physics=physics,
         double_support=float(double_support), anchor_share=float(share) if offset == "adaptive" else 1.0,
+        clock_rate_range=rates, clock_gain=gain,
     )
+
+
+def _clock(clock: Any, where: str) -> tuple[tuple[float, float] | None, float]:
+    """``policy.json``'s ``clock`` (absent: the reference's) as (rate range or None, gain)."""
+    if clock is None:
+        return None, CLOCK_GAIN
+    if not isinstance(clock, dict) or clock.get("kind") not in ("reference", "learned"):
+        raise PlayerError(f"{where}: 'clock' must be an object with kind 'reference' or 'learned'")
+    if clock["kind"] == "reference":
+        return None, CLOCK_GAIN
+    rates, gain = clock.get("rate_range"), clock.get("gain")
+    if not (isinstance(rates, list) and len(rates) == 2 and all(is_number(r) for r in rates)
+            and -10 <= rates[0] <= rates[1] <= 10):
+        raise PlayerError(f"{where}: clock 'rate_range' must be [lo, hi] with -10 <= lo <= hi <= 10")
+    if not is_number(gain) or not 0 < gain <= 10:
+        raise PlayerError(f"{where}: clock 'gain' must be a number in (0, 10]")
+    return (float(rates[0]), float(rates[1])), float(gain)
 
 
 def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:

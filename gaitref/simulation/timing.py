@@ -21,3 +21,43 @@ def target_frame(step: int | np.ndarray) -> int | np.ndarray:
 def compared_frame(step: int | np.ndarray) -> int | np.ndarray:
     """Reference frame the state at the *end* of control step ``step`` is compared with."""
     return step + 1
+
+
+#: ``"reference"``: the phase advances one frame per control step (the paper, every preset); ``"learned"``: the
+#: policy sets the rate with one more action (:func:`phase_rate`), within :data:`CLOCK_RATE_RANGE`.
+CLOCKS = ("reference", "learned")
+#: The learned clock's rates, as multiples of the reference's (the walking criterion allows +-30 % of its rhythm).
+CLOCK_RATE_RANGE = (0.75, 1.3)
+#: Rate change per unit of the clock action (an action of 0 is the reference's rate).
+CLOCK_GAIN = 0.5
+
+
+def phase_rate(clock_action: np.ndarray | float, rate_range: tuple[float, float] = CLOCK_RATE_RANGE,
+               gain: float = CLOCK_GAIN) -> np.ndarray:
+    """Frames the learned clock advances in one control step: ``1 + gain * clock_action`` clipped to
+    ``rate_range`` (multiples of the reference's one frame per step)."""
+    return np.clip(1.0 + gain * np.asarray(clock_action, dtype=float), rate_range[0], rate_range[1])
+
+
+def at_phase(cycle: np.ndarray, phase: np.ndarray) -> np.ndarray:
+    """The values of a looped cycle ``cycle`` ``(F, ...)`` at frames ``phase`` ``(N,)``: whole frames (an integer
+    array) are looked up, fractional ones interpolated linearly between their two frames (the last frame
+    interpolates toward the first)."""
+    phase = np.asarray(phase)
+    frames = len(cycle)
+    if np.issubdtype(phase.dtype, np.integer):
+        return cycle[phase % frames]
+    i0 = np.floor(phase).astype(np.int64)
+    w = (phase - i0).reshape(-1, *([1] * (cycle.ndim - 1)))
+    return (1.0 - w) * cycle[i0 % frames] + w * cycle[(i0 + 1) % frames]
+
+
+def at_phase_each(cycles: np.ndarray, phase: np.ndarray) -> np.ndarray:
+    """:func:`at_phase` with one cycle per row: ``cycles`` ``(N, F, ...)``, ``phase`` ``(N,)``."""
+    phase = np.asarray(phase)
+    rows, frames = np.arange(len(cycles)), cycles.shape[1]
+    if np.issubdtype(phase.dtype, np.integer):
+        return cycles[rows, phase % frames]
+    i0 = np.floor(phase).astype(np.int64)
+    w = (phase - i0).reshape(-1, *([1] * (cycles.ndim - 2)))
+    return (1.0 - w) * cycles[rows, i0 % frames] + w * cycles[rows, (i0 + 1) % frames]

@@ -38,7 +38,7 @@ from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.simulation.contacts import hops_now
 from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.simulation.timing import compared_frame, target_frame
+from gaitref.simulation.timing import at_phase, at_phase_each, phase_rate
 from rl.config import EnvConfig
 from rl.env.cadence import reference_for_target
 from rl.env.commands import CommandBox
@@ -70,7 +70,7 @@ ACTOR_TERMS: tuple[str, ...] = KNOWN_TERMS
 PRIVILEGED_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("base_lin_vel", lambda e: 3, lambda e: quat_rotate_inverse(e._qpos[:, 3:7], e._qvel[:, :3])),
     ObsTerm("base_height", lambda e: 1, lambda e: e._qpos[:, 2:3]),
-    ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.ref_q(e.phase_index())[:, e.imitated]),
+    ObsTerm("reference_joint_pos", lambda e: len(e.imitated), lambda e: e.ref_q(e.phase())[:, e.imitated]),
 )
 
 
@@ -93,7 +93,7 @@ def _planar_velocity(v_base: np.ndarray, w_base: np.ndarray) -> np.ndarray:
 
 def _empty_step_means() -> dict[str, float]:
     return {"performance": 0.0, "imitation": 0.0, "omega": 0.0, "encouraged": 0.0, "discouraged": 0.0,
-            "vx": 0.0, "vy": 0.0, "wz": 0.0, "steps": 0}
+            "vx": 0.0, "vy": 0.0, "wz": 0.0, "clock_rate": 0.0, "steps": 0}
 
 
 class MimicEnv(VecEnv):
@@ -117,7 +117,9 @@ class MimicEnv(VecEnv):
         self.rewards = cfg.rewards
         self.device = device
         self.num_envs = cfg.num_envs
-        self.num_actions = robot.nj
+        #: the joint targets, and under the learned clock (``EnvConfig.clock``) one more: the phase rate
+        self.learned_clock = cfg.clock == "learned"
+        self.num_actions = robot.nj + (1 if self.learned_clock else 0)
         self.dt = physics.control_dt
         self.max_episode_length = int(round(cfg.episode_s / self.dt))
         self.weighting = parse_weighting(cfg.weighting)
@@ -190,6 +192,9 @@ class MimicEnv(VecEnv):
         self.phase0 = np.zeros(n, dtype=np.int64)
         self.ep_len = np.zeros(n, dtype=np.int64)  # control steps since the episode started
         self.ep_offset = np.zeros(n, dtype=np.int64)  # initial random episode length (counts toward time-outs)
+        # frames the learned clock has run ahead of one frame per step since the episode started (0: reference clock)
+        self.clock_lead = np.zeros(n)
+        self.clock_rate = np.ones(n)  # the learned clock's rate during the last step [frames per control step]
         self.episode_length_buf = torch.zeros(n, dtype=torch.long)
         self.last_action = np.zeros((n, nj))
         self.action = np.zeros((n, nj))
@@ -235,12 +240,17 @@ class MimicEnv(VecEnv):
             raise GaitrefError(f"the policy output NaN/inf actions (environment {e}): its observations or weights "
                                "are not finite")
         a = np.clip(a, -ACTION_CLIP, ACTION_CLIP)
+        nj = self.robot.nj
+        a, a_clock = a[:, :nj], a[:, nj:]
         self.action = a
         targets = np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
         pushed = self.randomizer.pushes(self.dt)
         if pushed is not None:
             self.push(*pushed)
         diverged = self._advance(targets)
+        if self.learned_clock:  # the state at the step's end is compared with the phase the clock has reached
+            self.clock_rate = phase_rate(a_clock[:, 0], self.cfg.clock_rate_range)
+            self.clock_lead = self.clock_lead + self.clock_rate - 1.0
         s = self.quantities()
         terms = {f"{g}/{name}": v for g in R.GROUPS for name, v in R.group_terms(getattr(self.rewards, g), s).items()}
         groups = {g: sum((v for k, v in terms.items() if k.startswith(g + "/")), start=np.zeros(self.num_envs))
@@ -366,10 +376,12 @@ class MimicEnv(VecEnv):
             self._obs_stale = True  # the observation shows the new command at once
 
     def ref_q(self, frames: np.ndarray) -> np.ndarray:
-        """``(N, nj)`` reference joint positions of each environment at its cycle frame ``frames`` (N,)."""
+        """``(N, nj)`` reference joint positions of each environment at its cycle frame ``frames`` (N,; whole
+        frames, or fractional ones under the learned clock, interpolated:
+        :func:`gaitref.simulation.timing.at_phase`)."""
         if self.box is None:
-            return self.cycle_q[frames]
-        return self._cycles["joint_pos"][self._all, frames]
+            return at_phase(self.cycle_q, frames)
+        return at_phase_each(self._cycles["joint_pos"], frames)
 
     def _box_states(self, ids: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """qpos/qvel of environments ``ids`` at frames ``j`` of their own cycles, heading 0, feet on the floor."""
@@ -404,6 +416,7 @@ class MimicEnv(VecEnv):
         self.phase0[ids] = j
         self.ep_len[ids] = 0
         self.ep_offset[ids] = 0
+        self.clock_lead[ids] = 0.0
         a = (q_ref - self.action_offset()[ids]) / self.cfg.action_scale
         self.last_action[ids] = a
         self.action[ids] = a
@@ -432,12 +445,25 @@ class MimicEnv(VecEnv):
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during
         this step (:func:`gaitref.simulation.timing.target_frame`), or (adaptive) the nominal posture plus
         :attr:`anchor_share` of the way to that frame."""
-        q_ref = self.ref_q(target_frame(self.phase0 + self.ep_len) % self.fpc)
+        q_ref = self.ref_q(self.phase())
         return zero_action_targets(self.cfg.action_offset, self.q_nominal, q_ref, self.anchor_share)
 
+    def phase(self) -> np.ndarray:
+        """Each environment's reference phase in frames of the steady cycle, in [0, fpc): whole frames (int) under
+        the reference's clock, fractional (float) under the learned clock. Open loop (the reference clock),
+        control step ``k`` holds frame ``k``'s target and its end state is compared with frame ``k + 1``
+        (:mod:`gaitref.simulation.timing`): :meth:`step` compares the state with the phase the step ends on."""
+        return self._phase_at(self.phase0 + self.ep_len)
+
+    def _phase_at(self, whole: np.ndarray) -> np.ndarray:
+        """The phase after ``whole`` control steps of one frame each, with the learned clock's lead."""
+        if not self.learned_clock:
+            return whole % self.fpc
+        return np.mod(whole + self.clock_lead, self.fpc)
+
     def phase_index(self) -> np.ndarray:
-        """Reference frame (within the steady cycle) of each environment's current state."""
-        return (self.phase0 + self.ep_len) % self.fpc
+        """Reference frame (within the steady cycle) of each environment's current state (the phase's whole frame)."""
+        return np.floor(self.phase()).astype(np.int64) % self.fpc
 
     def foot_contacts(self) -> np.ndarray:
         """``(N, 2)`` feet on the floor (left, right): touch force above 5 % of the robot's weight."""
@@ -453,9 +479,11 @@ class MimicEnv(VecEnv):
         quat = qpos[:, 3:7]
         q = qpos[:, idx.qpos]
         qd = qvel[:, idx.dof]
-        ref_idx = compared_frame(self.phase0 + self.ep_len) % self.fpc  # the frame this step ends on
-        foot_z_ref = (self.cycle_foot_z[ref_idx] if self.box is None
-                      else self._cycles["foot_z"][self._all, ref_idx])
+        # the phase this step ends on (``step`` counts the step after the terms): one frame on, or the clock's rate
+        ref_phase = self._phase_at(self.phase0 + self.ep_len + 1)
+        ref_idx = np.rint(ref_phase).astype(np.int64) % self.fpc  # the nearest frame (the contact pattern's)
+        foot_z_ref = (at_phase(self.cycle_foot_z, ref_phase) if self.box is None
+                      else at_phase_each(self._cycles["foot_z"], ref_phase))
         contact = self.foot_contacts()
         foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
         held = contact & self._contact_prev  # on the floor at both ends of the step
@@ -463,7 +491,7 @@ class MimicEnv(VecEnv):
         hop, _ = hops_now(contact, self._air_steps, self._step_air_steps)
         v_base, w_base = quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6]
         return R.StepQuantities(
-            dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_idx)[:, self.imitated],
+            dt=self.dt, q=q[:, self.imitated], q_ref=self.ref_q(ref_phase)[:, self.imitated],
             v_base=v_base, w_base=w_base,
             velocity_cycle_mean=self._cycle_velocity.mean_with(_planar_velocity(v_base, w_base)),
             command=self.command if self.box is None else self.commands,
@@ -485,6 +513,7 @@ class MimicEnv(VecEnv):
         m["vx"] += float(s.v_base[:, 0].mean())
         m["vy"] += float(s.v_base[:, 1].mean())
         m["wz"] += float(s.w_base[:, 2].mean())
+        m["clock_rate"] += float(self.clock_rate.mean())
         m["steps"] += 1
         sums = self._sums
         sums["performance"] += r_p
@@ -512,8 +541,9 @@ class MimicEnv(VecEnv):
         })
 
     def pop_step_means(self) -> dict[str, float]:
-        """Mean r^P / R*, r^I / R*, w^P, the shares of steps with w^P < 1 (encouraged) and > 1 (discouraged)
-        and base-frame vx [m/s], vy [m/s], wz [rad/s] over the steps (and environments) since the last call."""
+        """Mean r^P / R*, r^I / R*, w^P, the shares of steps with w^P < 1 (encouraged) and > 1 (discouraged),
+        base-frame vx [m/s], vy [m/s], wz [rad/s] and the phase rate (1: the reference's clock) over the steps (and
+        environments) since the last call."""
         m = self.step_means
         n = max(m["steps"], 1)
         out = {k: v / n for k, v in m.items() if k != "steps"}
@@ -533,7 +563,7 @@ class MimicEnv(VecEnv):
             ACTOR_TERMS, base_quat_wxyz=self._qpos[:, 3:7], base_ang_vel=self._qvel[:, 3:6],
             command=self.env_commands(), joint_pos=self._qpos[:, self.index.qpos],
             joint_vel=self._qvel[:, self.index.dof], q_nominal=self.q_nominal, last_action=self.last_action,
-            frame=self.phase_index(), cycle_frames=self.fpc)
+            frame=self.phase(), cycle_frames=self.fpc)
         privileged = [t.fn(self) for t in PRIVILEGED_TERMS]
         critic = np.concatenate([*blocks, *privileged], axis=1)  # the critic sees the clean values
         noisy = []

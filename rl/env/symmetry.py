@@ -63,7 +63,9 @@ class Mirror:
 
     def __init__(self, env: Any) -> None:
         perm, sign = joint_mirror(env.robot)
-        self.action_perm, self.action_sign = perm, sign
+        extra = np.arange(len(perm), env.num_actions)  # the learned clock's rate: the same on either side
+        self.action_perm = np.concatenate([perm, extra])
+        self.action_sign = np.concatenate([sign, np.ones(len(extra))])
         imitated = list(env.imitated)
         pos = {j: k for k, j in enumerate(imitated)}
         try:

@@ -18,6 +18,7 @@ import torch
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
 from gaitref.robot import Robot
+from gaitref.simulation.timing import CLOCK_GAIN
 from rl.config import TrainConfig
 from rl.env.mimic import MimicEnv
 from rl.runs.folder import load_run_config, restore_latest, run_physics
@@ -36,7 +37,10 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
                    "adaptive": "joint target = q_nominal + anchor_share * (reference_cycle_joint_pos[i] - q_nominal) "
                                "+ action_scale * action [rad], i = the frame of the current phase"
                    }[cfg.env.action_offset],
-        "phase": "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step",
+        "phase": ("observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing one frame per step"
+                  if cfg.env.clock == "reference" else
+                  "observation phase = (sin, cos)(2 pi i / reference_cycle_frames), i advancing by clock's rate per "
+                  "step (fractional; the cycle's values at i interpolated linearly between its two frames)"),
         "control_rate_hz": 1.0 / env.dt, "pd_rate_hz": 1.0 / env.physics.timestep,
         "training_physics": asdict(env.physics),
         "observation": {"actor": [list(b) for b in env.layout.actor], "critic": [list(b) for b in env.layout.critic]},
@@ -46,6 +50,10 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
                  "double_support": env.double_support, "imitated_step_period_s": env.imitated_step_period_s},
         "imitated_joints": [int(i) for i in env.imitated],
     }
+    if cfg.env.clock == "learned":  # the network's last output sets the phase rate
+        meta["clock"] = {"kind": "learned", "rate_range": list(cfg.env.clock_rate_range), "gain": CLOCK_GAIN,
+                         "rule": "i += clip(1 + gain * actions[nj], rate_range) frames per control step, "
+                                 "modulo reference_cycle_frames"}
     if cfg.env.action_offset == "adaptive":  # where Eq. 6 has moved the anchor (rl.env.anchor)
         meta["anchor_share"] = float(env.anchor_share)
     if env.library is not None:  # the offsets depend on the command: the controller needs the library

@@ -55,6 +55,11 @@ CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "comman
 ANCHOR_COLUMNS = ("imitation_encouraged", "imitation_discouraged", "anchor_share")
 
 
+#: Column of the learned clock (``EnvConfig.clock = "learned"``): the mean phase rate the policy set over the
+#: iteration's steps, as a multiple of the reference's.
+CLOCK_COLUMNS = ("clock_rate",)
+
+
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
     episode sum (``term_<group>_<term>``)."""
@@ -63,7 +68,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
     curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
     anchor = ANCHOR_COLUMNS if cfg.env.action_offset == "adaptive" else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + terms
+    clock = CLOCK_COLUMNS if cfg.env.clock == "learned" else ()
+    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + terms
 
 
 # -- checkpoints -------------------------------------------------------------------------------

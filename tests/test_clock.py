@@ -1,0 +1,161 @@
+"""The learned clock (issue 26): the policy sets the rate at which the reference's phase advances."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from gaitref.authoring import reference
+from gaitref.authoring.gait import GaitParams
+from gaitref.errors import ConfigError, PlayerError
+from gaitref.simulation.timing import CLOCK_RATE_RANGE, at_phase, at_phase_each, phase_rate
+from rl.config import EnvConfig, PPOConfig, TrainConfig
+from rl.env.mimic import MimicEnv
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def ref(mos):
+    return reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+
+
+def test_a_cycle_is_read_at_whole_frames_and_interpolated_between_them_looping():
+    cycle = np.arange(5.0)[:, None] * np.array([1.0, -2.0])  # (5, 2)
+    np.testing.assert_array_equal(at_phase(cycle, np.array([0, 3, 7])), cycle[[0, 3, 2]])
+    np.testing.assert_allclose(at_phase(cycle, np.array([1.25, 3.0])), [[1.25, -2.5], [3.0, -6.0]])
+    np.testing.assert_allclose(at_phase(cycle, np.array([4.5])), [[2.0, -4.0]])  # halfway from the last to the first
+    each = np.stack([cycle, 2 * cycle])
+    np.testing.assert_allclose(at_phase_each(each, np.array([0.5, 0.5])), [[0.5, -1.0], [1.0, -2.0]])
+    np.testing.assert_array_equal(at_phase_each(each, np.array([2, 6])), [cycle[2], 2 * cycle[1]])
+
+
+def test_the_rate_is_the_references_at_zero_and_stays_in_its_range():
+    assert phase_rate(0.0) == 1.0
+    r = phase_rate(np.array([-100.0, -0.2, 0.2, 100.0]))
+    np.testing.assert_allclose(r, [CLOCK_RATE_RANGE[0], 0.9, 1.1, CLOCK_RATE_RANGE[1]])
+
+
+@pytest.mark.parametrize("bad", [{"clock": "fast"}, {"clock_rate_range": (1.2, 1.5)}, {"clock_rate_range": (0.5,)},
+                                 {"clock_rate_range": (-3.5, 1.0)}])
+def test_bad_clock_settings_are_refused(bad):
+    with pytest.raises(ConfigError, match="clock"):
+        EnvConfig(**bad)
+
+
+def test_a_zero_clock_action_is_the_references_clock(mos, ref):
+    """Under the learned clock, a clock action of zero gives the reference clock's rollout, reward for reward."""
+    rng = np.random.default_rng(1)
+    envs = [MimicEnv(mos, ref, EnvConfig(num_envs=4, threads=1, action_offset="reference", clock=c), seed=3)
+            for c in ("reference", "learned")]
+    assert envs[0].num_actions == mos.nj and envs[1].num_actions == mos.nj + 1
+    for _ in range(12):
+        a = rng.normal(0, 0.3, (4, mos.nj)).astype(np.float32)
+        out = [envs[0].step(torch.from_numpy(a)),
+               envs[1].step(torch.from_numpy(np.concatenate([a, np.zeros((4, 1), np.float32)], axis=1)))]
+        for x, y in zip(out[0][:3], out[1][:3], strict=True):
+            if isinstance(x, torch.Tensor):
+                torch.testing.assert_close(x, y, rtol=0, atol=1e-6)
+            else:
+                torch.testing.assert_close(x["policy"], y["policy"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(envs[1].phase(), envs[0].phase())
+
+
+def test_the_policys_rate_moves_the_phase_the_anchor_and_the_imitated_frame(mos, ref):
+    env = MimicEnv(mos, ref, EnvConfig(num_envs=3, threads=1, action_offset="reference", clock="learned",
+                                       episode_s=60.0), seed=0)
+    env.reset_envs(np.arange(3), phases=np.array([0, 0, 0]))
+    rates = np.array([0.8, 1.0, 1.25])
+    a = np.zeros((3, mos.nj + 1), np.float32)
+    a[:, -1] = (rates - 1.0) / 0.5
+    for k in range(1, 11):
+        env.step(torch.from_numpy(a))
+        np.testing.assert_allclose(env.phase(), np.mod(k * rates, env.fpc), atol=1e-9)
+    np.testing.assert_allclose(env.clock_rate, rates)
+    # the zero action's targets and the imitation's compared frame are the cycle at that fractional phase
+    np.testing.assert_allclose(env.action_offset(), at_phase(env.cycle_q, env.phase()), atol=1e-12)
+    np.testing.assert_allclose(env.last_quantities.q_ref, at_phase(env.cycle_q, env.phase())[:, env.imitated],
+                               atol=1e-12)
+    angle = 2 * np.pi * env.phase() / env.fpc
+    obs = env.get_observations()["policy"].numpy()
+    np.testing.assert_allclose(obs[:, -2:], np.stack([np.sin(angle), np.cos(angle)], axis=1), atol=1e-6)
+
+
+def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_path, mos, ref_file):
+    """Trained with the learned clock, the exported policy says so; the ONNX controller advances its phase by the
+    rate the network sets and gives the training environment's targets; a mirror keeps the rate's action;
+    ``bench/clock_gait.py`` reports its rhythm, stride and rate."""
+    from gaitref.deploy import controller, policy_file
+    from rl.env.symmetry import Mirror
+    from rl.training.loop import train
+
+    ref = reference.load(ref_file, mos)
+
+    cfg = TrainConfig(env=EnvConfig(num_envs=8, threads=1, action_offset="reference", clock="learned"),
+                      iterations=2, save_interval=1, eval_interval=1, eval_envs=2, eval_seconds=0.2,
+                      ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
+    run = train(mos, ref, cfg, tmp_path / "run")
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    assert rows and all(CLOCK_RATE_RANGE[0] <= float(r["clock_rate"]) <= CLOCK_RATE_RANGE[1] for r in rows)
+    meta = json.loads((run / "policy.json").read_text())
+    assert meta["clock"]["kind"] == "learned" and meta["clock"]["rate_range"] == list(CLOCK_RATE_RANGE)
+    info = policy_file.read_policy_info(run / "policy.json")
+    assert info.clock_rate_range == CLOCK_RATE_RANGE and info.num_actions == mos.nj + 1
+    env = MimicEnv(mos, ref, replace(cfg.env, num_envs=1), seed=0)
+    env.reset_envs(np.array([0]), phases=np.array([4]))
+    ctrl = controller.PolicyController(run / "policy.onnx", info, phase=4)
+    for _ in range(6):
+        sensors = controller.Sensors(base_quat_wxyz=env._qpos[0, 3:7].copy(), base_ang_vel=env._qvel[0, 3:6].copy(),
+                                     joint_pos=env._qpos[0, env.index.qpos].copy(),
+                                     joint_vel=env._qvel[0, env.index.dof].copy())
+        obs = ctrl.observation(sensors, env.command)
+        np.testing.assert_allclose(obs[0], env.get_observations()["policy"].numpy()[0], atol=2e-5)
+        a = ctrl.actions(obs)
+        assert a.shape == (mos.nj + 1,)
+        expected = env.action_offset()[0] + cfg.env.action_scale * a[:mos.nj]
+        np.testing.assert_allclose(ctrl.step(sensors, env.command), expected, atol=1e-9)
+        env.step(torch.from_numpy(a[None].astype(np.float32)))
+        assert ctrl.frame == pytest.approx(float(env.phase()[0]), abs=1e-6)
+    m = Mirror(env)
+    assert m.action_perm[-1] == mos.nj and m.action_sign[-1] == 1.0
+    out = tmp_path / "gait.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "clock_gait.py"), str(run), "--ref", str(ref_file),
+                        "--robots", "2", "--seconds", "0.5", "--json", str(out)], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    gait = json.loads(out.read_text())
+    assert gait["clock"] == "learned" and gait["reference_vx_mps"] == pytest.approx(0.4)
+    assert CLOCK_RATE_RANGE[0] <= gait["clock_rate_mean"] <= CLOCK_RATE_RANGE[1]
+    assert len(gait["clock_rate_by_cycle_eighth"]) == 8
+
+
+@pytest.mark.parametrize("clock, message", [({"kind": "fast"}, "kind"), ({"kind": "learned"}, "rate_range"),
+                                            ({"kind": "learned", "rate_range": [0.8, 1.2], "gain": -1}, "gain")])
+def test_a_policy_file_with_a_bad_clock_is_refused_in_one_line(tmp_path, tiny_run, clock, message):
+    from gaitref.deploy import policy_file
+
+    meta = json.loads((tiny_run.path / "policy.json").read_text())
+    meta["clock"] = clock
+    bad = tmp_path / "policy.json"
+    bad.write_text(json.dumps(meta))
+    with pytest.raises(PlayerError, match=message):
+        policy_file.read_policy_info(bad)
+
+
+def test_a_controller_refuses_a_network_whose_outputs_the_file_does_not_describe(tmp_path, tiny_run):
+    from gaitref.deploy import controller, policy_file
+
+    meta = json.loads((tiny_run.path / "policy.json").read_text())
+    meta["clock"] = {"kind": "learned", "rate_range": [0.8, 1.2], "gain": 0.5}
+    (tmp_path / "policy.json").write_text(json.dumps(meta))
+    info = policy_file.read_policy_info(tmp_path / "policy.json")
+    with pytest.raises(PlayerError, match="actions"):
+        controller.PolicyController(tiny_run.path / "policy.onnx", info)
