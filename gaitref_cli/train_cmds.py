@@ -39,21 +39,22 @@ def _parse_hidden(text: str) -> tuple[int, ...]:
     return dims
 
 
-def _parse_noise_decay(text: str) -> tuple[int, int]:
-    try:
-        start, end = (int(float(x)) for x in text.split(","))
-    except ValueError:
-        raise GaitrefError(f"--noise-decay must be START,END in samples, e.g. 2000000,4000000 (got {text!r})"
-                           ) from None
-    return start, end
-
-
-def _parse_pair(text: str, flag: str) -> tuple[float, float]:
+def _parse_pair(text: str, must: str) -> tuple[float, float]:
+    """Two comma-separated numbers; else a GaitrefError ``must`` (what they must be) with the text given."""
     try:
         lo, hi = (float(x) for x in text.split(","))
     except ValueError:
-        raise GaitrefError(f"{flag} must be LO,HI, two numbers (got {text!r})") from None
+        raise GaitrefError(f"{must} (got {text!r})") from None
     return lo, hi
+
+
+def _parse_noise_decay(text: str) -> tuple[int, int]:
+    must = "--noise-decay must be START,END in samples, e.g. 2000000,4000000"
+    start, end = _parse_pair(text, must)
+    try:
+        return int(start), int(end)
+    except (ValueError, OverflowError):  # nan, inf
+        raise GaitrefError(f"{must} (got {text!r})") from None
 
 
 def _check_source(ref_path: Path, commands: object) -> None:
@@ -238,7 +239,8 @@ def train(
             num_learning_epochs=epochs, num_mini_batches=mini_batches,
             cadence=None if retime is None else ("target" if retime else "reference"), action_offset=anchor,
             clock=clock,
-            clock_rate_range=_parse_pair(clock_rates, "--clock-rates") if clock_rates is not None else None,
+            clock_rate_range=(_parse_pair(clock_rates, "--clock-rates must be LO,HI, two numbers")
+                              if clock_rates is not None else None),
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             target_curriculum_max_falls=curriculum_max_falls,
             randomization=_read_randomization(randomization) if randomization is not None else None,

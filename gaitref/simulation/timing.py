@@ -10,6 +10,8 @@ time ``k * dt`` in the state of frame ``k``, holds one joint target for ``dt``, 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 
@@ -39,25 +41,27 @@ def phase_rate(clock_action: np.ndarray | float, rate_range: tuple[float, float]
     return np.clip(1.0 + gain * np.asarray(clock_action, dtype=float), rate_range[0], rate_range[1])
 
 
+def _looped(frame_of: Callable[[np.ndarray], np.ndarray], phase: np.ndarray, frames: int,
+            value_dims: int) -> np.ndarray:
+    """``frame_of(whole frames)`` at ``phase`` (N,) of a cycle of ``frames`` frames whose values have ``value_dims``
+    dimensions: looked up at whole frames (an integer array), interpolated linearly between the two frames of
+    fractional ones (the last frame toward the first)."""
+    phase = np.asarray(phase)
+    if np.issubdtype(phase.dtype, np.integer):
+        return frame_of(phase % frames)
+    i0 = np.floor(phase).astype(np.int64)
+    w = (phase - i0).reshape(-1, *([1] * value_dims))
+    return (1.0 - w) * frame_of(i0 % frames) + w * frame_of((i0 + 1) % frames)
+
+
 def at_phase(cycle: np.ndarray, phase: np.ndarray) -> np.ndarray:
     """The values of a looped cycle ``cycle`` ``(F, ...)`` at frames ``phase`` ``(N,)``: whole frames (an integer
     array) are looked up, fractional ones interpolated linearly between their two frames (the last frame
     interpolates toward the first)."""
-    phase = np.asarray(phase)
-    frames = len(cycle)
-    if np.issubdtype(phase.dtype, np.integer):
-        return cycle[phase % frames]
-    i0 = np.floor(phase).astype(np.int64)
-    w = (phase - i0).reshape(-1, *([1] * (cycle.ndim - 1)))
-    return (1.0 - w) * cycle[i0 % frames] + w * cycle[(i0 + 1) % frames]
+    return _looped(lambda i: cycle[i], phase, len(cycle), cycle.ndim - 1)
 
 
 def at_phase_each(cycles: np.ndarray, phase: np.ndarray) -> np.ndarray:
     """:func:`at_phase` with one cycle per row: ``cycles`` ``(N, F, ...)``, ``phase`` ``(N,)``."""
-    phase = np.asarray(phase)
-    rows, frames = np.arange(len(cycles)), cycles.shape[1]
-    if np.issubdtype(phase.dtype, np.integer):
-        return cycles[rows, phase % frames]
-    i0 = np.floor(phase).astype(np.int64)
-    w = (phase - i0).reshape(-1, *([1] * (cycles.ndim - 2)))
-    return (1.0 - w) * cycles[rows, i0 % frames] + w * cycles[rows, (i0 + 1) % frames]
+    rows = np.arange(len(cycles))
+    return _looped(lambda i: cycles[rows, i], phase, cycles.shape[1], cycles.ndim - 2)

@@ -38,7 +38,7 @@ from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.simulation.contacts import hops_now
 from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.simulation.timing import at_phase, at_phase_each, phase_rate
+from gaitref.simulation.timing import at_phase, at_phase_each, compared_frame, phase_rate, target_frame
 from rl.config import EnvConfig
 from rl.env.cadence import reference_for_target
 from rl.env.commands import CommandBox
@@ -445,7 +445,7 @@ class MimicEnv(VecEnv):
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during
         this step (:func:`gaitref.simulation.timing.target_frame`), or (adaptive) the nominal posture plus
         :attr:`anchor_share` of the way to that frame."""
-        q_ref = self.ref_q(self.phase())
+        q_ref = self.ref_q(self._phase_at(target_frame(self.phase0 + self.ep_len)))
         return zero_action_targets(self.cfg.action_offset, self.q_nominal, q_ref, self.anchor_share)
 
     def phase(self) -> np.ndarray:
@@ -480,7 +480,7 @@ class MimicEnv(VecEnv):
         q = qpos[:, idx.qpos]
         qd = qvel[:, idx.dof]
         # the phase this step ends on (``step`` counts the step after the terms): one frame on, or the clock's rate
-        ref_phase = self._phase_at(self.phase0 + self.ep_len + 1)
+        ref_phase = self._phase_at(compared_frame(self.phase0 + self.ep_len))
         ref_idx = np.rint(ref_phase).astype(np.int64) % self.fpc  # the nearest frame (the contact pattern's)
         foot_z_ref = (at_phase(self.cycle_foot_z, ref_phase) if self.box is None
                       else at_phase_each(self._cycles["foot_z"], ref_phase))
