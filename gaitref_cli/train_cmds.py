@@ -165,15 +165,24 @@ def train(
     ] = None,
     clock: Annotated[
         str | None, typer.Option(help="How the reference's phase advances: 'reference' (one frame per control step, "
-                                      "the reference's rhythm: every preset) or 'learned' (the policy sets the rate, "
+                                      "the reference's rhythm: every preset), 'learned' (the policy sets the rate, "
                                       "0.75-1.3 times the reference's, with one more action; the anchor, the "
                                       "imitation terms and the phase it observes follow: gaitref/simulation/"
-                                      "timing.py). Default: the preset's.")
+                                      "timing.py) or 'steered' (the rate is a state the policy observes and moves "
+                                      "with that action; training episodes start at rates drawn from --clock-rates, "
+                                      "evaluations and players at 1). Default: the preset's.")
     ] = None,
     clock_rates: Annotated[
-        str | None, typer.Option(help="With --clock learned: the lowest and highest phase rate as LO,HI, multiples "
-                                      "of the reference's (LO in [-3, 1], HI in [1, 3]; a negative LO lets the "
-                                      "policy play the reference backwards in time). Default: 0.75,1.3.")
+        str | None, typer.Option(help="With --clock learned or steered: the lowest and highest phase rate as "
+                                      "LO,HI, multiples of the reference's (LO in [-3, 1], HI in [1, 3]; a "
+                                      "negative LO lets the policy play the reference backwards in time). "
+                                      "Default: 0.75,1.3.")
+    ] = None,
+    clock_gain: Annotated[
+        float | None, typer.Option(help="The rate one unit of the clock's action adds, in (0, 10]: with --clock "
+                                        "learned rate = 1 + GAIN * action (default 0.5), with --clock steered "
+                                        "GAIN per second (default 2.5); clipped to --clock-rates. A wide range "
+                                        "wants a larger gain.")
     ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
@@ -241,6 +250,7 @@ def train(
             clock=clock,
             clock_rate_range=(_parse_pair(clock_rates, "--clock-rates must be LO,HI, two numbers")
                               if clock_rates is not None else None),
+            clock_gain=clock_gain,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             target_curriculum_max_falls=curriculum_max_falls,
             randomization=_read_randomization(randomization) if randomization is not None else None,

@@ -13,7 +13,7 @@ from typing import Any
 from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
-from gaitref.simulation.timing import CLOCK_RATE_RANGE, CLOCKS
+from gaitref.simulation.timing import CLOCK_GAINS, CLOCK_RATE_RANGE, CLOCKS
 from gaitref.validate import is_number, number_problem
 from rl.env.anchor import DEFAULT_FADE_SAMPLES
 from rl.env.cadence import CADENCES
@@ -109,6 +109,20 @@ class EnvConfig:
             anchor, the imitation terms and the phase observation follow its phase).
         clock_rate_range: with ``clock = "learned"``: the lowest and highest rate, as multiples of the reference's
             (a negative lowest rate lets the policy play the reference backwards in time).
+            With ``clock = "steered"`` the rate is a state: the policy observes it (the actor term ``clock_rate``)
+            and its last action moves it (:func:`gaitref.simulation.timing.steered_rate`).
+        clock_gain: the rate one unit of the clock's action adds: under ``"learned"`` rate = 1 + gain * action
+            (clipped to ``clock_rate_range``; default 0.5), under ``"steered"`` per second (default 2.5 /s); in
+            (0, 10], None: the clock's default (:data:`gaitref.simulation.timing.CLOCK_GAINS`). A wide range wants
+            a larger gain, so that the policy's exploration noise and a small change of its mean reach its ends.
+        clock_random_start: with ``clock = "steered"``: each episode starts at a rate drawn uniformly from
+            ``clock_rate_range`` (the reference's joint and base velocities scaled by it), so that training sees
+            the reference played at every rate, backwards too; False (evaluations, players): at
+            ``clock_start_rate``.
+        clock_start_rate: with ``clock = "steered"``: the rate episodes start at when not drawn at random, within
+            ``clock_rate_range``; 1 (the reference's) before training. Training sets it to the start its critic
+            values most (:func:`rl.env.clock_start.critic_start_rate`, logged as ``clock_start_rate``): the
+            evaluations, ``policy.json`` and the players start there.
     """
 
     num_envs: int = 2048
@@ -134,6 +148,14 @@ class EnvConfig:
     target_curriculum_max_falls: float = 1.0
     clock: str = "reference"
     clock_rate_range: tuple[float, float] = CLOCK_RATE_RANGE
+    clock_gain: float | None = None
+    clock_random_start: bool = True
+    clock_start_rate: float = 1.0
+
+    @property
+    def clock_gain_value(self) -> float:
+        """The clock's gain: :attr:`clock_gain`, or the clock's default (learned: 0.5; steered: 2.5 /s)."""
+        return self.clock_gain if self.clock_gain is not None else CLOCK_GAINS.get(self.clock, CLOCK_GAINS["learned"])
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -147,6 +169,12 @@ class EnvConfig:
                 and -3.0 <= r[0] <= 1.0 <= r[1] <= 3.0):
             raise ConfigError(f"clock_rate_range must be (lo, hi) with -3 <= lo <= 1 <= hi <= 3 (got {r!r}; a negative "
                               "rate plays the reference backwards in time)")
+        if self.clock_gain is not None:
+            _raise_first(number_problem("clock_gain", self.clock_gain, 0.0, 10.0, lo_open=True))
+        if not isinstance(self.clock_random_start, bool):
+            raise ConfigError("clock_random_start must be true or false")
+        _raise_first(number_problem("clock_start_rate", self.clock_start_rate, r[0], r[1],
+                                    why="within clock_rate_range"))
         target = self.target
         if not isinstance(target, tuple) or len(target) != 3 or not all(is_number(v) for v in target):
             raise ConfigError(f"target must be three numbers vx, vy, wz (got {target!r})")

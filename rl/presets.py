@@ -121,6 +121,7 @@ class TrainOptions:
     action_offset: str | None = None
     clock: str | None = None
     clock_rate_range: tuple[float, float] | None = None
+    clock_gain: float | None = None
     target_curriculum: bool | None = None
     target_curriculum_lead: float | None = None
     target_curriculum_max_falls: float | None = None
@@ -135,8 +136,8 @@ class TrainOptions:
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
 _ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "action_offset", "clock",
-                "clock_rate_range", "target_curriculum", "target_curriculum_lead", "target_curriculum_max_falls",
-                "randomization")
+                "clock_rate_range", "clock_gain", "target_curriculum", "target_curriculum_lead",
+                "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")

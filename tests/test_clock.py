@@ -1,4 +1,4 @@
-"""The learned clock (issue 26): the policy sets the rate at which the reference's phase advances."""
+"""The learned and steered clocks (issue 26): the policy sets the rate at which the reference's phase advances."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import torch
 from gaitref.authoring import reference
 from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ConfigError, PlayerError
-from gaitref.simulation.timing import CLOCK_RATE_RANGE, at_phase, at_phase_each, phase_rate
+from gaitref.simulation.timing import CLOCK_RATE_RANGE, STEER_GAIN, at_phase, at_phase_each, phase_rate, steered_rate
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.env.mimic import MimicEnv
 
@@ -45,7 +45,8 @@ def test_the_rate_is_the_references_at_zero_and_stays_in_its_range():
 
 
 @pytest.mark.parametrize("bad", [{"clock": "fast"}, {"clock_rate_range": (1.2, 1.5)}, {"clock_rate_range": (0.5,)},
-                                 {"clock_rate_range": (-3.5, 1.0)}])
+                                 {"clock_rate_range": (-3.5, 1.0)}, {"clock_gain": 0.0}, {"clock_gain": 10.5},
+                                 {"clock_gain": float("nan")}])
 def test_bad_clock_settings_are_refused(bad):
     with pytest.raises(ConfigError, match="clock"):
         EnvConfig(**bad)
@@ -69,13 +70,15 @@ def test_a_zero_clock_action_is_the_references_clock(mos, ref):
     np.testing.assert_allclose(envs[1].phase(), envs[0].phase())
 
 
-def test_the_policys_rate_moves_the_phase_the_anchor_and_the_imitated_frame(mos, ref):
+@pytest.mark.parametrize("gain, rates", [(0.5, (0.8, 1.0, 1.25)), (1.5, (-1.2, 0.3, 1.25))])
+def test_the_policys_rate_moves_the_phase_the_anchor_and_the_imitated_frame(mos, ref, gain, rates):
+    """The phase advances by 1 + gain * action frames per step, backwards in time for a negative rate."""
     env = MimicEnv(mos, ref, EnvConfig(num_envs=3, threads=1, action_offset="reference", clock="learned",
-                                       episode_s=60.0), seed=0)
+                                       clock_rate_range=(-1.3, 1.3), clock_gain=gain, episode_s=60.0), seed=0)
     env.reset_envs(np.arange(3), phases=np.array([0, 0, 0]))
-    rates = np.array([0.8, 1.0, 1.25])
+    rates = np.array(rates)
     a = np.zeros((3, mos.nj + 1), np.float32)
-    a[:, -1] = (rates - 1.0) / 0.5
+    a[:, -1] = (rates - 1.0) / gain
     for k in range(1, 11):
         env.step(torch.from_numpy(a))
         np.testing.assert_allclose(env.phase(), np.mod(k * rates, env.fpc), atol=1e-9)
@@ -89,7 +92,59 @@ def test_the_policys_rate_moves_the_phase_the_anchor_and_the_imitated_frame(mos,
     np.testing.assert_allclose(obs[:, -2:], np.stack([np.sin(angle), np.cos(angle)], axis=1), atol=1e-6)
 
 
-def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_path, mos, ref_file):
+def test_the_steered_rate_moves_by_gain_per_second_and_stays_in_its_range():
+    np.testing.assert_allclose(steered_rate(np.array([1.0, 1.0, -1.2]), np.array([-1.0, 0.0, -5.0]), (-1.3, 1.3),
+                                            STEER_GAIN, 0.02), [1.0 - STEER_GAIN * 0.02, 1.0, -1.3])
+    assert EnvConfig(clock="steered").clock_gain_value == STEER_GAIN
+    assert EnvConfig(clock="learned").clock_gain_value == 0.5 and EnvConfig(clock_gain=2.0).clock_gain_value == 2.0
+
+
+def test_the_steered_clock_is_a_state_drawn_at_resets_observed_and_moved_by_the_action(mos, ref):
+    """Training episodes start at rates drawn from the range, the reference's velocities scaled by them; the policy
+    observes the rate; its last action moves it by gain x dt per step; a negative rate plays the cycle backwards."""
+    cfg = EnvConfig(num_envs=64, threads=1, action_offset="reference", clock="steered", clock_rate_range=(-1.3, 1.3),
+                    episode_s=60.0)
+    env = MimicEnv(mos, ref, cfg, seed=0)
+    assert env.num_actions == mos.nj + 1 and env.layout.actor[-1] == ("clock_rate", 1)
+    j = np.arange(64) % env.fpc
+    env.reset_envs(np.arange(64), phases=j)
+    rate = env.clock_rate.copy()
+    assert np.all((rate >= -1.3) & (rate <= 1.3)) and (rate < -0.5).sum() > 5 and (rate > 0.5).sum() > 5
+    np.testing.assert_allclose(env._qvel, env._init_qvel[j] * rate[:, None], atol=1e-12)
+    np.testing.assert_allclose(env.get_observations()["policy"].numpy()[:, -1], rate, atol=1e-6)
+    a = np.zeros((64, mos.nj + 1), np.float32)
+    a[:, -1] = -1.0
+    env.step(torch.from_numpy(a))
+    moved = np.clip(rate - STEER_GAIN * env.dt, -1.3, 1.3)
+    np.testing.assert_allclose(env.clock_rate, moved, atol=1e-6)
+    np.testing.assert_allclose(env.phase(), np.mod(j + moved, env.fpc), atol=1e-6)
+    fixed = MimicEnv(mos, ref, replace(cfg, num_envs=3, clock_random_start=False), seed=0)
+    np.testing.assert_allclose(fixed.clock_rate, 1.0)  # evaluations and players start at the reference's rate
+
+
+def test_the_critic_chooses_the_steered_clocks_start(mos, ref):
+    """critic_start_rate returns the candidate rate whose start states the critic values most, the rate observed
+    in them being the candidate's."""
+    from rl.env.clock_start import critic_start_rate
+
+    env = MimicEnv(mos, ref, EnvConfig(num_envs=16, threads=1, action_offset="reference", clock="steered",
+                                       clock_rate_range=(-1.3, 1.3), clock_random_start=False), seed=0)
+    seen = []
+
+    def critic(obs):
+        rate = obs["policy"][:, -1:]
+        seen.append(rate.numpy().ravel().copy())
+        return -(rate - 0.3) ** 2
+
+    grid = np.linspace(-1.3, 1.3, 16)
+    assert critic_start_rate(env, critic) == pytest.approx(grid[np.argmin(np.abs(grid - 0.3))])
+    np.testing.assert_allclose(seen[0], grid, atol=1e-6)
+    with pytest.raises(ConfigError, match="clock_start_rate"):
+        EnvConfig(clock="steered", clock_rate_range=(0.75, 1.3), clock_start_rate=-1.0)
+
+
+@pytest.mark.parametrize("clock, gain", [("learned", 0.8), ("steered", 2.0)])
+def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_path, mos, ref_file, clock, gain):
     """Trained with the learned clock, the exported policy says so; the ONNX controller advances its phase by the
     rate the network sets and gives the training environment's targets; a mirror keeps the rate's action;
     ``bench/clock_gait.py`` reports its rhythm, stride and rate."""
@@ -99,17 +154,26 @@ def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_p
 
     ref = reference.load(ref_file, mos)
 
-    cfg = TrainConfig(env=EnvConfig(num_envs=8, threads=1, action_offset="reference", clock="learned"),
+    cfg = TrainConfig(env=EnvConfig(num_envs=8, threads=1, action_offset="reference", clock=clock, clock_gain=gain),
                       iterations=2, save_interval=1, eval_interval=1, eval_envs=2, eval_seconds=0.2,
                       ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)))
     run = train(mos, ref, cfg, tmp_path / "run")
     rows = list(csv.DictReader((run / "progress.csv").open()))
     assert rows and all(CLOCK_RATE_RANGE[0] <= float(r["clock_rate"]) <= CLOCK_RATE_RANGE[1] for r in rows)
     meta = json.loads((run / "policy.json").read_text())
-    assert meta["clock"]["kind"] == "learned" and meta["clock"]["rate_range"] == list(CLOCK_RATE_RANGE)
+    assert meta["clock"]["kind"] == clock and meta["clock"]["rate_range"] == list(CLOCK_RATE_RANGE)
     info = policy_file.read_policy_info(run / "policy.json")
+    assert meta["clock"]["gain"] == gain and info.clock_gain == gain and info.clock_kind == clock
+    if clock == "steered":  # evaluations, the policy file and the run's config start where the critic chose
+        from rl.runs.folder import load_run_config
+
+        starts = [float(r["clock_start_rate"]) for r in rows if r["clock_start_rate"]]
+        assert starts and all(CLOCK_RATE_RANGE[0] <= v <= CLOCK_RATE_RANGE[1] for v in starts)
+        assert meta["clock"]["start_rate"] == pytest.approx(starts[-1]) == info.clock_start_rate
+        assert load_run_config(run)["train"]["env"]["clock_start_rate"] == pytest.approx(starts[-1])
+        cfg = replace(cfg, env=replace(cfg.env, clock_start_rate=starts[-1]))
     assert info.clock_rate_range == CLOCK_RATE_RANGE and info.num_actions == mos.nj + 1
-    env = MimicEnv(mos, ref, replace(cfg.env, num_envs=1), seed=0)
+    env = MimicEnv(mos, ref, replace(cfg.env, num_envs=1, clock_random_start=False), seed=0)
     env.reset_envs(np.array([0]), phases=np.array([4]))
     ctrl = controller.PolicyController(run / "policy.onnx", info, phase=4)
     for _ in range(6):
@@ -124,6 +188,7 @@ def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_p
         np.testing.assert_allclose(ctrl.step(sensors, env.command), expected, atol=1e-9)
         env.step(torch.from_numpy(a[None].astype(np.float32)))
         assert ctrl.frame == pytest.approx(float(env.phase()[0]), abs=1e-6)
+        assert ctrl.clock_rate == pytest.approx(float(env.clock_rate[0]), abs=1e-6)
     m = Mirror(env)
     assert m.action_perm[-1] == mos.nj and m.action_sign[-1] == 1.0
     out = tmp_path / "gait.json"
@@ -132,13 +197,14 @@ def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_p
                        timeout=300)
     assert p.returncode == 0, p.stderr
     gait = json.loads(out.read_text())
-    assert gait["clock"] == "learned" and gait["reference_vx_mps"] == pytest.approx(0.4)
+    assert gait["clock"] == clock and gait["reference_vx_mps"] == pytest.approx(0.4)
     assert CLOCK_RATE_RANGE[0] <= gait["clock_rate_mean"] <= CLOCK_RATE_RANGE[1]
     assert len(gait["clock_rate_by_cycle_eighth"]) == 8
 
 
 @pytest.mark.parametrize("clock, message", [({"kind": "fast"}, "kind"), ({"kind": "learned"}, "rate_range"),
-                                            ({"kind": "learned", "rate_range": [0.8, 1.2], "gain": -1}, "gain")])
+                                            ({"kind": "learned", "rate_range": [0.8, 1.2], "gain": -1}, "gain"),
+                                            ({"kind": "steered", "rate_range": [-1, 1], "gain": 2.5}, "clock_rate")])
 def test_a_policy_file_with_a_bad_clock_is_refused_in_one_line(tmp_path, tiny_run, clock, message):
     from gaitref.deploy import policy_file
 

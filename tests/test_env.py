@@ -203,7 +203,7 @@ def test_observation_layout_and_arrays_come_from_one_list(mos, ref):
     env = make(mos, ref, n=3)
     env.step(torch.rand(3, env.num_actions) - 0.5)  # a state other than the reference's
     obs = env.get_observations()
-    assert [n for n, _ in env.layout.actor] == list(ACTOR_TERMS) == list(KNOWN_TERMS)
+    assert [n for n, _ in env.layout.actor] == list(ACTOR_TERMS) == list(KNOWN_TERMS[:len(ACTOR_TERMS)])
     assert [n for n, _ in env.layout.critic] == [*ACTOR_TERMS, *(t.name for t in PRIVILEGED_TERMS)]
     qpos, qvel, frame = env._qpos, env._qvel, env.phase_index()
     expected = {

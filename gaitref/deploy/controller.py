@@ -10,7 +10,7 @@ import numpy as np
 
 from gaitref.deploy.policy_file import PolicyInfo, actor_observation, zero_action_targets
 from gaitref.errors import PlayerError
-from gaitref.simulation.timing import at_phase, phase_rate
+from gaitref.simulation.timing import at_phase, phase_rate, steered_rate
 
 
 @dataclass
@@ -76,6 +76,7 @@ class PolicyController:
         self.frame: int | float = check_phase(phase, len(self.info.cycle_q))
         if self.info.clock_rate_range is not None:
             self.frame = float(self.frame)  # the learned clock's phase is fractional
+        self.clock_rate = self.info.clock_start_rate  # where training's evaluations started the steered clock
         # as training's resets: the action that would have held the reference's posture
         self.last_action = (self.info.cycle_q[int(self.frame)] - self.offset()) / self.info.action_scale
 
@@ -103,7 +104,8 @@ class PolicyController:
             base_ang_vel=np.asarray(sensors.base_ang_vel, dtype=float)[None], command=np.asarray(command)[None],
             joint_pos=np.asarray(sensors.joint_pos, dtype=float)[None],
             joint_vel=np.asarray(sensors.joint_vel, dtype=float)[None], q_nominal=info.q_nominal,
-            last_action=np.asarray(self.last_action)[None], frame=self.frame, cycle_frames=len(info.cycle_q))
+            last_action=np.asarray(self.last_action)[None], frame=self.frame, cycle_frames=len(info.cycle_q),
+            clock_rate=self.clock_rate)
         return np.concatenate(blocks, axis=1).astype(np.float32)
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
@@ -112,7 +114,7 @@ class PolicyController:
 
     def step(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
         """Joint targets [rad] for this control period; advances the phase by one frame (under the learned clock,
-        by the rate the policy set)."""
+        by the rate the policy set; under the steered clock, by its rate after the policy moved it)."""
         self._follow(np.asarray(command, dtype=float))
         a = self.actions(self.observation(sensors, np.asarray(command, dtype=float)))
         if not np.all(np.isfinite(a)):
@@ -125,7 +127,11 @@ class PolicyController:
         frames = len(info.cycle_q)
         if info.clock_rate_range is None:
             self.frame = (self.frame + 1) % frames
+            return targets
+        if info.clock_kind == "steered":
+            self.clock_rate = float(steered_rate(self.clock_rate, a_clock[0], info.clock_rate_range, info.clock_gain,
+                                                 info.control_dt))
         else:
-            self.frame = float(np.mod(self.frame + phase_rate(a_clock[0], info.clock_rate_range, info.clock_gain),
-                                      frames))
+            self.clock_rate = float(phase_rate(a_clock[0], info.clock_rate_range, info.clock_gain))
+        self.frame = float(np.mod(self.frame + self.clock_rate, frames))
         return targets

@@ -65,8 +65,8 @@ class PlayReport:
 
 def start_state(model: Any, data: Any, index: Any, info: PolicyInfo, frame: int = 0, start: str = "reference") -> None:
     """Put a MuJoCo robot in the reference's posture at cycle ``frame``, feet on the floor: with the
-    reference's velocities (``"reference"``, as training's episodes start) or at rest (``"rest"``, and for
-    a policy.json without initial states)."""
+    reference's velocities (``"reference"``, as training's episodes start: under a steered clock scaled by its
+    start rate) or at rest (``"rest"``, and for a policy.json without initial states)."""
     from gaitref.simulation.scene import place_on_floor, set_state
 
     init = info.initial_state if start == "reference" else None
@@ -74,8 +74,9 @@ def start_state(model: Any, data: Any, index: Any, info: PolicyInfo, frame: int 
     if init is None:
         set_state(model, data, index, np.array([0.0, 0.0, 1.0]), up, info.cycle_q[frame])
     else:
+        k = info.clock_start_rate if info.clock_kind == "steered" else 1.0  # the reference played at that rate
         set_state(model, data, index, np.array([0.0, 0.0, init["base_height_m"][frame]]), up, info.cycle_q[frame],
-                  init["base_lin_vel"][frame], init["base_ang_vel"][frame], init["joint_vel"][frame])
+                  k * init["base_lin_vel"][frame], k * init["base_ang_vel"][frame], k * init["joint_vel"][frame])
     place_on_floor(model, data, index)
 
 

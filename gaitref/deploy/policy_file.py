@@ -18,7 +18,7 @@ import numpy as np
 from gaitref.errors import PlayerError
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.simulation.scene import PhysicsConfig
-from gaitref.simulation.timing import CLOCK_GAIN
+from gaitref.simulation.timing import CLOCK_GAIN, CLOCKS
 from gaitref.validate import is_number
 
 #: Training's physics for a policy.json written before it recorded ``training_physics``.
@@ -26,19 +26,22 @@ LEGACY_TRAINING_PHYSICS = PhysicsConfig(solver_iterations=4, ls_iterations=4)
 
 
 #: Observation terms this player can build from a robot's sensors (names as in ``policy.json``).
-KNOWN_TERMS = ("base_ang_vel", "projected_gravity", "command", "joint_pos", "joint_vel", "last_action", "phase")
+#: The actor's observation terms of every policy, in order.
+ACTOR_TERMS = ("base_ang_vel", "projected_gravity", "command", "joint_pos", "joint_vel", "last_action", "phase")
+#: The terms a player builds: those and, after them under the steered clock, its rate.
+KNOWN_TERMS = (*ACTOR_TERMS, "clock_rate")
 
 
 def actor_term_sizes(nj: int) -> dict[str, int]:
     """Columns of each actor observation term for a robot of ``nj`` joints."""
     return {"base_ang_vel": 3, "projected_gravity": 3, "command": 3, "joint_pos": nj, "joint_vel": nj,
-            "last_action": nj, "phase": 2}
+            "last_action": nj, "phase": 2, "clock_rate": 1}
 
 
 def actor_observation(terms: tuple[str, ...] | list[str], *, base_quat_wxyz: np.ndarray, base_ang_vel: np.ndarray,
                       command: np.ndarray, joint_pos: np.ndarray, joint_vel: np.ndarray, q_nominal: np.ndarray,
-                      last_action: np.ndarray, frame: np.ndarray | int, cycle_frames: np.ndarray | int
-                      ) -> list[np.ndarray]:
+                      last_action: np.ndarray, frame: np.ndarray | int, cycle_frames: np.ndarray | int,
+                      clock_rate: np.ndarray | float = 1.0) -> list[np.ndarray]:
     """The actor's observation blocks for ``terms`` (names of :data:`KNOWN_TERMS`), each ``(N, size)``, in order:
     what training feeds the policy and every player must feed it too.
 
@@ -51,6 +54,7 @@ def actor_observation(terms: tuple[str, ...] | list[str], *, base_quat_wxyz: np.
         last_action: ``(N, nj)`` the previous raw action.
         frame, cycle_frames: the reference frame in force and the cycle's length; the phase is observed
             as (sin, cos) of 2 pi frame / cycle_frames.
+        clock_rate: ``(N,)`` the steered clock's phase rate (multiples of the reference's; the term ``clock_rate``).
     """
     angle = 2 * np.pi * np.asarray(frame, dtype=float) / np.asarray(cycle_frames, dtype=float)
     n = len(base_quat_wxyz)
@@ -62,6 +66,7 @@ def actor_observation(terms: tuple[str, ...] | list[str], *, base_quat_wxyz: np.
         "joint_vel": lambda: joint_vel,
         "last_action": lambda: last_action,
         "phase": lambda: np.stack(np.broadcast_arrays(np.sin(angle), np.cos(angle)), axis=-1).reshape(n, 2),
+        "clock_rate": lambda: np.broadcast_to(np.asarray(clock_rate, dtype=float), (n,)).reshape(n, 1),
     }
     return [np.asarray(make[t](), dtype=float).reshape(n, -1) for t in terms]
 
@@ -102,9 +107,12 @@ class PolicyInfo:
             ``initial_state`` are those of ``target``.
         training_physics: the physics it was trained on (policies exported before it was recorded:
             Newton at 4 iterations, 5 ms).
-        clock_rate_range: under the learned clock (``policy.json``'s ``clock``), the rates its last action sets
-            (:func:`gaitref.simulation.timing.phase_rate`, with ``clock_gain``); None: the phase advances one frame
+        clock_rate_range: under the learned or steered clock (``policy.json``'s ``clock``), the rates its last
+            action sets (:func:`gaitref.simulation.timing.phase_rate` or, steered,
+            :func:`gaitref.simulation.timing.steered_rate`, with ``clock_gain``); None: the phase advances one frame
             per control step.
+        clock_kind: ``"reference"``, ``"learned"`` or ``"steered"`` (:data:`gaitref.simulation.timing.CLOCKS`).
+        clock_start_rate: the steered clock's rate at the start (training's critic chose it).
     """
 
     robot: str
@@ -127,6 +135,8 @@ class PolicyInfo:
     anchor_share: float = 1.0
     clock_rate_range: tuple[float, float] | None = None
     clock_gain: float = CLOCK_GAIN
+    clock_kind: str = "reference"
+    clock_start_rate: float = 1.0
 
     def at_command(self, command: np.ndarray) -> PolicyInfo:
         """This info with the reference cycle and initial states of ``command`` (a command-box policy's
@@ -240,7 +250,9 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         s, f = meta["reference_cycle_state"], len(cycle)
         init = {k: _array(s, k, shape, f"{where} reference_cycle_state") for k, shape in
                 (("base_height_m", (f,)), ("base_lin_vel", (f, 3)), ("base_ang_vel", (f, 3)), ("joint_vel", (f, nj)))}
-    rates, gain = _clock(meta.get("clock"), where)
+    kind, rates, gain, start = _clock(meta.get("clock"), where)
+    if ("clock_rate" in [n for n, _ in terms]) != (kind == "steered"):
+        raise PlayerError(f"{where}: the observation term 'clock_rate' goes with a steered clock, and only with it")
     physics = LEGACY_TRAINING_PHYSICS
     if "training_physics" in meta:
         try:
@@ -254,25 +266,28 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
         imitated=imitated, initial_state=init, library=lib, training_physics=physics,
         double_support=float(double_support), anchor_share=float(share) if offset == "adaptive" else 1.0,
-        clock_rate_range=rates, clock_gain=gain,
+        clock_rate_range=rates, clock_gain=gain, clock_kind=kind, clock_start_rate=start,
     )
 
 
-def _clock(clock: Any, where: str) -> tuple[tuple[float, float] | None, float]:
-    """``policy.json``'s ``clock`` (absent: the reference's) as (rate range or None, gain)."""
+def _clock(clock: Any, where: str) -> tuple[str, tuple[float, float] | None, float, float]:
+    """``policy.json``'s ``clock`` (absent: the reference's) as (kind, rate range or None, gain, start rate)."""
     if clock is None:
-        return None, CLOCK_GAIN
-    if not isinstance(clock, dict) or clock.get("kind") not in ("reference", "learned"):
-        raise PlayerError(f"{where}: 'clock' must be an object with kind 'reference' or 'learned'")
+        return "reference", None, CLOCK_GAIN, 1.0
+    if not isinstance(clock, dict) or clock.get("kind") not in CLOCKS:
+        raise PlayerError(f"{where}: 'clock' must be an object with kind {', '.join(map(repr, CLOCKS))}")
     if clock["kind"] == "reference":
-        return None, CLOCK_GAIN
+        return "reference", None, CLOCK_GAIN, 1.0
     rates, gain = clock.get("rate_range"), clock.get("gain")
     if not (isinstance(rates, list) and len(rates) == 2 and all(is_number(r) for r in rates)
             and -10 <= rates[0] <= rates[1] <= 10):
         raise PlayerError(f"{where}: clock 'rate_range' must be [lo, hi] with -10 <= lo <= hi <= 10")
     if not is_number(gain) or not 0 < gain <= 10:
         raise PlayerError(f"{where}: clock 'gain' must be a number in (0, 10]")
-    return (float(rates[0]), float(rates[1])), float(gain)
+    start = clock.get("start_rate", 1.0)
+    if not is_number(start) or not rates[0] <= start <= rates[1]:
+        raise PlayerError(f"{where}: clock 'start_rate' must be a number within its rate_range")
+    return clock["kind"], (float(rates[0]), float(rates[1])), float(gain), float(start)
 
 
 def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:

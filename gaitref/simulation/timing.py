@@ -26,12 +26,18 @@ def compared_frame(step: int | np.ndarray) -> int | np.ndarray:
 
 
 #: ``"reference"``: the phase advances one frame per control step (the paper, every preset); ``"learned"``: the
-#: policy sets the rate with one more action (:func:`phase_rate`), within :data:`CLOCK_RATE_RANGE`.
-CLOCKS = ("reference", "learned")
+#: policy sets the rate with one more action (:func:`phase_rate`), within :data:`CLOCK_RATE_RANGE`;
+#: ``"steered"``: the rate is a state the policy observes and changes with one more action (:func:`steered_rate`).
+CLOCKS = ("reference", "learned", "steered")
 #: The learned clock's rates, as multiples of the reference's (the walking criterion allows +-30 % of its rhythm).
 CLOCK_RATE_RANGE = (0.75, 1.3)
-#: Rate change per unit of the clock action (an action of 0 is the reference's rate).
+#: Rate change per unit of the learned clock's action (an action of 0 is the reference's rate).
 CLOCK_GAIN = 0.5
+#: Rate change per second per unit of the steered clock's action [1/s]: from the reference's rate to its reverse
+#: (1 to -1) in 0.8 s at an action of -1.
+STEER_GAIN = 2.5
+#: Each clock's gain when none is given.
+CLOCK_GAINS = {"learned": CLOCK_GAIN, "steered": STEER_GAIN}
 
 
 def phase_rate(clock_action: np.ndarray | float, rate_range: tuple[float, float] = CLOCK_RATE_RANGE,
@@ -39,6 +45,14 @@ def phase_rate(clock_action: np.ndarray | float, rate_range: tuple[float, float]
     """Frames the learned clock advances in one control step: ``1 + gain * clock_action`` clipped to
     ``rate_range`` (multiples of the reference's one frame per step)."""
     return np.clip(1.0 + gain * np.asarray(clock_action, dtype=float), rate_range[0], rate_range[1])
+
+
+def steered_rate(rate: np.ndarray | float, clock_action: np.ndarray | float, rate_range: tuple[float, float],
+                 gain: float, control_dt_s: float) -> np.ndarray:
+    """The steered clock's rate after one control step: ``rate + gain * control_dt_s * clock_action`` clipped to
+    ``rate_range`` (multiples of the reference's one frame per step; ``gain`` in 1/s per unit of action)."""
+    moved = np.asarray(rate, dtype=float) + gain * control_dt_s * np.asarray(clock_action, dtype=float)
+    return np.clip(moved, rate_range[0], rate_range[1])
 
 
 def _looped(frame_of: Callable[[np.ndarray], np.ndarray], phase: np.ndarray, frames: int,

@@ -32,13 +32,20 @@ from tensordict import TensorDict
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
 from gaitref.criterion import step_air_samples
-from gaitref.deploy.policy_file import KNOWN_TERMS, actor_observation, actor_term_sizes, zero_action_targets
+from gaitref.deploy.policy_file import ACTOR_TERMS, actor_observation, actor_term_sizes, zero_action_targets
 from gaitref.errors import ConfigError, GaitrefError
 from gaitref.robot import Robot
 from gaitref.rotations import quat_rotate_inverse
 from gaitref.simulation.contacts import hops_now
 from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
-from gaitref.simulation.timing import at_phase, at_phase_each, compared_frame, phase_rate, target_frame
+from gaitref.simulation.timing import (
+    at_phase,
+    at_phase_each,
+    compared_frame,
+    phase_rate,
+    steered_rate,
+    target_frame,
+)
 from rl.config import EnvConfig
 from rl.env.cadence import reference_for_target
 from rl.env.commands import CommandBox
@@ -63,9 +70,9 @@ class ObsTerm:
     fn: Callable[[MimicEnv], np.ndarray]
 
 
-#: The actor's observation (group ``policy``), in order: the policy file's terms
-#: (:func:`gaitref.deploy.policy_file.actor_observation` builds them here and in every player).
-ACTOR_TERMS: tuple[str, ...] = KNOWN_TERMS
+#: The actor's observation (group ``policy``), in order, is the policy file's ``ACTOR_TERMS`` (and ``clock_rate``
+#: under the steered clock): :func:`gaitref.deploy.policy_file.actor_observation` builds them here and in every
+#: player.
 #: The critic's privileged terms, after the actor's (group ``critic``; the actor never sees them).
 PRIVILEGED_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("base_lin_vel", lambda e: 3, lambda e: quat_rotate_inverse(e._qpos[:, 3:7], e._qvel[:, :3])),
@@ -117,8 +124,13 @@ class MimicEnv(VecEnv):
         self.rewards = cfg.rewards
         self.device = device
         self.num_envs = cfg.num_envs
-        #: the joint targets, and under the learned clock (``EnvConfig.clock``) one more: the phase rate
-        self.learned_clock = cfg.clock == "learned"
+        #: the joint targets, and under the learned or steered clock (``EnvConfig.clock``) one more: the phase rate's
+        self.learned_clock = cfg.clock in ("learned", "steered")
+        #: the steered clock's rate is a state: observed (``clock_rate``), moved by the action, drawn at resets
+        self.steered_clock = cfg.clock == "steered"
+        self.actor_terms: tuple[str, ...] = ACTOR_TERMS + (("clock_rate",) if self.steered_clock else ())
+        #: the steered clock's rate at non-random starts (the training loop moves it to its critic's choice)
+        self.clock_start_rate = float(cfg.clock_start_rate)
         self.num_actions = robot.nj + (1 if self.learned_clock else 0)
         self.dt = physics.control_dt
         self.max_episode_length = int(round(cfg.episode_s / self.dt))
@@ -132,11 +144,11 @@ class MimicEnv(VecEnv):
         self._qpos, self._qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
         self._ctrl, self._force = self.batch.bind("ctrl"), self.batch.bind("actuator_force")
         self._sensordata, self._site_xpos = self.batch.bind("sensordata"), self.batch.bind("site_xpos")
-        names = set(ACTOR_TERMS)
+        names = set(self.actor_terms)
         unknown = sorted(set(cfg.randomization.obs_noise) - names)
         if unknown:
             raise ConfigError(f"randomization obs_noise: unknown observation terms {unknown} "
-                              f"(terms: {', '.join(ACTOR_TERMS)})")
+                              f"(terms: {', '.join(self.actor_terms)})")
         self.randomizer = Randomizer(self.batch, self.model, cfg.randomization, index=self.index,
                                      timestep=physics.timestep, rng=self.rng)
         latency = cfg.randomization.latency_s[1]
@@ -217,7 +229,7 @@ class MimicEnv(VecEnv):
         self.last_quantities: R.StepQuantities | None = None
         self.last_weight = np.zeros(n)
         sizes = actor_term_sizes(robot.nj)
-        actor = tuple((t, sizes[t]) for t in ACTOR_TERMS)
+        actor = tuple((t, sizes[t]) for t in self.actor_terms)
         self.layout = ObsLayout(actor=actor, critic=actor + tuple((t.name, t.size(self)) for t in PRIVILEGED_TERMS))
         self.reset_envs(np.arange(n))
         if cfg.random_initial_episode_length:  # legged_gym's init_at_random_ep_len: spread the time-outs
@@ -249,7 +261,9 @@ class MimicEnv(VecEnv):
             self.push(*pushed)
         diverged = self._advance(targets)
         if self.learned_clock:  # the state at the step's end is compared with the phase the clock has reached
-            self.clock_rate = phase_rate(a_clock[:, 0], self.cfg.clock_rate_range)
+            self.clock_rate = (steered_rate(self.clock_rate, a_clock[:, 0], self.cfg.clock_rate_range,
+                                            self.cfg.clock_gain_value, self.dt) if self.steered_clock
+                               else phase_rate(a_clock[:, 0], self.cfg.clock_rate_range, self.cfg.clock_gain_value))
             self.clock_lead = self.clock_lead + self.clock_rate - 1.0
         s = self.quantities()
         terms = {f"{g}/{name}": v for g in R.GROUPS for name, v in R.group_terms(getattr(self.rewards, g), s).items()}
@@ -394,9 +408,10 @@ class MimicEnv(VecEnv):
             qpos[k], qvel[k] = d.qpos, d.qvel
         return qpos, qvel
 
-    def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None) -> None:
+    def reset_envs(self, ids: np.ndarray, phases: np.ndarray | None = None, rates: np.ndarray | None = None) -> None:
         """Reference state initialisation at random phases of the steady cycle (or at ``phases``); with a
-        command box, a new command first (unless commands are held)."""
+        command box, a new command first (unless commands are held). Under the steered clock, at ``rates`` (or,
+        with ``clock_random_start``, rates drawn from ``clock_rate_range``; else :attr:`clock_start_rate`)."""
         j = self.rng.integers(0, self.fpc, size=len(ids)) if phases is None else np.asarray(phases) % self.fpc
         self.randomizer.resample(ids)
         if self.box is None:
@@ -417,6 +432,17 @@ class MimicEnv(VecEnv):
         self.ep_len[ids] = 0
         self.ep_offset[ids] = 0
         self.clock_lead[ids] = 0.0
+        if self.steered_clock:  # the reference played at the start rate: its velocities scale with the rate
+            lo, hi = self.cfg.clock_rate_range
+            if rates is not None:
+                rate = np.broadcast_to(np.asarray(rates, dtype=float), (len(ids),)).copy()
+            elif self.cfg.clock_random_start:
+                rate = self.rng.uniform(lo, hi, size=len(ids))
+            else:
+                rate = np.full(len(ids), self.clock_start_rate)
+            self.clock_rate[ids] = rate
+            self._qvel[ids] *= rate[:, None]
+            qd0 = qd0 * rate[:, None]
         a = (q_ref - self.action_offset()[ids]) / self.cfg.action_scale
         self.last_action[ids] = a
         self.action[ids] = a
@@ -560,14 +586,14 @@ class MimicEnv(VecEnv):
 
     def _observe(self) -> TensorDict:
         blocks = actor_observation(
-            ACTOR_TERMS, base_quat_wxyz=self._qpos[:, 3:7], base_ang_vel=self._qvel[:, 3:6],
+            self.actor_terms, base_quat_wxyz=self._qpos[:, 3:7], base_ang_vel=self._qvel[:, 3:6],
             command=self.env_commands(), joint_pos=self._qpos[:, self.index.qpos],
             joint_vel=self._qvel[:, self.index.dof], q_nominal=self.q_nominal, last_action=self.last_action,
-            frame=self.phase(), cycle_frames=self.fpc)
+            frame=self.phase(), cycle_frames=self.fpc, clock_rate=self.clock_rate)
         privileged = [t.fn(self) for t in PRIVILEGED_TERMS]
         critic = np.concatenate([*blocks, *privileged], axis=1)  # the critic sees the clean values
         noisy = []
-        for t, b in zip(ACTOR_TERMS, blocks, strict=True):
+        for t, b in zip(self.actor_terms, blocks, strict=True):
             noise = self.randomizer.observation_noise(t, b.shape)
             noisy.append(b if noise is None else b + noise)
         actor = np.concatenate(noisy, axis=1)

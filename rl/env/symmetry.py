@@ -79,6 +79,7 @@ class Mirror:
             "command": (np.arange(3), np.array([1.0, -1.0, -1.0])),
             "joint_pos": (perm, sign), "joint_vel": (perm, sign), "last_action": (perm, sign),
             "phase": (np.arange(2), np.array([-1.0, -1.0])),  # half a cycle later
+            "clock_rate": (np.arange(1), np.ones(1)),  # the steered clock's rate: the same on either side
             "base_lin_vel": (np.arange(3), np.array([1.0, -1.0, 1.0])),
             "base_height": (np.arange(1), np.ones(1)),
             "reference_joint_pos": (im_perm, im_sign),

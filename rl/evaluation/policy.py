@@ -34,6 +34,18 @@ def check_seconds(seconds: float) -> float:
     return float(seconds)
 
 
+def load_runner(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | None = None) -> Any:
+    """rsl-rl's runner for ``env`` with ``run``'s newest usable checkpoint (or ``checkpoint``) loaded with
+    ``weights_only=True``, in eval mode (its ``alg.critic`` too)."""
+    runner = make_runner(env, cfg)
+    if checkpoint is None:
+        restore_latest(Path(run), runner.alg)
+    else:
+        load_checkpoint(Path(checkpoint), runner.alg)
+    runner.alg.eval_mode()
+    return runner
+
+
 def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | None = None
                 ) -> Callable[[Any], torch.Tensor]:
     """The deterministic actor of ``run``'s newest usable checkpoint (or of ``checkpoint``), loaded with
@@ -42,13 +54,7 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
     The checkpoint (not the exported TorchScript ``policy.pt``) is read so that evaluation never
     runs code from a file and also works on an interrupted run.
     """
-
-    runner = make_runner(env, cfg)
-    if checkpoint is None:
-        restore_latest(Path(run), runner.alg)
-    else:
-        load_checkpoint(Path(checkpoint), runner.alg)
-    actor = runner.alg.get_policy()
+    actor = load_runner(run, env, cfg, checkpoint).alg.get_policy()
     actor.eval()
     return actor
 
@@ -56,9 +62,10 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
 def evaluation_env_config(env: EnvConfig, envs: int, seconds: float,
                           randomization: RandomizationConfig | None = None) -> EnvConfig:
     """A run's environment settings for a deterministic evaluation: ``envs`` robots, episodes longer than
-    ``seconds``, no random initial episode length, and ``randomization`` (default none: nominal physics)."""
+    ``seconds``, no random initial episode length, a steered clock starting at the reference's rate, and
+    ``randomization`` (default none: nominal physics)."""
     return replace(env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                   randomization=randomization or RandomizationConfig())
+                   clock_random_start=False, randomization=randomization or RandomizationConfig())
 
 
 def evaluation_env(robot: Robot, source: Any, run: Path, envs: int, seconds: float, checkpoint: Path | None = None,

@@ -56,7 +56,7 @@ class PolicyUnderTest:
         from rl.runs.folder import run_physics
 
         c = replace(self.cfg.env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
-                    randomization=rnd)
+                    clock_random_start=False, randomization=rnd)
         return MimicEnv(self.robot, self.ref, c, seed=self.cfg.seed, physics=run_physics(self.saved))
 
     def evaluate(self, rnd: RandomizationConfig, *, envs: int = 16, seconds: float = 6.0, seed: int = 0,

@@ -18,7 +18,6 @@ import torch
 from gaitref.authoring.library import GaitLibrary
 from gaitref.authoring.reference import Reference
 from gaitref.robot import Robot
-from gaitref.simulation.timing import CLOCK_GAIN
 from rl.config import TrainConfig
 from rl.env.mimic import MimicEnv
 from rl.runs.folder import load_run_config, restore_latest, run_physics
@@ -51,9 +50,16 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         "imitated_joints": [int(i) for i in env.imitated],
     }
     if cfg.env.clock == "learned":  # the network's last output sets the phase rate
-        meta["clock"] = {"kind": "learned", "rate_range": list(cfg.env.clock_rate_range), "gain": CLOCK_GAIN,
+        meta["clock"] = {"kind": "learned", "rate_range": list(cfg.env.clock_rate_range),
+                         "gain": cfg.env.clock_gain_value,
                          "rule": "i += clip(1 + gain * actions[nj], rate_range) frames per control step, "
                                  "modulo reference_cycle_frames"}
+    elif cfg.env.clock == "steered":  # the network's last output moves the phase rate, a state it observes
+        meta["clock"] = {"kind": "steered", "rate_range": list(cfg.env.clock_rate_range),
+                         "gain": cfg.env.clock_gain_value, "start_rate": float(env.clock_start_rate),
+                         "rule": "rate = clip(rate + gain * control_dt * actions[nj], rate_range), starting at "
+                                 "start_rate (the rate training's critic valued most) and observed as the term "
+                                 "clock_rate; i += rate frames per control step, modulo reference_cycle_frames"}
     if cfg.env.action_offset == "adaptive":  # where Eq. 6 has moved the anchor (rl.env.anchor)
         meta["anchor_share"] = float(env.anchor_share)
     if env.library is not None:  # the offsets depend on the command: the controller needs the library

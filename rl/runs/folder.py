@@ -58,6 +58,9 @@ ANCHOR_COLUMNS = ("imitation_encouraged", "imitation_discouraged", "anchor_share
 #: Column of the learned clock (``EnvConfig.clock = "learned"``): the mean phase rate the policy set over the
 #: iteration's steps, as a multiple of the reference's.
 CLOCK_COLUMNS = ("clock_rate",)
+#: Column of the steered clock: where the evaluation (and the exported policy) started it, the critic's choice
+#: (:func:`rl.env.clock_start.critic_start_rate`), in the rows of evaluated iterations.
+STEERED_COLUMNS = ("clock_start_rate",)
 
 
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
@@ -68,7 +71,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
     curriculum = CURRICULUM_COLUMNS if cfg.env.target_curriculum else ()
     anchor = ANCHOR_COLUMNS if cfg.env.action_offset == "adaptive" else ()
-    clock = CLOCK_COLUMNS if cfg.env.clock == "learned" else ()
+    clock = CLOCK_COLUMNS if cfg.env.clock in ("learned", "steered") else ()
+    clock += STEERED_COLUMNS if cfg.env.clock == "steered" else ()
     return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + terms
 
 
@@ -173,26 +177,35 @@ def load_run_config(run: Path) -> dict[str, Any]:
     if isinstance(env, dict) and env.get("action_offset") == "adaptive":
         # the adaptive anchor moved in training (rl.env.anchor): a trained policy's anchor is its newest share
         env["anchor_share"] = trained_anchor_share(run / "progress.csv", float(env.get("anchor_share", 1.0)))
+    if isinstance(env, dict) and env.get("clock") == "steered":
+        # the steered clock's start moved in training (rl.env.clock_start): evaluations start at its newest choice
+        lo, hi = env.get("clock_rate_range") or (-3.0, 3.0)
+        env["clock_start_rate"] = trained_value(run / "progress.csv", "clock_start_rate",
+                                                float(env.get("clock_start_rate", 1.0)), float(lo), float(hi))
     return d
 
 
 def trained_anchor_share(progress_csv: Path, default: float) -> float:
     """The adaptive anchor's reference share after the newest iteration in ``progress_csv`` (``default`` when it
     has none)."""
-    share = default
+    return trained_value(progress_csv, "anchor_share", default, 0.0, 1.0)
+
+
+def trained_value(progress_csv: Path, column: str, default: float, lo: float, hi: float) -> float:
+    """The newest value in [lo, hi] of ``column`` in ``progress_csv`` (``default`` when it has none)."""
+    value = default
     try:
         with progress_csv.open(newline="") as f:
             for row in csv.DictReader(f):
-                value = row.get("anchor_share") or ""
                 try:
-                    number = float(value)
+                    number = float(row.get(column) or "")
                 except ValueError:
                     continue
-                if 0.0 <= number <= 1.0:
-                    share = number
+                if lo <= number <= hi:
+                    value = number
     except (OSError, UnicodeDecodeError, csv.Error):
         return default
-    return share
+    return value
 
 
 def truncate_progress(path: Path, last_iteration: int, fieldnames: tuple[str, ...]) -> dict[str, str] | None:

@@ -36,6 +36,7 @@ from gaitref.errors import Interrupted, TrainingError
 from gaitref.robot import Robot
 from rl.config import TrainConfig
 from rl.env.anchor import AnchorFade
+from rl.env.clock_start import critic_start_rate
 from rl.env.curriculum import TargetCurriculum
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
@@ -127,7 +128,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         physics = run_physics(load_run_config(run))
     env = MimicEnv(robot, ref, cfg.env, seed=cfg.seed, physics=physics)
     eval_env = MimicEnv(robot, ref, replace(cfg.env, num_envs=cfg.eval_envs, episode_s=cfg.eval_seconds + 1.0,
-                                            random_initial_episode_length=False,
+                                            random_initial_episode_length=False, clock_random_start=False,
                                             randomization=RandomizationConfig()),  # nominal physics
                         seed=cfg.seed + 1,
                         physics=env.physics)
@@ -243,6 +244,15 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     t_start = time.perf_counter() - stop.prior_wall_s
     actor = alg.get_policy()
 
+    def choose_clock_start() -> float:
+        """The steered clock's start for evaluations and the policy: the rate the critic values most."""
+        alg.eval_mode()
+        try:
+            eval_env.clock_start_rate = critic_start_rate(eval_env, alg.critic)
+        finally:
+            alg.train_mode()
+        return eval_env.clock_start_rate
+
     def evaluate(seed: int, confirmation: bool = False) -> WalkReport:
         alg.eval_mode()
         try:
@@ -340,6 +350,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                            anchor_share=share)
             final = it == total - 1 or stop.out_of_time(row["wall_s"])
             if (it + 1) % cfg.eval_interval == 0 or final:
+                if env.steered_clock:  # evaluations start where the critic expects the most
+                    row["clock_start_rate"] = choose_clock_start()
                 rep = evaluate(cfg.seed + it)
                 if not rep.walks:
                     stop.streak = 0
@@ -405,6 +417,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         save_checkpoint(state, done_it, run)
     if fade is not None:
         meta = {**meta, "anchor_share": float(env.anchor_share)}
+    if env.steered_clock:  # the players start the clock where the evaluations did
+        meta = {**meta, "clock": {**meta["clock"], "start_rate": choose_clock_start()}}
     export_policy(runner, run, meta)
     return run
 
