@@ -1,6 +1,6 @@
-"""This folder's tables from its committed files.
+"""A results folder's tables from its committed files (this folder's, or FOLDER's: the same files).
 
-    python docs/results/2026-12-21-clock/table.py
+    python docs/results/2026-12-21-clock/table.py [FOLDER]
 
 Table 1, one row per run (``<name>_progress.csv`` and ``<name>_walking.json``): the evaluated vx at the last
 evaluation at or before 2.5, 3.0 and 3.4 M samples (runs are compared at equal samples: their throughput
@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import csv
 import json
+import sys
 from pathlib import Path
 
-HERE = Path(__file__).parent
+HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
 AT_SAMPLES = (2.5e6, 3.0e6, 3.4e6)
 
 
@@ -35,12 +36,12 @@ def main() -> None:
         with open(HERE / f"{name}_progress.csv") as f:
             rows = list(csv.DictReader(f))
         last = json.loads(walking.read_text())["last_evaluation"]
-        if "_clock" not in name:
-            rate = "reference clock"
-        elif rows[0].get("clock_rate"):
+        if rows[0].get("clock_rate"):
             rate = f"{sum(float(r['clock_rate']) for r in rows[-10:]) / len(rows[-10:]):.3f}"
-        else:
+        elif "_clock" in name:
             rate = "not logged"  # run before the column existed
+        else:
+            rate = "reference clock"
         fails = "walks" if last["walks"] else ", ".join(c.split(":")[0].split(" ")[0] for c in last["failed_checks"])
         print(f"| {name} | {' / '.join(_vx_at(rows, s) for s in AT_SAMPLES)} | {last['wall_s']:.0f} s, "
               f"{last['samples'] / 1e6:.2f} M | {last['achieved'][0]:+.3f}, {last['achieved'][2]:+.3f} | {fails} | "
