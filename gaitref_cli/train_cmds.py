@@ -170,7 +170,8 @@ def train(
                                       "imitation terms and the phase it observes follow: gaitref/simulation/"
                                       "timing.py) or 'steered' (the rate is a state the policy observes and moves "
                                       "with that action; training episodes start at rates drawn from --clock-rates, "
-                                      "evaluations and players at 1). Default: the preset's.")
+                                      "evaluations and players where the critic expects the most: "
+                                      "rl/env/clock_start.py). Default: the preset's.")
     ] = None,
     clock_rates: Annotated[
         str | None, typer.Option(help="With --clock learned or steered: the lowest and highest phase rate as "

@@ -104,13 +104,13 @@ class EnvConfig:
         target_curriculum_max_falls: with ``target_curriculum``: the command advances only while at most this
             share of the finished episodes of the latest iteration that had any ended in a fall; 1 (default): always.
         clock: how the reference's phase advances (:data:`gaitref.simulation.timing.CLOCKS`): ``"reference"`` (one
-            frame per control step: the reference's rhythm, the paper) or ``"learned"`` (the policy sets the rate
+            frame per control step: the reference's rhythm, the paper), ``"learned"`` (the policy sets the rate
             with one more action, :func:`gaitref.simulation.timing.phase_rate`, within ``clock_rate_range``; the
-            anchor, the imitation terms and the phase observation follow its phase).
-        clock_rate_range: with ``clock = "learned"``: the lowest and highest rate, as multiples of the reference's
-            (a negative lowest rate lets the policy play the reference backwards in time).
-            With ``clock = "steered"`` the rate is a state: the policy observes it (the actor term ``clock_rate``)
-            and its last action moves it (:func:`gaitref.simulation.timing.steered_rate`).
+            anchor, the imitation terms and the phase observation follow its phase) or ``"steered"`` (the rate is a
+            state: the policy observes it, the actor term ``clock_rate``, and its last action moves it,
+            :func:`gaitref.simulation.timing.steered_rate`).
+        clock_rate_range: with a learned or steered clock: the lowest and highest rate, as multiples of the
+            reference's (a negative lowest rate lets the policy play the reference backwards in time).
         clock_gain: the rate one unit of the clock's action adds: under ``"learned"`` rate = 1 + gain * action
             (clipped to ``clock_rate_range``; default 0.5), under ``"steered"`` per second (default 2.5 /s); in
             (0, 10], None: the clock's default (:data:`gaitref.simulation.timing.CLOCK_GAINS`). A wide range wants

@@ -10,7 +10,7 @@ import numpy as np
 
 from gaitref.deploy.policy_file import PolicyInfo, actor_observation, zero_action_targets
 from gaitref.errors import PlayerError
-from gaitref.simulation.timing import at_phase, phase_rate, steered_rate
+from gaitref.simulation.timing import at_phase, next_clock_rate
 
 
 @dataclass
@@ -128,10 +128,7 @@ class PolicyController:
         if info.clock_rate_range is None:
             self.frame = (self.frame + 1) % frames
             return targets
-        if info.clock_kind == "steered":
-            self.clock_rate = float(steered_rate(self.clock_rate, a_clock[0], info.clock_rate_range, info.clock_gain,
-                                                 info.control_dt))
-        else:
-            self.clock_rate = float(phase_rate(a_clock[0], info.clock_rate_range, info.clock_gain))
+        self.clock_rate = float(next_clock_rate(info.clock_kind, self.clock_rate, a_clock[0], info.clock_rate_range,
+                                                info.clock_gain, info.control_dt))
         self.frame = float(np.mod(self.frame + self.clock_rate, frames))
         return targets

@@ -55,6 +55,16 @@ def steered_rate(rate: np.ndarray | float, clock_action: np.ndarray | float, rat
     return np.clip(moved, rate_range[0], rate_range[1])
 
 
+def next_clock_rate(kind: str, rate: np.ndarray | float, clock_action: np.ndarray | float,
+                    rate_range: tuple[float, float], gain: float, control_dt_s: float) -> np.ndarray:
+    """The rate of a ``"learned"`` (:func:`phase_rate`: set by the action) or ``"steered"`` clock
+    (:func:`steered_rate`: moved from ``rate`` by the action) after one control step: training's and the
+    controller's one rule."""
+    if kind == "steered":
+        return steered_rate(rate, clock_action, rate_range, gain, control_dt_s)
+    return phase_rate(clock_action, rate_range, gain)
+
+
 def _looped(frame_of: Callable[[np.ndarray], np.ndarray], phase: np.ndarray, frames: int,
             value_dims: int) -> np.ndarray:
     """``frame_of(whole frames)`` at ``phase`` (N,) of a cycle of ``frames`` frames whose values have ``value_dims``

@@ -2,9 +2,9 @@
 
 Under ``EnvConfig.clock = "steered"`` training episodes start at rates drawn from the whole
 ``clock_rate_range``, so that the policy meets the reference played at every rate, backwards in time too.
-A policy then often has more than one gait it keeps, each with its own basin of start rates: on MOS task 2.3
-(a backward reference, a forward target) the starts below about +0.35 settle at -0.6 and walk forward, those
-above at +0.6 and walk backwards like the reference (``docs/results/2026-12-21-steered/``). An evaluation or a
+A policy may then keep more than one gait, each with its own basin of start rates: on MOS task 2.3 (a backward
+reference, a forward target; seed 1, ``docs/results/2026-12-21-steered/``) the starts below about -0.5 settle at
+-1.06 and walk forward, those above at +0.87 and walk backwards like the reference. An evaluation or a
 robot must start somewhere; starting at the reference's rate, 1, would judge only the basin that the
 reference's own direction falls in. :func:`critic_start_rate` lets training choose instead: the rate whose
 start states (the reference's state at a few phases, its velocities scaled by the rate, as at training's

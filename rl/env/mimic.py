@@ -42,8 +42,7 @@ from gaitref.simulation.timing import (
     at_phase,
     at_phase_each,
     compared_frame,
-    phase_rate,
-    steered_rate,
+    next_clock_rate,
     target_frame,
 )
 from rl.config import EnvConfig
@@ -261,9 +260,8 @@ class MimicEnv(VecEnv):
             self.push(*pushed)
         diverged = self._advance(targets)
         if self.learned_clock:  # the state at the step's end is compared with the phase the clock has reached
-            self.clock_rate = (steered_rate(self.clock_rate, a_clock[:, 0], self.cfg.clock_rate_range,
-                                            self.cfg.clock_gain_value, self.dt) if self.steered_clock
-                               else phase_rate(a_clock[:, 0], self.cfg.clock_rate_range, self.cfg.clock_gain_value))
+            self.clock_rate = next_clock_rate(self.cfg.clock, self.clock_rate, a_clock[:, 0], self.cfg.clock_rate_range,
+                                              self.cfg.clock_gain_value, self.dt)
             self.clock_lead = self.clock_lead + self.clock_rate - 1.0
         s = self.quantities()
         terms = {f"{g}/{name}": v for g in R.GROUPS for name, v in R.group_terms(getattr(self.rewards, g), s).items()}

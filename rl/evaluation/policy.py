@@ -62,8 +62,9 @@ def load_policy(run: Path, env: MimicEnv, cfg: TrainConfig, checkpoint: Path | N
 def evaluation_env_config(env: EnvConfig, envs: int, seconds: float,
                           randomization: RandomizationConfig | None = None) -> EnvConfig:
     """A run's environment settings for a deterministic evaluation: ``envs`` robots, episodes longer than
-    ``seconds``, no random initial episode length, a steered clock starting at the reference's rate, and
-    ``randomization`` (default none: nominal physics)."""
+    ``seconds``, no random initial episode length, a steered clock starting at ``clock_start_rate`` (a trained
+    run's: its critic's choice, :func:`rl.runs.folder.load_run_config`), and ``randomization`` (default none:
+    nominal physics)."""
     return replace(env, num_envs=envs, episode_s=seconds + 1.0, random_initial_episode_length=False,
                    clock_random_start=False, randomization=randomization or RandomizationConfig())
 

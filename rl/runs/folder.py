@@ -25,6 +25,7 @@ from typing import Any
 from gaitref.atomic import atomic_output, write_text_atomic
 from gaitref.errors import GaitrefError, TrainingError
 from gaitref.simulation.scene import PhysicsConfig
+from gaitref.simulation.timing import CLOCK_RATE_RANGE
 from rl.config import TrainConfig
 
 COLUMNS = (
@@ -55,8 +56,8 @@ CURRICULUM_COLUMNS = ("curriculum_progress", "command_vx", "command_vy", "comman
 ANCHOR_COLUMNS = ("imitation_encouraged", "imitation_discouraged", "anchor_share")
 
 
-#: Column of the learned clock (``EnvConfig.clock = "learned"``): the mean phase rate the policy set over the
-#: iteration's steps, as a multiple of the reference's.
+#: Column of the learned and steered clocks (``EnvConfig.clock``): the mean phase rate over the iteration's
+#: steps, as a multiple of the reference's.
 CLOCK_COLUMNS = ("clock_rate",)
 #: Column of the steered clock: where the evaluation (and the exported policy) started it, the critic's choice
 #: (:func:`rl.env.clock_start.critic_start_rate`), in the rows of evaluated iterations.
@@ -179,7 +180,7 @@ def load_run_config(run: Path) -> dict[str, Any]:
         env["anchor_share"] = trained_anchor_share(run / "progress.csv", float(env.get("anchor_share", 1.0)))
     if isinstance(env, dict) and env.get("clock") == "steered":
         # the steered clock's start moved in training (rl.env.clock_start): evaluations start at its newest choice
-        lo, hi = env.get("clock_rate_range") or (-3.0, 3.0)
+        lo, hi = env.get("clock_rate_range") or CLOCK_RATE_RANGE
         env["clock_start_rate"] = trained_value(run / "progress.csv", "clock_start_rate",
                                                 float(env.get("clock_start_rate", 1.0)), float(lo), float(hi))
     return d
