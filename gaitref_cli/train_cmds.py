@@ -185,6 +185,12 @@ def train(
                                         "GAIN per second (default 2.5); clipped to --clock-rates. A wide range "
                                         "wants a larger gain.")
     ] = None,
+    clock_starts: Annotated[
+        str | None, typer.Option(help="With --clock steered: where training episodes start the clock: 'range' "
+                                      "(anywhere in --clock-rates) or 'toward' (in its part whose played reference "
+                                      "moves along the command: rates <= 0 for a reference walking against it, "
+                                      "i.e. played backwards in time). Default: range.")
+    ] = None,
     target_curriculum: Annotated[
         bool | None, typer.Option("--target-curriculum/--no-target-curriculum",
                                   help="Command the training robots a velocity moving from the reference's to the "
@@ -251,7 +257,7 @@ def train(
             clock=clock,
             clock_rate_range=(_parse_pair(clock_rates, "--clock-rates must be LO,HI, two numbers")
                               if clock_rates is not None else None),
-            clock_gain=clock_gain,
+            clock_gain=clock_gain, clock_starts=clock_starts,
             target_curriculum=target_curriculum, target_curriculum_lead=curriculum_lead,
             target_curriculum_max_falls=curriculum_max_falls,
             randomization=_read_randomization(randomization) if randomization is not None else None,

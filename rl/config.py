@@ -13,7 +13,7 @@ from typing import Any
 from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
-from gaitref.simulation.timing import CLOCK_GAINS, CLOCK_RATE_RANGE, CLOCKS
+from gaitref.simulation.timing import CLOCK_GAINS, CLOCK_RATE_RANGE, CLOCK_STARTS, CLOCKS
 from gaitref.validate import is_number, number_problem
 from rl.env.anchor import DEFAULT_FADE_SAMPLES
 from rl.env.cadence import CADENCES
@@ -119,6 +119,10 @@ class EnvConfig:
             ``clock_rate_range`` (the reference's joint and base velocities scaled by it), so that training sees
             the reference played at every rate, backwards too; False (evaluations, players): at
             ``clock_start_rate``.
+        clock_starts: with ``clock_random_start``: where the drawn rates lie
+            (:data:`gaitref.simulation.timing.CLOCK_STARTS`): ``"range"`` (anywhere in ``clock_rate_range``) or
+            ``"toward"`` (in its part whose played reference moves along the command: rates >= 0 for a reference
+            walking the command's way, <= 0 for one walking against it, :func:`gaitref.simulation.timing.start_rates`).
         clock_start_rate: with ``clock = "steered"``: the rate episodes start at when not drawn at random, within
             ``clock_rate_range``; 1 (the reference's) before training. Training sets it to the start its critic
             values most (:func:`rl.env.clock_start.critic_start_rate`, logged as ``clock_start_rate``): the
@@ -150,6 +154,7 @@ class EnvConfig:
     clock_rate_range: tuple[float, float] = CLOCK_RATE_RANGE
     clock_gain: float | None = None
     clock_random_start: bool = True
+    clock_starts: str = "range"
     clock_start_rate: float = 1.0
 
     @property
@@ -173,6 +178,8 @@ class EnvConfig:
             _raise_first(number_problem("clock_gain", self.clock_gain, 0.0, 10.0, lo_open=True))
         if not isinstance(self.clock_random_start, bool):
             raise ConfigError("clock_random_start must be true or false")
+        if self.clock_starts not in CLOCK_STARTS:
+            raise ConfigError(f"clock_starts must be one of {', '.join(CLOCK_STARTS)} (got {self.clock_starts!r})")
         _raise_first(number_problem("clock_start_rate", self.clock_start_rate, r[0], r[1],
                                     why="within clock_rate_range"))
         target = self.target

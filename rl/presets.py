@@ -122,6 +122,7 @@ class TrainOptions:
     clock: str | None = None
     clock_rate_range: tuple[float, float] | None = None
     clock_gain: float | None = None
+    clock_starts: str | None = None
     target_curriculum: bool | None = None
     target_curriculum_lead: float | None = None
     target_curriculum_max_falls: float | None = None
@@ -136,7 +137,7 @@ class TrainOptions:
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
 _ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "action_offset", "clock",
-                "clock_rate_range", "clock_gain", "target_curriculum", "target_curriculum_lead",
+                "clock_rate_range", "clock_gain", "clock_starts", "target_curriculum", "target_curriculum_lead",
                 "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")

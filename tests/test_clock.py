@@ -16,7 +16,15 @@ import torch
 from gaitref.authoring import reference
 from gaitref.authoring.gait import GaitParams
 from gaitref.errors import ConfigError, PlayerError
-from gaitref.simulation.timing import CLOCK_RATE_RANGE, STEER_GAIN, at_phase, at_phase_each, phase_rate, steered_rate
+from gaitref.simulation.timing import (
+    CLOCK_RATE_RANGE,
+    STEER_GAIN,
+    at_phase,
+    at_phase_each,
+    phase_rate,
+    start_rates,
+    steered_rate,
+)
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.env.mimic import MimicEnv
 
@@ -46,7 +54,7 @@ def test_the_rate_is_the_references_at_zero_and_stays_in_its_range():
 
 @pytest.mark.parametrize("bad", [{"clock": "fast"}, {"clock_rate_range": (1.2, 1.5)}, {"clock_rate_range": (0.5,)},
                                  {"clock_rate_range": (-3.5, 1.0)}, {"clock_gain": 0.0}, {"clock_gain": 10.5},
-                                 {"clock_gain": float("nan")}])
+                                 {"clock_gain": float("nan")}, {"clock_starts": "ahead"}])
 def test_bad_clock_settings_are_refused(bad):
     with pytest.raises(ConfigError, match="clock"):
         EnvConfig(**bad)
@@ -122,6 +130,35 @@ def test_the_steered_clock_is_a_state_drawn_at_resets_observed_and_moved_by_the_
     np.testing.assert_allclose(fixed.clock_rate, 1.0)  # evaluations and players start at the reference's rate
 
 
+def test_toward_starts_lie_on_the_side_of_the_range_whose_played_reference_moves_along_the_command():
+    rng = np.random.default_rng(0)
+    along = np.repeat([1.0, -1.0, 0.0], 400)
+    r = start_rates(rng, 1200, (-1.3, 1.5), along)
+    fwd, back, free = r[:400], r[400:800], r[800:]
+    assert fwd.min() >= 0.0 and fwd.max() <= 1.5 and back.min() >= -1.3 and back.max() <= 0.0
+    assert free.min() < -0.5 and free.max() > 0.5  # no preference: the whole range
+    assert abs(back.mean() + 0.65) < 0.1 and abs(fwd.mean() - 0.75) < 0.1  # uniform on each side
+    only_forward = start_rates(rng, 200, (0.75, 1.3), -np.ones(200))  # nothing reverses: the whole range
+    assert only_forward.min() >= 0.75 and only_forward.max() <= 1.3
+    # "range" draws are the same stream as before the rule existed
+    np.testing.assert_array_equal(start_rates(np.random.default_rng(5), 7, (-1.3, 1.3)),
+                                  np.random.default_rng(5).uniform(-1.3, 1.3, size=7))
+
+
+def test_an_env_starts_a_backward_reference_played_backwards_for_a_forward_target(mos):
+    back = reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vx=-0.4, cycles=3))
+    cfg = EnvConfig(num_envs=32, threads=1, action_offset="reference", clock="steered", clock_rate_range=(-1.3, 1.3),
+                    target=(0.6, 0.0, 0.0), clock_starts="toward")
+    env = MimicEnv(mos, back, cfg, seed=0)
+    assert np.all(env.reference_along_command(np.arange(32)) < 0)
+    assert env.clock_rate.max() <= 0.0 and env.clock_rate.min() < -0.5
+    j = np.arange(32) % env.fpc
+    env.reset_envs(np.arange(32), phases=j)  # the start state moves forward: the reverse of the reference's
+    assert np.all(env._qvel[:, 0] * env._init_qvel[j, 0] <= 0) and env._qvel[:, 0].mean() > 0.1
+    ahead = MimicEnv(mos, back, replace(cfg, target=(-0.3, 0.0, 0.0)), seed=0)
+    assert ahead.clock_rate.min() >= 0.0
+
+
 def test_the_critic_chooses_the_steered_clocks_start(mos, ref):
     """critic_start_rate returns the candidate rate whose start states the critic values most, the rate observed
     in them being the candidate's."""
@@ -141,6 +178,15 @@ def test_the_critic_chooses_the_steered_clocks_start(mos, ref):
     np.testing.assert_allclose(seen[0], grid, atol=1e-6)
     with pytest.raises(ConfigError, match="clock_start_rate"):
         EnvConfig(clock="steered", clock_rate_range=(0.75, 1.3), clock_start_rate=-1.0)
+    # starts "toward" the command: the candidates are only the rates training starts at
+    toward = MimicEnv(mos, ref, replace(env.cfg, clock_starts="toward", target=(0.6, 0.0, 0.0)), seed=0)
+    seen.clear()
+    assert critic_start_rate(toward, critic) == pytest.approx(np.linspace(0.0, 1.3, 16)[3])  # 0.26, nearest 0.3
+    assert min(seen[0]) == pytest.approx(0.0) and max(seen[0]) == pytest.approx(1.3)
+    against = MimicEnv(mos, ref, replace(toward.cfg, target=(-0.3, 0.0, 0.0)), seed=0)
+    seen.clear()
+    assert critic_start_rate(against, critic) == pytest.approx(0.0)  # the best of -1.3..0 for a critic peaked at 0.3
+    assert min(seen[0]) == pytest.approx(-1.3) and max(seen[0]) == pytest.approx(0.0)
 
 
 @pytest.mark.parametrize("clock, gain", [("learned", 0.8), ("steered", 2.0)])

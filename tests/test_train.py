@@ -87,6 +87,7 @@ def test_existing_run_folder_is_not_overwritten(tmp_path, ref_file, cli):
      "--curriculum-max-falls (target_curriculum_max_falls) must be <= 1"),
     (["--epochs", "0"], "--epochs (num_learning_epochs) must be"),
     (["--mini-batches", "0"], "--mini-batches (num_mini_batches) must be"),
+    (["--clock", "steered", "--clock-starts", "ahead"], "clock_starts must be one of range, toward"),
 ])
 def test_bad_training_options_are_one_line_errors(tmp_path, ref_file, cli, argv, match):
     """Bad --target, --weights, counts: exit 2 with one line."""

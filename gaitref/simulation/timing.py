@@ -38,6 +38,9 @@ CLOCK_GAIN = 0.5
 STEER_GAIN = 2.5
 #: Each clock's gain when none is given.
 CLOCK_GAINS = {"learned": CLOCK_GAIN, "steered": STEER_GAIN}
+#: Where the steered clock's training episodes start (:func:`start_rates`): ``"range"``, anywhere in the rate
+#: range; ``"toward"``, on the side of it whose played reference moves along the command.
+CLOCK_STARTS = ("range", "toward")
 
 
 def phase_rate(clock_action: np.ndarray | float, rate_range: tuple[float, float] = CLOCK_RATE_RANGE,
@@ -63,6 +66,28 @@ def next_clock_rate(kind: str, rate: np.ndarray | float, clock_action: np.ndarra
     if kind == "steered":
         return steered_rate(rate, clock_action, rate_range, gain, control_dt_s)
     return phase_rate(clock_action, rate_range, gain)
+
+
+def start_bounds(rate_range: tuple[float, float], along: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest and highest start rate of the steered clock where the reference's planar velocity dotted with
+    the command is ``along`` [m^2/s^2] (``(N,)`` or a number): positive, the range's part at rates >= 0 (the
+    reference played forwards); negative, its part at rates <= 0 (played backwards in time: a backward walk
+    becomes a forward one), or the whole range if it has no negative rates; 0, the whole range."""
+    lo, hi = rate_range
+    along = np.asarray(along, dtype=float)
+    low = np.where(along > 0.0, max(lo, 0.0), lo)
+    high = np.where((along < 0.0) & (lo < 0.0), min(hi, 0.0), hi)
+    return low, high
+
+
+def start_rates(rng: np.random.Generator, n: int, rate_range: tuple[float, float],
+                along: np.ndarray | None = None) -> np.ndarray:
+    """``n`` start rates of the steered clock, one per episode, drawn uniformly: from ``rate_range`` (``along``
+    None), or from :func:`start_bounds` of each episode's ``along`` ``(n,)`` (the starts "toward" the command)."""
+    if along is None:
+        return rng.uniform(rate_range[0], rate_range[1], size=n)
+    low, high = start_bounds(rate_range, np.broadcast_to(np.asarray(along, dtype=float), (n,)))
+    return rng.uniform(low, high, size=n)
 
 
 def _looped(frame_of: Callable[[np.ndarray], np.ndarray], phase: np.ndarray, frames: int,

@@ -43,6 +43,7 @@ from gaitref.simulation.timing import (
     at_phase_each,
     compared_frame,
     next_clock_rate,
+    start_rates,
     target_frame,
 )
 from rl.config import EnvConfig
@@ -123,14 +124,14 @@ class MimicEnv(VecEnv):
         self.rewards = cfg.rewards
         self.device = device
         self.num_envs = cfg.num_envs
-        #: the joint targets, and under the learned or steered clock (``EnvConfig.clock``) one more: the phase rate's
-        self.learned_clock = cfg.clock in ("learned", "steered")
+        #: the policy has one more action than joint targets: the learned or steered clock's (``EnvConfig.clock``)
+        self.has_clock_action = cfg.clock in ("learned", "steered")
         #: the steered clock's rate is a state: observed (``clock_rate``), moved by the action, drawn at resets
         self.steered_clock = cfg.clock == "steered"
         self.actor_terms: tuple[str, ...] = ACTOR_TERMS + (("clock_rate",) if self.steered_clock else ())
         #: the steered clock's rate at non-random starts (the training loop moves it to its critic's choice)
         self.clock_start_rate = float(cfg.clock_start_rate)
-        self.num_actions = robot.nj + (1 if self.learned_clock else 0)
+        self.num_actions = robot.nj + (1 if self.has_clock_action else 0)
         self.dt = physics.control_dt
         self.max_episode_length = int(round(cfg.episode_s / self.dt))
         self.weighting = parse_weighting(cfg.weighting)
@@ -259,7 +260,7 @@ class MimicEnv(VecEnv):
         if pushed is not None:
             self.push(*pushed)
         diverged = self._advance(targets)
-        if self.learned_clock:  # the state at the step's end is compared with the phase the clock has reached
+        if self.has_clock_action:  # the state at the step's end is compared with the phase the clock has reached
             self.clock_rate = next_clock_rate(self.cfg.clock, self.clock_rate, a_clock[:, 0], self.cfg.clock_rate_range,
                                               self.cfg.clock_gain_value, self.dt)
             self.clock_lead = self.clock_lead + self.clock_rate - 1.0
@@ -355,6 +356,17 @@ class MimicEnv(VecEnv):
             qvel.append(d.qvel.copy())
         return np.array(qpos), np.array(qvel)
 
+    def reference_along_command(self, ids: np.ndarray) -> np.ndarray:
+        """``(len(ids),)`` the planar velocity of each environment's reference over its cycle (heading frame)
+        dotted with its command [m^2/s^2]: positive where the reference moves along the command, negative where
+        it moves against it (:func:`gaitref.simulation.timing.start_rates`)."""
+        ids = np.asarray(ids)
+        if self.box is None:
+            v_xy = np.broadcast_to(self._init_qvel[:, :2].mean(axis=0), (len(ids), 2))
+        else:
+            v_xy = self._cycles["base_lin_vel"][ids, :, :2].mean(axis=1)
+        return np.sum(v_xy * self.env_commands()[ids, :2], axis=1)
+
     def env_commands(self) -> np.ndarray:
         """``(N, 3)`` command of each environment (vx [m/s], vy [m/s], wz [rad/s])."""
         if self.box is None:
@@ -435,7 +447,8 @@ class MimicEnv(VecEnv):
             if rates is not None:
                 rate = np.broadcast_to(np.asarray(rates, dtype=float), (len(ids),)).copy()
             elif self.cfg.clock_random_start:
-                rate = self.rng.uniform(lo, hi, size=len(ids))
+                along = self.reference_along_command(ids) if self.cfg.clock_starts == "toward" else None
+                rate = start_rates(self.rng, len(ids), (lo, hi), along)
             else:
                 rate = np.full(len(ids), self.clock_start_rate)
             self.clock_rate[ids] = rate
@@ -481,7 +494,7 @@ class MimicEnv(VecEnv):
 
     def _phase_at(self, whole: np.ndarray) -> np.ndarray:
         """The phase after ``whole`` control steps of one frame each, with the learned clock's lead."""
-        if not self.learned_clock:
+        if not self.has_clock_action:
             return whole % self.fpc
         return np.mod(whole + self.clock_lead, self.fpc)
 

@@ -341,7 +341,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                     env.hold_commands(cur.command(advanced))
                     obs = env.get_observations()
                 progress = row["curriculum_progress"] = advanced
-            if env.learned_clock:
+            if env.has_clock_action:
                 row["clock_rate"] = steps["clock_rate"]
             if fade is not None:  # Eq. 6 moves the anchor (rl.env.anchor); the evaluation uses the same one
                 share = fade.advance(env.anchor_share, steps["encouraged"], steps["discouraged"], samples_per_it)
