@@ -1,6 +1,7 @@
-"""The basin maps and start-rate evaluations of this folder's ``*_start*.json`` (``bench/steered_start.py``).
+"""The basin maps and start-rate evaluations of this folder's (or FOLDER's) ``*_start*.json``
+(``bench/steered_start.py``).
 
-    python docs/results/2026-12-21-steered/starts.py
+    python docs/results/2026-12-21-steered/starts.py [FOLDER]
 
 One row per file: the physics, the start rates whose robots settle at a negative rate (the reference played
 backwards in time) and at a positive one, the mean settled rate and vx of each group, the critic's choice of
@@ -10,9 +11,10 @@ start and the 20 s walking evaluation from it and from the reference's rate, 1.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
-HERE = Path(__file__).parent
+HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
 
 
 def _group(basins: list[dict], negative: bool) -> str:
@@ -26,7 +28,7 @@ def _group(basins: list[dict], negative: bool) -> str:
 
 
 def _evaluation(rep: dict) -> str:
-    checks = ", ".join(c.split(":")[0].split(" ")[0] for c in rep["failed_checks"])
+    checks = ", ".join("falls" if c.endswith("fell") else c.split(":")[0].split(" ")[0] for c in rep["failed_checks"])
     verdict = "walks" if rep["walks"] else f"fails {checks}"
     return (f"from {rep['start_rate']:+.2f}: vx {rep['achieved'][0]:+.3f}, wz {rep['achieved'][2]:+.3f}, "
             f"{rep['falls']}/{rep['envs']} fell; {verdict}")
