@@ -2,21 +2,21 @@
 the same policy walks on servos with less of it: issue 26's "the armature's share" of the speed deficit.
 
 A servo's gearbox reflects its rotor's inertia onto the joint (the armature, BAM's identified 0.012 kg m^2 for
-the MX-64 and 0.027 for the MX-106, about the leg links' own inertia about the hip). Every joint acceleration
+the MX-64 and 0.027 for the MX-106). Every joint acceleration
 then costs ``armature * qacc`` of the servo's torque on top of what the links need. This runs a run's policy
 (its newest checkpoint) deterministically in the evaluation's robots, start states and nominal physics, and
 prints, per scale of the robot's armature (``--scales``, 1 first: the identified servos):
 
 - the policy's vx, steps per second, step length, falls and time at the torque-speed envelope;
-- at scale 1, the rotor's share of the torque: mean |armature * qacc| over mean |servo torque|, over all leg
-  joints and on the steps a servo is at its envelope, and the time at the envelope once the rotor's torque is
-  taken off (|torque - armature * qacc| < the limit): a first-order estimate of how much of the envelope the
-  armature makes, on the policy's own motion.
+- the rotor's share of the torque: mean |armature * qacc| over mean |servo torque|, over all leg joints and on
+  the steps a servo is at its envelope; the time a leg servo is at the envelope (``leg_envelope_fraction``) and
+  the same once the rotor's torque is taken off (|torque - armature * qacc| < the limit): a first-order estimate
+  of how much of the envelope the armature makes, on the policy's own motion.
 
 The replays at lower scales keep the policy as trained (on scale 1, randomised x0.8-1.2): they bound what the
 same gait gains; a policy trained on lighter rotors could gain more.
 
-    python bench/armature_share.py runs/clock/t12_clock_s1/task1.2_... --ref runs/clock/t12_clock_s1/ref_vx+0.40.npz
+    python bench/armature_share.py runs/rev/tw1/task2.3_... --ref runs/rev/tw1/ref_vx-0.40.npz --json share.json
 
 Run alone: one 20 s evaluation of 16 robots per scale (about 10 s each for MOS).
 """
@@ -70,6 +70,7 @@ def _replay(args, scale: float) -> dict:
         "rotor_torque_share": float(np.nanmean(rotor_a) / np.nanmean(total_a)),
         "rotor_torque_share_at_envelope": (float(np.nanmean(rotor_a[on_mask]) / np.nanmean(total_a[on_mask]))
                                            if on_mask.any() else float("nan")),
+        "leg_envelope_fraction": float(np.nanmean(on_a)),
         "envelope_fraction_without_rotor_torque": float(np.nanmean(np.array(at_env_free))),
         "leg_armature_kgm2": [float(a) for a in arm],
     }

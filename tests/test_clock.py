@@ -246,6 +246,17 @@ def test_a_learned_clock_policy_plays_with_the_trainings_phase_and_targets(tmp_p
     assert gait["clock"] == clock and gait["reference_vx_mps"] == pytest.approx(0.4)
     assert CLOCK_RATE_RANGE[0] <= gait["clock_rate_mean"] <= CLOCK_RATE_RANGE[1]
     assert len(gait["clock_rate_by_cycle_eighth"]) == 8
+    if clock == "learned":  # bench/armature_share.py: the rotors' share of the torque, and replays on less armature
+        out = tmp_path / "share.json"
+        p = subprocess.run([sys.executable, str(ROOT / "bench" / "armature_share.py"), str(run), "--ref",
+                            str(ref_file), "--robots", "2", "--seconds", "0.5", "--scales", "1,0", "--json", str(out)],
+                           capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr
+        full, none = json.loads(out.read_text())["rows"]
+        legs = mos.leg_index.ravel()
+        np.testing.assert_allclose(full["leg_armature_kgm2"], mos.armature[legs])
+        assert 0.0 < full["rotor_torque_share"] < 1.0 and none["rotor_torque_share"] == 0.0
+        assert none["envelope_fraction_without_rotor_torque"] == pytest.approx(none["leg_envelope_fraction"])
 
 
 @pytest.mark.parametrize("clock, message", [({"kind": "fast"}, "kind"), ({"kind": "learned"}, "rate_range"),
