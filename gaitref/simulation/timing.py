@@ -84,9 +84,7 @@ def start_rates(rng: np.random.Generator, n: int, rate_range: tuple[float, float
                 along: np.ndarray | None = None) -> np.ndarray:
     """``n`` start rates of the steered clock, one per episode, drawn uniformly: from ``rate_range`` (``along``
     None), or from :func:`start_bounds` of each episode's ``along`` ``(n,)`` (the starts "toward" the command)."""
-    if along is None:
-        return rng.uniform(rate_range[0], rate_range[1], size=n)
-    low, high = start_bounds(rate_range, np.broadcast_to(np.asarray(along, dtype=float), (n,)))
+    low, high = start_bounds(rate_range, np.broadcast_to(0.0 if along is None else along, (n,)))
     return rng.uniform(low, high, size=n)
 
 
