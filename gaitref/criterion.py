@@ -223,6 +223,12 @@ class Samples:
                    foot_xy=z((steps, n, 2, 2)), tilt=z((steps, n, 2)))
 
 
+def check_name(message: str) -> str:
+    """The short name of one of :func:`judge`'s messages: ``falls`` for the fall count ("3 of 16 fell"), else the
+    message's first word ("vx", "heading", "step", "hops", "sliding", ...), for tables of failed checks."""
+    return "falls" if message.endswith("fell") else message.split(":")[0].split(" ")[0]
+
+
 def roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
     """``(N, 2)`` roll and pitch [rad] (the z-y-x Euler angles' x and y) of ``(N, 4)`` orientations."""
     w, x, y, z = np.moveaxis(np.asarray(quat_wxyz, dtype=float), -1, 0)

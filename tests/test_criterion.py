@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitref.criterion import Samples, roll_pitch, summarize
+from gaitref.criterion import Samples, check_name, roll_pitch, summarize
 
 DT, PERIOD, DS, SWING_H = 0.02, 0.3, 0.2, 0.04
 
@@ -127,3 +127,15 @@ def test_roll_and_pitch_of_a_quaternion():
     half = 0.1
     q = np.array([[np.cos(half), np.sin(half), 0, 0], [np.cos(half), 0, np.sin(half), 0]])
     np.testing.assert_allclose(roll_pitch(q), [[0.2, 0.0], [0.0, 0.2]], atol=1e-12)
+
+
+def test_each_failed_check_has_a_short_name_for_tables():
+    fallen = gait()
+    fallen.valid[:, 0] = False  # one robot of four down from the start
+    names = {kw_name: [check_name(m) for m in judge_gait(s)] for kw_name, s in (
+        ("fallen", fallen), ("slider", gait(slip_mps=0.1)), ("circler", gait(wz=0.12)),
+        ("shuffler", gait(air_s=(0.06, 0.06))), ("limper", gait(air_s=(0.15, 0.285))))}
+    assert names["fallen"][0] == "falls", names
+    assert "sliding" in names["slider"] and "heading" in names["circler"] and "hops" in names["shuffler"], names
+    assert "left/right" in names["limper"], names
+    assert all(n and " " not in n and ":" not in n for ns in names.values() for n in ns), names

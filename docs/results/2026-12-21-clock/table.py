@@ -18,6 +18,8 @@ import json
 import sys
 from pathlib import Path
 
+from gaitref.criterion import check_name
+
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
 AT_SAMPLES = (2.5e6, 3.0e6, 3.4e6)
 
@@ -42,8 +44,7 @@ def main() -> None:
             rate = "not logged"  # run before the column existed
         else:
             rate = "reference clock"
-        fails = "walks" if last["walks"] else ", ".join("falls" if c.endswith("fell") else c.split(":")[0].split(" ")[0]
-                                                   for c in last["failed_checks"])
+        fails = "walks" if last["walks"] else ", ".join(check_name(c) for c in last["failed_checks"])
         print(f"| {name} | {' / '.join(_vx_at(rows, s) for s in AT_SAMPLES)} | {last['wall_s']:.0f} s, "
               f"{last['samples'] / 1e6:.2f} M | {last['achieved'][0]:+.3f}, {last['achieved'][2]:+.3f} | {fails} | "
               f"{rate} |")

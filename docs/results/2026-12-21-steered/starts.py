@@ -14,6 +14,8 @@ import json
 import sys
 from pathlib import Path
 
+from gaitref.criterion import check_name
+
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
 
 
@@ -28,7 +30,7 @@ def _group(basins: list[dict], negative: bool) -> str:
 
 
 def _evaluation(rep: dict) -> str:
-    checks = ", ".join("falls" if c.endswith("fell") else c.split(":")[0].split(" ")[0] for c in rep["failed_checks"])
+    checks = ", ".join(check_name(c) for c in rep["failed_checks"])
     verdict = "walks" if rep["walks"] else f"fails {checks}"
     return (f"from {rep['start_rate']:+.2f}: vx {rep['achieved'][0]:+.3f}, wz {rep['achieved'][2]:+.3f}, "
             f"{rep['falls']}/{rep['envs']} fell; {verdict}")

@@ -15,6 +15,8 @@ import json
 import sys
 from pathlib import Path
 
+from gaitref.criterion import check_name
+
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
 
 
@@ -36,8 +38,7 @@ def main() -> None:
         since = [r for r in evals if first and int(r["iteration"]) >= first["iteration"]]
         held = f"{sum(r['walks'] == '1' for r in since)} of {len(since)}" if first else "-"
         rate = float(rows[-1]["samples"]) / float(rows[-1]["wall_s"])
-        fails = "walks" if last["walks"] else ", ".join("falls" if c.endswith("fell") else c.split(":")[0].split(" ")[0]
-                                                   for c in last["failed_checks"])
+        fails = "walks" if last["walks"] else ", ".join(check_name(c) for c in last["failed_checks"])
         print(f"| {name} | {_at(first)} | {_at(stable)} | {held} | {rate:.0f} | {_at(last)} | "
               f"{last['achieved'][0]:+.3f}, {last['achieved'][1]:+.3f}, {last['achieved'][2]:+.3f} | {fails} |")
 
