@@ -135,8 +135,9 @@ def train(
                                         "default 0.03).")
     ] = None,
     noise_final: Annotated[
-        float | None, typer.Option(help="Lower the exploration noise's ceiling from the preset's initial action std "
-                                        "to this std over --noise-decay samples (rl/training/noise.py), so that the "
+        float | None, typer.Option(help="Cap the exploration noise at the preset's initial action std, and lower that "
+                                        "ceiling to this std over --noise-decay samples (rl/training/noise.py), so "
+                                        "that the "
                                         "deployed mean action, not the noisy one, learns the gait. Default: the "
                                         "preset's (off: the std is learned freely).")
     ] = None,
