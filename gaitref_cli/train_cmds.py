@@ -137,9 +137,8 @@ def train(
     noise_final: Annotated[
         float | None, typer.Option(help="Cap the exploration noise at the preset's initial action std, and lower that "
                                         "ceiling to this std over --noise-decay samples (rl/training/noise.py), so "
-                                        "that the "
-                                        "deployed mean action, not the noisy one, learns the gait. Default: the "
-                                        "preset's (off: the std is learned freely).")
+                                        "that the deployed mean action, not the noisy one, learns the gait. "
+                                        "Default: the preset's (off: the std is learned freely).")
     ] = None,
     noise_decay: Annotated[
         str | None, typer.Option(help="With --noise-final: START,END [samples] of the ceiling's geometric decay. "

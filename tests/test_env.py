@@ -267,8 +267,9 @@ def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_n
         for k, env in envs.items():
             drift[k] += np.abs(env._qpos[:, :3] - envs["newton10"]._qpos[:, :3]).max() / 40
     assert np.all(envs["newton10"]._qpos[:, 2] > mos.spec.fall_height)  # still up: no reset moved a robot
-    # PGS at 4 drifted under 2x Newton at 4 on the machines of 2026-12-16 to -21 afternoon; 3.4x (9.6 mm against
-    # 2.8 mm) on the faster machine of 2026-12-21 evening, with Newton at 2 still 4.9x PGS: the bound is 4x.
+    # PGS at 4 drifted under 2x Newton at 4 on the machines before 2026-12-21 evening (the last landing's CI);
+    # 3.4x (9.6 mm against 2.8 mm) on the faster machine of that evening, with Newton at 2 still 4.9x PGS: the
+    # bound is 4x.
     assert drift["pgs4"] <= 4.0 * drift["newton4"], drift
     assert min(drift["newton2"], drift["cg4"]) >= 2.0 * drift["pgs4"], drift
 
