@@ -35,6 +35,10 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
     cfg = json.loads((run / "config.json").read_text())
     assert cfg["reference_hash"] == reference.load(ref_file).meta["content_hash"]
     assert cfg["train"]["env"]["target"] == [0.6, 0.0, 0.0]
+    import mujoco
+
+    assert cfg["versions"]["mujoco"] == mujoco.__version__
+    assert cfg["versions"]["torch"].split("+")[0] in torch.__version__
     assert list(run.glob("tb/events.out.tfevents.*"))
 
     code, _, err = cli(["train", ref_file, "--resume", run, "--iterations", "1"])

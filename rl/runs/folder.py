@@ -3,7 +3,7 @@
 ::
 
     RUN/config.json         the resolved TrainConfig (``train``), the physics, the reference's hash and path,
-                            the robot and the observation layout
+                            the robot, the observation layout and the software it ran on (``versions``)
     RUN/progress.csv        one row per completed iteration (:func:`progress_columns`)
     RUN/tb/                 TensorBoard event files
     RUN/checkpoints/model_N.pt  the state after iteration N completed (tensors only: read without unpickling)
@@ -33,6 +33,21 @@ COLUMNS = (
     "performance_step", "imitation_step", "episode_length_s", "fall_fraction", "vx", "vy", "wz", "episodes",
     "value_loss", "surrogate_loss", "entropy", "learning_rate", "action_std", "collect_s", "learn_s",
 )
+
+
+def software_versions() -> dict[str, str]:
+    """The versions of the software a run's numbers depend on (physics and learning), for its config.json:
+    gaitref, MuJoCo, torch, rsl-rl-lib, numpy and Python (a package not installed reads "not installed")."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": platform.python_version()}
+    for name in ("gaitref", "mujoco", "torch", "rsl-rl-lib", "numpy"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = "not installed"
+    return out
 
 
 #: Columns of the periodic deterministic evaluation (empty on rows without one); ``walks`` is 1 or 0;

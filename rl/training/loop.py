@@ -51,6 +51,7 @@ from rl.runs.folder import (
     restore_latest,
     run_physics,
     save_checkpoint,
+    software_versions,
     truncate_progress,
 )
 from rl.training.noise import cap_noise_std, noise_ceiling, noise_std
@@ -186,7 +187,7 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
             ref_file = str(Path(reference_path).resolve()) if reference_path is not None else None
             write_text_atomic(run / "config.json", json.dumps(
                 {"train": cfg.to_dict(), "physics": meta["training_physics"], "reference_path": ref_file,
-                 "robot_spec": str(robot.spec.spec_path),
+                 "robot_spec": str(robot.spec.spec_path), "versions": software_versions(),
                  # (the adaptive anchor's share moves: progress.csv and policy.json hold it, not this file)
                  **{k: v for k, v in meta.items() if k not in ("training_physics", "anchor_share")}}, indent=2))
             if isinstance(ref, GaitLibrary):  # the policy's offsets need it: it travels with the run (and player)
