@@ -14,7 +14,8 @@ rad/s, no falls, the reference's rhythm). The last checkpoint is also evaluated 
 box (where in the box it fails). With ``--plot-dir`` it writes the tracking curve, the last checkpoint's
 schedule figure and its map.
 
-    python bench/bench_box.py box --plot-dir docs
+    python bench/bench_box.py box --plot-dir docs --json box.json
+    python bench/bench_box.py --redraw box.json --plot-dir docs   # the gains and figures again, from the JSON
 """
 
 from __future__ import annotations
@@ -25,18 +26,24 @@ from pathlib import Path
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
+    ap.add_argument("run", type=Path, nargs="?", help="a command-box run folder (gaitref train LIB --commands ...)")
     ap.add_argument("--points", type=int, default=8, help="checkpoints to evaluate, spread over training")
     ap.add_argument("--plot-dir", type=Path, default=None, help="write box_tracking_curve.png, box_schedule.png, "
                     "box_map.png here")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
+    ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
+                    help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
+    if args.redraw is not None:
+        return _redraw(args.redraw, args.plot_dir)
+    if args.run is None:
+        ap.error("give a run folder, or --redraw JSON")
 
     import numpy as np
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
-    from rl.evaluation.box import TrackingCriterion, plot_map, plot_schedule
+    from rl.evaluation.box import TrackingCriterion, map_gains, plot_map, plot_schedule
     from rl.evaluation.policy import evaluate_box
     from rl.runs.curves import read_progress
     from rl.runs.folder import checkpoints
@@ -54,7 +61,7 @@ def main() -> None:
     print(f"{'iter':>6} {'samples':>10} {'min':>6} {'|vx err|':>9} {'|vy err|':>9} {'|wz err|':>9} {'falls':>6} "
           f"{'steps/s':>8} {'clear mm':>9}  tracks")
     results = []
-    sched = grid = None
+    sched = grid = gains = None
     for k, i in enumerate(pick):
         it, path = found[i]
         last = k == len(pick) - 1
@@ -82,6 +89,11 @@ def main() -> None:
         print(f"box map (5 x 3 x 5 commands, {grid.robots_per_point} robots each, {grid.seconds:g} s): "
               f"{int(ok.sum())} of {len(ok)} commands within both bounds and without falls; "
               f"{int((falls > 0).sum())} with falls")
+        gains = map_gains(grid, lib.reachable_box(), criterion=crit)
+        print(f"gains over the map's commands inside the library's reachable box {lib.reachable_box()} with "
+              f"|command| >= {gains.min_command}: vx {gains.vx_gain:.2f} ({gains.vx_points} commands), wz "
+              f"{gains.wz_gain:.2f} ({gains.wz_points}); robots fallen at commands inside that box: "
+              f"{gains.falls_in_reachable_box}")
         for name, col in (("vx", 0), ("wz", 2)):
             worst = np.argsort(-np.nan_to_num(err[:, col], nan=9.0))[:5]
             print(f"  worst |{name} err|: " + ", ".join(
@@ -94,7 +106,33 @@ def main() -> None:
         if grid is not None:
             print(f"wrote {plot_map(grid, out / 'box_map.png')}")
     if args.json is not None:
-        write_json_atomic(args.json, {"curve": results, "map": grid.to_dict() if grid else None})
+        write_json_atomic(args.json, {"curve": results, "map": grid.to_dict() if grid else None,
+                                      "gains": gains.to_dict() if grid else None, "schedule": sched.to_dict(),
+                                      "reachable_box": lib.reachable_box()})
+
+
+def _redraw(path: Path, plot_dir: Path | None) -> None:
+    """The gains of a --json file's map (from its reachable box) and, with ``plot_dir``, its three figures."""
+    import json
+
+    from gaitref.deploy.player import SegmentReport
+    from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion, map_gains, plot_map, plot_schedule
+
+    d = json.loads(path.read_text())
+    for r in d["curve"]:  # a checkpoint whose robots all fell has no errors: written as null
+        r["mean_abs_error"] = [float("nan") if v is None else v for v in r["mean_abs_error"]]
+    grid = MapReport(**d["map"])
+    box = {k: tuple(v) for k, v in d["reachable_box"].items()}
+    g = map_gains(grid, box)
+    print(f"{path}: vx gain {g.vx_gain:.2f} ({g.vx_points} commands), wz gain {g.wz_gain:.2f} ({g.wz_points}); "
+          f"{g.within_bounds} of {g.points} commands within both bounds without falls; robots fallen inside the "
+          f"reachable box {g.falls_in_reachable_box}")
+    if plot_dir is not None:
+        sched = ScheduleReport(**{**d["schedule"], "segments": [SegmentReport(**s) for s in d["schedule"]["segments"]]})
+        plot_dir.mkdir(parents=True, exist_ok=True)
+        print(f"wrote {_plot_curve(d['curve'], plot_dir / 'box_tracking_curve.png', TrackingCriterion())}")
+        print(f"wrote {plot_schedule(sched, plot_dir / 'box_schedule.png')}")
+        print(f"wrote {plot_map(grid, plot_dir / 'box_map.png')}")
 
 
 def _plot_curve(results: list[dict], out: Path, crit) -> Path:

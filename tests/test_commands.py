@@ -235,3 +235,21 @@ def test_a_command_box_adds_fine_tracking_except_under_the_paper_preset():
         assert cfg.env.rewards.imitation == preset_config(name).env.rewards.imitation
     with pytest.raises(ConfigError):
         on_command_box(preset_config("default"))
+
+
+def test_map_gains_are_achieved_over_commanded_inside_the_reachable_box():
+    from rl.evaluation.box import MapReport, map_gains
+
+    cmds = [[0.3, 0.0, 0.0], [-0.3, 0.0, 0.4], [0.1, 0.0, -0.8], [0.5, 0.0, 0.8], [0.3, 0.0, 0.8]]
+    ach = [[0.27, 0.0, 0.0], [-0.15, 0.0, 0.4], [0.1, 0.0, -0.4], [0.5, 0.0, 0.8], [float("nan")] * 3]
+    rep = MapReport(commands=cmds, achieved=ach, abs_error=np.abs(np.subtract(ach, cmds)).tolist(),
+                    falls=[0, 0, 0, 1, 4], robots_per_point=4, seconds=6.0)
+    box = {"vx": (-0.4, 0.4), "vy": (-0.2, 0.2), "wz": (-1.0, 1.0)}
+    g = map_gains(rep, box)
+    # vx: 0.3 -> 0.27 and -0.3 -> -0.15 (0.1 is below 0.2; 0.5 is outside the box; the last fell whole)
+    assert g.vx_points == 2 and g.vx_gain == pytest.approx((0.9 + 0.5) / 2)
+    assert g.wz_points == 2 and g.wz_gain == pytest.approx((1.0 + 0.5) / 2)
+    # within both bounds without a fall: the first (vx err 0.03) only; the second misses vx by 0.15
+    assert g.within_bounds == 1 and g.points == 5
+    assert g.falls_in_reachable_box == 4  # the fall at vx 0.5 is outside the box
+    assert np.isnan(map_gains(rep, None).vx_gain) and map_gains(rep, None).falls_in_reachable_box == 0

@@ -198,6 +198,51 @@ def evaluate_map(env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands:
                      falls=falls.astype(int).tolist(), robots_per_point=r, seconds=seconds)
 
 
+@dataclass(frozen=True)
+class MapGains:
+    """Issue 26's command-box figures of a :class:`MapReport`: the vx and yaw gains (mean achieved / commanded
+    over the map's commands inside the library's reachable box whose |vx*| [m/s] or |wz*| [rad/s] is at least
+    ``min_command``; ``nan`` where none is), the commands within both :class:`TrackingCriterion` bounds without
+    a fall (over the whole map), and the falls at commands inside the reachable box."""
+
+    vx_gain: float
+    wz_gain: float
+    vx_points: int
+    wz_points: int
+    within_bounds: int
+    points: int
+    falls_in_reachable_box: int
+    min_command: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def map_gains(rep: MapReport, reachable_box: dict[str, tuple[float, float]] | None, *, min_command: float = 0.2,
+              criterion: TrackingCriterion = TrackingCriterion()) -> MapGains:
+    """:class:`MapGains` of ``rep`` given the library's reachable box (``GaitLibrary.reachable_box()``: axis name
+    ``vx``/``vy``/``wz`` -> (lo, hi); ``None``: no command is inside it). A command whose robots all fell has no
+    achieved velocity and is left out of the gains (it counts as a fall)."""
+    cmd, ach = np.array(rep.commands, dtype=float), np.array(rep.achieved, dtype=float)
+    err, falls = np.array(rep.abs_error, dtype=float), np.array(rep.falls)
+    if reachable_box is None:
+        inside = np.zeros(len(cmd), dtype=bool)
+    else:
+        eps = 1e-9
+        inside = np.all([(cmd[:, i] >= reachable_box[a][0] - eps) & (cmd[:, i] <= reachable_box[a][1] + eps)
+                         for i, a in enumerate(("vx", "vy", "wz"))], axis=0)
+
+    def gain(col: int) -> tuple[float, int]:
+        use = inside & (np.abs(cmd[:, col]) >= min_command - 1e-9) & np.isfinite(ach[:, col])
+        return (float(np.mean(ach[use, col] / cmd[use, col])) if use.any() else float("nan")), int(use.sum())
+
+    (gx, nx), (gw, nw) = gain(0), gain(2)
+    ok = (np.nan_to_num(err[:, 0], nan=np.inf) <= criterion.vx_error) & (
+        np.nan_to_num(err[:, 2], nan=np.inf) <= criterion.wz_error) & (falls == 0)
+    return MapGains(vx_gain=gx, wz_gain=gw, vx_points=nx, wz_points=nw, within_bounds=int(ok.sum()), points=len(cmd),
+                    falls_in_reachable_box=int(falls[inside].sum()), min_command=min_command)
+
+
 def plot_schedule(rep: ScheduleReport, out: Path) -> Path:
     """Commanded (dashed) vs achieved (mean over the robots up) vx, vy, wz over the schedule."""
     from gaitref.plotting import _pyplot, save_figure
