@@ -85,15 +85,10 @@ def main() -> None:
               f"({a[0]:+.2f}, {a[1]:+.2f}, {a[2]:+.2f})  |err| vx {er[0]:.3f} wz {er[2]:.3f}")
     if grid is not None:
         err, cmds, falls = np.array(grid.abs_error), np.array(grid.commands), np.array(grid.falls)
-        ok = (err[:, 0] <= crit.vx_error) & (err[:, 2] <= crit.wz_error) & (falls == 0)
-        print(f"box map (5 x 3 x 5 commands, {grid.robots_per_point} robots each, {grid.seconds:g} s): "
-              f"{int(ok.sum())} of {len(ok)} commands within both bounds and without falls; "
-              f"{int((falls > 0).sum())} with falls")
         gains = map_gains(grid, lib.reachable_box(), criterion=crit)
-        print(f"gains over the map's commands inside the library's reachable box {lib.reachable_box()} with "
-              f"|command| >= {gains.min_command}: vx {gains.vx_gain:.2f} ({gains.vx_points} commands), wz "
-              f"{gains.wz_gain:.2f} ({gains.wz_points}); robots fallen at commands inside that box: "
-              f"{gains.falls_in_reachable_box}")
+        print(f"box map (5 x 3 x 5 commands, {grid.robots_per_point} robots each, {grid.seconds:g} s): "
+              f"{int((falls > 0).sum())} commands with falls")
+        print(f"  {_gains_line(gains, lib.reachable_box())}")
         for name, col in (("vx", 0), ("wz", 2)):
             worst = np.argsort(-np.nan_to_num(err[:, col], nan=9.0))[:5]
             print(f"  worst |{name} err|: " + ", ".join(
@@ -123,16 +118,21 @@ def _redraw(path: Path, plot_dir: Path | None) -> None:
         r["mean_abs_error"] = [float("nan") if v is None else v for v in r["mean_abs_error"]]
     grid = MapReport(**d["map"])
     box = {k: tuple(v) for k, v in d["reachable_box"].items()}
-    g = map_gains(grid, box)
-    print(f"{path}: vx gain {g.vx_gain:.2f} ({g.vx_points} commands), wz gain {g.wz_gain:.2f} ({g.wz_points}); "
-          f"{g.within_bounds} of {g.points} commands within both bounds without falls; robots fallen inside the "
-          f"reachable box {g.falls_in_reachable_box}")
+    print(f"{path}: {_gains_line(map_gains(grid, box), box)}")
     if plot_dir is not None:
         sched = ScheduleReport(**{**d["schedule"], "segments": [SegmentReport(**s) for s in d["schedule"]["segments"]]})
         plot_dir.mkdir(parents=True, exist_ok=True)
         print(f"wrote {_plot_curve(d['curve'], plot_dir / 'box_tracking_curve.png', TrackingCriterion())}")
         print(f"wrote {plot_schedule(sched, plot_dir / 'box_schedule.png')}")
         print(f"wrote {plot_map(grid, plot_dir / 'box_map.png')}")
+
+
+def _gains_line(g, reachable_box: dict) -> str:
+    """One line of a map's :class:`rl.evaluation.box.MapGains` (the run's print and ``--redraw``'s)."""
+    return (f"{g.within_bounds} of {g.points} commands within both bounds and without falls; gains over the "
+            f"commands inside the library's reachable box {reachable_box} with |command| >= {g.min_command}: vx "
+            f"{g.vx_gain:.2f} ({g.vx_points} commands), wz {g.wz_gain:.2f} ({g.wz_points}); robots fallen at "
+            f"commands inside that box: {g.falls_in_reachable_box}")
 
 
 def _plot_curve(results: list[dict], out: Path, crit) -> Path:

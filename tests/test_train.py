@@ -38,7 +38,7 @@ def test_tiny_training_checkpoints_resumes_exports_and_evaluates(tmp_path, ref_f
     import mujoco
 
     assert cfg["versions"]["mujoco"] == mujoco.__version__
-    assert cfg["versions"]["torch"].split("+")[0] in torch.__version__
+    assert cfg["versions"]["torch"] == torch.__version__
     assert list(run.glob("tb/events.out.tfevents.*"))
 
     code, _, err = cli(["train", ref_file, "--resume", run, "--iterations", "1"])
