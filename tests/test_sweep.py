@@ -71,6 +71,20 @@ def test_the_paper_grid_is_23_runs_plus_4_second_seeds():
     assert cfg.preset == "default" and cfg.env.weighting == "ada"
 
 
+def test_the_weighting_grid_is_issue_26s_24_runs_with_each_tasks_setting_and_minutes():
+    spec = read_sweep(Path(__file__).parents[1] / "examples" / "weighting_grid.toml")
+    assert len(spec.runs) == 24 and spec.until_walks
+    assert {(r.task.name, r.weighting, r.seed) for r in spec.runs} == {
+        (t, w, s) for t in ("1.2", "2.2", "2.3") for w in ("ada", "dm0.2", "dm0.5", "dm0.8") for s in (1, 2)}
+    cfg = {r.task.name: train_config(spec, r, threads=0) for r in spec.runs if r.weighting == "dm0.5" and r.seed == 2}
+    assert {t: r.task.minutes for r in spec.runs for t in [r.task.name]} == {"1.2": 10, "2.2": 10, "2.3": 20}
+    assert all(c.ppo.desired_kl == 0.06 and c.ppo.final_noise_std == 0.15 and c.env.weighting == "dm0.5"
+               and c.seed == 2 for c in cfg.values())
+    assert cfg["2.3"].env.clock == "steered" and cfg["1.2"].env.clock == cfg["2.2"].env.clock == "reference"
+    assert cfg["1.2"].env.rewards == cfg["2.3"].env.rewards != cfg["2.2"].env.rewards
+    assert cfg["2.2"].env.rewards.regularization["feet_slip"] == -1.0
+
+
 @pytest.mark.parametrize(("text", "match"), [
     (tiny().replace("samples = 192", "samples = 0"), "samples"),
     (tiny() + "\nbogus = 1\n", "unknown key 'bogus'"),
@@ -83,10 +97,39 @@ def test_the_paper_grid_is_23_runs_plus_4_second_seeds():
     ("robot = [", "not valid TOML"),
     (tiny().replace("final_eval_seconds = 0.5", "final_eval_seconds = 0"), "final_eval_seconds"),
     (tiny().replace("eval_seconds = 0.5\n", "eval_seconds = 'long'\n", 1), "eval_seconds"),
+    (tiny() + "[train]\ndesired_kll = 0.06\n", "train: unknown key 'desired_kll'"),
+    (tiny() + "[train]\ndesired_kl = -1\n", "train: .*desired_kl"),
+    (tiny().replace("hidden = [8, 8]", "hidden = [8, 8]\ntrain = 3"), "train must be a table"),
+    (tiny() + '[tasks.t.train]\nclock = "sometimes"\n', "tasks.t.train: clock must be one of"),
+    (tiny() + '[tasks.t.train.rewards.performance]\nlin_vell = 1.0\n', "unknown term 'lin_vell'"),
+    (tiny() + '[tasks.t.train]\nclock_rate_range = [1.3, -1.3]\n', "clock_rate_range"),
 ])
 def test_bad_sweep_files_are_one_error_naming_the_problem(tmp_path, text, match):
     with pytest.raises(SweepError, match=match):
         parse_sweep(text, tmp_path)
+
+
+def test_train_tables_set_every_run_of_their_scope_and_a_task_overrides_the_sweep_key_by_key(tmp_path):
+    text = tiny() + ("[train]\ndesired_kl = 0.06\nnoise_decay_samples = [5_000_000, 8_000_000]\n"
+                     "final_noise_std = 0.15\n[train.rewards.performance]\nlin_vel = 0.75\nlin_vel_coarse = 0.25\n")
+    text += ('[tasks.u]\nreference = "r"\ntarget = [-0.2, 0.0, 0.0]\nweightings = ["ada"]\n'
+             '[tasks.u.train]\ndesired_kl = 0.02\nclock = "steered"\nclock_rate_range = [-1.3, 1.3]\n'
+             '[tasks.u.train.rewards.other]\nfell = -10.0\n')
+    spec = parse_sweep(text, tmp_path)
+    cfg = {r.name: train_config(spec, r, threads=0) for r in spec.runs}
+    assert set(cfg) == {"t_ada_s1", "t_dm0.5_s1", "u_ada_s1"}
+    for name in ("t_ada_s1", "t_dm0.5_s1"):
+        c = cfg[name]
+        assert (c.ppo.desired_kl, c.ppo.final_noise_std, c.ppo.noise_decay_samples) == (0.06, 0.15, (5e6, 8e6))
+        assert c.env.rewards.performance == {"lin_vel": 0.75, "lin_vel_coarse": 0.25} and c.env.clock == "reference"
+    assert cfg["t_dm0.5_s1"].env.weighting == "dm0.5" and cfg["t_ada_s1"].env.weighting == "ada"
+    u = cfg["u_ada_s1"]
+    assert (u.ppo.desired_kl, u.ppo.final_noise_std) == (0.02, 0.15)  # its own key, the sweep's others
+    assert u.env.clock == "steered" and u.env.clock_rate_range == (-1.3, 1.3) and u.env.target == (-0.2, 0.0, 0.0)
+    assert u.env.rewards.other == {"fell": -10.0} and u.env.rewards.performance == {"lin_vel": 0.75,
+                                                                                    "lin_vel_coarse": 0.25}
+    plain = train_config(parse_sweep(tiny(), tmp_path), parse_sweep(tiny(), tmp_path).runs[0], threads=0)
+    assert plain.ppo.desired_kl != 0.06 and plain.env.rewards != cfg["t_ada_s1"].env.rewards  # the preset's
 
 
 def test_all_problems_of_a_sweep_file_at_once(tmp_path):
@@ -234,9 +277,17 @@ def test_report_claims_are_judged_from_the_runs():
     worse = [run(r.task, r.weighting, 1, 0.0) if r.weighting == "ada" else r for r in results]
     assert verdict(claims(worse), "AdaMimic outperforms") == "does not hold"
     assert verdict(claims(results[:5]), "AdaMimic outperforms") == "inconclusive"  # one task is too few
-    walked = [replace(r, walked={"samples": 1e6 if r.weighting == "ada" else 2e6, "wall_s": 1.0})
+    walked = [replace(r, stable={"samples": 1e6 if r.weighting == "ada" else 2e6, "wall_s": 1.0})
               for r in results]
     assert verdict(claims(walked), "Adaptive weighting learns to walk") == "holds"
+    # judged by the stable walk: a first walk that did not hold does not count
+    first_only = [replace(r, walked={"samples": 1e6, "wall_s": 1.0}) if r.weighting == "ada" else r for r in walked]
+    first_only = [replace(r, stable=None) if r.weighting == "ada" else r for r in first_only]
+    assert verdict(claims(first_only), "Adaptive weighting learns to walk") == "does not hold"
+    # every seed counts: Ada's second seed not walking puts a fixed weight whose seeds both walk ahead
+    two = [*walked, *(replace(r, name=r.name[:-1] + "2", seed=2, stable=None if r.weighting == "ada" else r.stable)
+                      for r in walked)]
+    assert verdict(claims(two), "Adaptive weighting learns to walk") == "does not hold"
 
 
 @pytest.mark.slow

@@ -42,9 +42,10 @@ class RunResult:
     seed: int
     progress: dict[str, list[float]]
     final_eval: dict[str, Any]
-    walked: dict[str, Any] | None
+    walked: dict[str, Any] | None  # the first confirmed walk (walking.json's time_to_walk), or None
     path: Path
     extra: dict[str, Any] = field(default_factory=dict)
+    stable: dict[str, Any] | None = None  # the first stable walk (walking.json's stable_walk), or None
 
     @property
     def samples(self) -> list[float]:
@@ -91,11 +92,11 @@ def collect(sweep: Path) -> list[RunResult]:
         task, weighting, seed = parse_run_name(d.name)
         try:
             final = json.loads((d / FINAL_EVAL).read_text())
-            walked = json.loads((d / "walking.json").read_text()).get("time_to_walk") \
-                if (d / "walking.json").exists() else None
+            walking = json.loads((d / "walking.json").read_text()) if (d / "walking.json").exists() else {}
         except (OSError, ValueError, KeyError) as e:
             raise SweepError(f"{d}: damaged run files ({e})") from None
-        out.append(RunResult(d.name, task, weighting, seed, read_progress(d), final, walked, d))
+        out.append(RunResult(d.name, task, weighting, seed, read_progress(d), final, walking.get("time_to_walk"), d,
+                             stable=walking.get("stable_walk")))
     if not out:
         raise SweepError(f"{sweep} has no finished run yet (see gaitref sweep status {sweep})")
     return out
@@ -106,24 +107,43 @@ def _order(weighting: str) -> tuple[int, str]:
     return (STRATEGIES.index(weighting) if weighting in STRATEGIES else len(STRATEGIES), weighting)
 
 
+def stable_walks(results: list[RunResult], task: str, weighting: str) -> dict[int, float | None]:
+    """Seed -> samples to the first stable walk (None: no stable walk) of every run of ``task`` and ``weighting``."""
+    return {r.seed: (r.stable["samples"] if r.stable else None) for r in sorted(results, key=lambda r: r.seed)
+            if r.task == task and r.weighting == weighting}
+
+
+def _walk_rank(walks: dict[int, float | None]) -> tuple[float, float]:
+    """Larger is better: the share of seeds that walk stably, then minus their mean samples to it."""
+    got = [v for v in walks.values() if v is not None]
+    return len(got) / len(walks), -(sum(got) / len(got)) if got else -math.inf
+
+
+def _walks_text(walks: dict[int, float | None]) -> str:
+    return "/".join(f"{v / 1e6:.2f} M" if v is not None else "no" for v in walks.values()) + \
+        f" (seed{'s' if len(walks) > 1 else ''} {'/'.join(str(s) for s in walks)})"
+
+
 def _fmt(v: float, spec: str) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
 def table(results: list[RunResult]) -> str:
     """The Markdown table: one row per run."""
-    head = ("| run | walks at (samples / wall) | run wall time | Performance best / final | Imitation final "
+    head = ("| run | walks at (samples / wall) | walks stably at | run wall time "
+            "| Performance best / final | Imitation final "
             "| achieved vx, vy, wz | falls | steps/s (ref) | clearance mm | double support | imitation RMS rad "
             "| mean abs torque N m | power W (CoT) | L/R stance asymmetry |")
     rows = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in sorted(results, key=lambda r: (r.task, _order(r.weighting), r.seed)):
         e = r.final_eval
         walk = (f"{r.walked['samples'] / 1e6:.2f} M / {r.walked['wall_s']:.0f} s" if r.walked else "did not walk")
+        stable = f"{r.stable['samples'] / 1e6:.2f} M / {r.stable['wall_s']:.0f} s" if r.stable else "-"
         a = e["achieved"]
         slow = r.disturbed_s()
         wall = f"{r.progress['wall_s'][-1] / 60:.1f} min" + (f" ({slow:.0f} s slowed)" if slow > 5 else "")
         rows.append(
-            f"| {r.name} | {walk} | {wall} | {r.best('performance'):.3f} / {r.final('performance'):.3f} "
+            f"| {r.name} | {walk} | {stable} | {wall} | {r.best('performance'):.3f} / {r.final('performance'):.3f} "
             f"| {r.final('imitation'):.3f} | {a[0]:+.2f}, {a[1]:+.2f}, {a[2]:+.2f} | {e['falls']}/{e['envs']} "
             f"| {e['step_frequency_hz']:.2f} ({e['reference_step_frequency_hz']:.2f}) "
             f"| {e['swing_clearance_m'] * 1000:.0f} | {e['double_support_fraction'] * 100:.0f} % "
@@ -307,29 +327,21 @@ def claims(results: list[RunResult]) -> list[Claim]:
             + "; ".join(detail)))
     walk_detail, ada_better, dm_better, compared = [], 0, 0, 0
     for t in tasks:
-        ada = _by(results, t, "ada")
-        dms = [r for w in ("dm0.2", "dm0.5", "dm0.8") if (r := _by(results, t, w))]
-        if ada is None or not dms:
+        ada = stable_walks(results, t, "ada")
+        dms = {w: got for w in ("dm0.2", "dm0.5", "dm0.8") if (got := stable_walks(results, t, w))}
+        if not ada or not dms:
             continue
-        walked = [r for r in dms if r.walked]
-        first = min(walked, key=lambda r: r.walked["samples"]) if walked else None
         compared += 1
-        a_s = ada.walked["samples"] if ada.walked else None
-        f_s = first.walked["samples"] if first else None
-        if a_s is not None and (f_s is None or a_s <= f_s):
-            ada_better += f_s is None or a_s < f_s
-        elif f_s is not None:
-            dm_better += 1
-        walk_detail.append(f"{t}: Ada {a_s / 1e6:.2f} M" if a_s else f"{t}: Ada did not walk")
-        walk_detail[-1] += (f", first DM {LABELS[first.weighting]} {f_s / 1e6:.2f} M" if first else ", no DM walked")
-        second = [r for r in (_by(results, t, w, 2) for w in ("ada", "dm0.2", "dm0.5", "dm0.8")) if r is not None]
-        if len(second) > 1:  # the second seeds are shown, not counted: they are the noise
-            walk_detail[-1] += " (seed 2: " + ", ".join(
-                f"{LABELS[r.weighting]} " + (f"{r.walked['samples'] / 1e6:.2f} M" if r.walked else "did not walk")
-                for r in second) + ")"
+        best = max(dms, key=lambda w: _walk_rank(dms[w]))
+        a, b = _walk_rank(ada), _walk_rank(dms[best])
+        ada_better += a > b
+        dm_better += b > a
+        walk_detail.append(f"{t}: Ada {_walks_text(ada)}; " + ", ".join(
+            f"{LABELS[w]} {_walks_text(got)}" for w, got in dms.items()))
     if compared:
         out.append(Claim(
-            "Adaptive weighting learns to walk where fixed weights struggle (samples to the first confirmed walk)",
+            "Adaptive weighting learns to walk where fixed weights struggle (samples to the first stable walk, "
+            "every seed: more seeds walking, then fewer samples on average, against the best fixed weight)",
             "inconclusive" if compared < MIN_TASKS else "holds" if ada_better > compared / 2 and dm_better == 0 else
             "does not hold" if dm_better > compared / 2 else "inconclusive",
             f"Ada walks first on {ada_better}, a fixed weight first on {dm_better} of {compared} tasks; "
@@ -431,6 +443,23 @@ def write_report(sweep: str | Path, out: str | Path, *, filmstrips: bool = True)
     return written
 
 
+def _settings_lines(spec: Any) -> list[str]:
+    """The sweep's ``[train]`` settings over the preset and the tasks' own minutes, a line per task that has
+    any (none: no lines)."""
+    lines = []
+    tasks = {r.task.name: r.task for r in spec.runs if r.task.options or r.task.minutes}  # (Task: not hashable)
+    for task in (tasks[n] for n in sorted(tasks)):
+        parts = [f"at most {task.minutes:g} min per run"] if task.minutes else []
+        for k, v in task.options:
+            if k == "reward_groups":
+                parts += [f"rewards.{g} {json.dumps(terms, separators=(', ', ' '))}" for g, terms in v.items()]
+            else:
+                parts.append(f"{k} {v}")
+        lines.append(f"- Task {task.name}: " + ", ".join(parts))
+    return ["Settings of the tasks over the preset (the sweep file's `[train]` tables and `minutes`):", "", *lines,
+            ""] if lines else []
+
+
 def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Path) -> str:
     """The text of ``reproduction.md``."""
     per_it = results[0].samples[0] if results[0].samples else 0
@@ -442,7 +471,8 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
         "`gaitref sweep run examples/paper_grid.toml --out SWEEP`); regenerate it rather than editing it.",
         "",
         f"Setting: robot {spec.robot}, `{spec.preset}` preset, {spec.samples:,} samples per run "
-        f"({int(per_it):,} per iteration), {'stopped at the first walk' if spec.until_walks else 'no early stop'}; "
+        f"({int(per_it):,} per iteration)" + (f" or {spec.minutes:g} min" if spec.minutes else "") + ", "
+        f"{'stopped at the first stable walk' if spec.until_walks else 'no early stop'}; "
         f"{len(results)} of the sweep's {len(spec.runs)} runs finished; wall time per run "
         f"{min(wall) / 60:.1f}-{max(wall) / 60:.1f} min (mean {sum(wall) / len(wall) / 60:.1f}), "
         f"{sum(wall) / 3600:.2f} h in all (\"slowed\": seconds of iterations that other work on the machine "
@@ -452,6 +482,7 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
         "paper's curves: mean episode sums of r^P and r^I; final = mean of the last "
         f"{FINAL_WINDOW} iterations.",
         "",
+        *_settings_lines(spec),
         "## Runs",
         "",
         table(results),

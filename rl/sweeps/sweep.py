@@ -12,6 +12,13 @@ A sweep is described by a small TOML file (``examples/paper_grid.toml`` is the p
     eval_seconds = 10.0        # optional: length of the periodic walking evaluation [s] (the preset's)
     final_eval_seconds = 20.0  # optional: length of each run's final evaluation [s]
 
+    [train]                    # optional: gaitref train's settings for every run (TRAIN_KEYS)
+    desired_kl = 0.06
+    final_noise_std = 0.15
+    noise_decay_samples = [5_000_000, 8_000_000]
+    [train.rewards.performance]   # reward groups, as in a --rewards file (each replaces the preset's group)
+    lin_vel = 0.5
+
     [references.vx0_4]         # made by `gaitref make` into SWEEP/references/vx0_4.npz ...
     vx = 0.4
     [references.mine]          # ... or an existing file
@@ -22,6 +29,9 @@ A sweep is described by a small TOML file (``examples/paper_grid.toml`` is the p
     target = [0.4, 0.0, 0.0]
     weightings = ["ada", "dm0.2", "dm0.5", "dm0.8", "ni"]
     seeds = [1]                # optional, overrides the top-level seeds
+    minutes = 20               # optional, overrides the top-level minutes
+    [tasks."1.1".train]        # optional: this task's settings over the sweep's [train] (key by key;
+    clock = "steered"          # reward groups group by group)
 
     [[extra]]                  # more runs of a task, after the grid
     task = "1.1"
@@ -65,8 +75,15 @@ REFERENCE_KEYS = ("vx", "vy", "wz", "period", "double_support", "swing_height", 
                   "cycles")
 TOP_KEYS = ("robot", "preset", "samples", "minutes", "until_walks", "seeds", "threads", "envs", "steps",
             "eval_interval", "save_interval", "hidden", "references", "tasks", "extra", "eval_seconds",
-            "final_eval_seconds")
-TASK_KEYS = ("reference", "target", "weightings", "seeds")
+            "final_eval_seconds", "train")
+TASK_KEYS = ("reference", "target", "weightings", "seeds", "minutes", "train")
+#: Keys of a [train] table: ``gaitref train``'s settings that the sweep's own keys do not set (the
+#: :class:`rl.presets.TrainOptions` fields of these names), and ``rewards``, a table of reward groups.
+TRAIN_KEYS = ("desired_kl", "final_noise_std", "noise_decay_samples", "entropy_coef", "num_learning_epochs",
+              "num_mini_batches", "symmetry", "bf16", "cadence", "action_offset", "clock", "clock_rate_range",
+              "clock_gain", "clock_starts", "target_curriculum", "target_curriculum_lead",
+              "target_curriculum_max_falls", "rewards")
+_PAIRS = ("noise_decay_samples", "clock_rate_range")  # given as TOML lists, TrainOptions takes tuples
 EXTRA_KEYS = ("task", "weighting", "seeds")
 BEST_DM = "best-dm"
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -83,6 +100,10 @@ class Task:
     name: str
     reference: str
     target: tuple[float, float, float]
+    #: :class:`rl.presets.TrainOptions` fields set by the sweep's and the task's [train] tables (``rewards``
+    #: as ``reward_groups``), in the order given
+    options: tuple[tuple[str, Any], ...] = ()
+    minutes: float | None = None  # the task's wall-time limit per run [min]; None: the sweep's
 
 
 @dataclass(frozen=True)
@@ -132,6 +153,38 @@ def _int_list(where: str, v: Any) -> tuple[list[int], list[str]]:
     return list(v), []
 
 
+def _train_table(where: str, t: Any) -> tuple[dict[str, Any], list[str]]:
+    """A [train] table as TrainOptions keyword arguments (lists of two as tuples, ``rewards`` as
+    ``reward_groups``), and its problems; the values themselves are checked by :func:`_check_options`."""
+    if t is None:
+        return {}, []
+    if not isinstance(t, dict):
+        return {}, [f"{where} must be a table of gaitref train settings ({', '.join(TRAIN_KEYS)})"]
+    out: dict[str, Any] = {}
+    for k, v in t.items():
+        if k not in TRAIN_KEYS:
+            continue
+        if k == "rewards":
+            out["reward_groups"] = v
+        else:
+            out[k] = tuple(v) if k in _PAIRS and isinstance(v, list) else v
+    return out, _unknown(where, t, TRAIN_KEYS)
+
+
+def _check_options(where: str, preset: str, target: tuple[float, float, float], options: dict[str, Any]) -> list[str]:
+    """The problems of a task's settings, as the config dataclasses find them (a clear message, not a
+    failure in the middle of the sweep)."""
+    from rl.presets import TrainOptions, build_config
+
+    try:
+        build_config(preset, TrainOptions(target=target, **options))
+    except GaitrefError as e:
+        return [f"{where}: {e}"]
+    except (TypeError, ValueError) as e:  # a value of the wrong kind that a dataclass could not compare
+        return [f"{where}: {e}"]
+    return []
+
+
 def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpec:
     """Parse and validate a sweep TOML document; every problem is listed in one :class:`SweepError`."""
     import tomllib
@@ -177,6 +230,12 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
         p.append(f"hidden must be a list of layer sizes >= 1 (got {hidden!r})")
     seeds, sp = _int_list("seeds", raw.get("seeds", [1]))
     p += sp
+    sweep_train, tp = _train_table("train", raw.get("train"))
+    p += tp
+    if not tp and preset in PRESETS:
+        tp = _check_options("train", preset, (0.0, 0.0, 0.0), sweep_train)
+        p += tp
+    train_ok = not tp and preset in PRESETS
 
     refs = raw.get("references", {})
     if not isinstance(refs, dict) or not refs:
@@ -219,7 +278,20 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
                                                                        for x in target)):
             p.append(f"{where}.target must be [vx, vy, wz] (m/s, m/s, rad/s), got {target!r}")
             target = [0.0, 0.0, 0.0]
-        task = Task(name, str(ref), tuple(float(x) for x in target))  # type: ignore[arg-type]
+        task_minutes = t.get("minutes")
+        if task_minutes is not None and not (is_number(task_minutes) and math.isfinite(task_minutes)
+                                             and task_minutes > 0):
+            p.append(f"{where}.minutes must be a number > 0 (got {task_minutes!r})")
+            task_minutes = None
+        task_train, tp = _train_table(f"{where}.train", t.get("train"))
+        p += tp
+        options = {**sweep_train, **task_train}
+        if isinstance(sweep_train.get("reward_groups"), dict) and isinstance(task_train.get("reward_groups"), dict):
+            options["reward_groups"] = {**sweep_train["reward_groups"], **task_train["reward_groups"]}
+        if task_train and train_ok and not tp:
+            p += _check_options(f"{where}.train", preset, (0.0, 0.0, 0.0), options)
+        task = Task(name, str(ref), tuple(float(x) for x in target),  # type: ignore[arg-type]
+                    tuple(options.items()), None if task_minutes is None else float(task_minutes))
         tasks[name] = task
         ws = t.get("weightings", ["ada"])
         if not isinstance(ws, list) or not ws or not all(isinstance(w, str) for w in ws):
@@ -281,14 +353,15 @@ def read_sweep(path: str | Path) -> SweepSpec:
 
 def train_config(spec: SweepSpec, run: RunSpec, threads: int):  # noqa: ANN201  (rl.config.TrainConfig)
     """The :class:`rl.config.TrainConfig` of one run (:func:`rl.presets.build_config`): the preset, the sweep's
-    overrides, the run's task, weighting and seed, and ``iterations`` enough for the sample budget."""
+    overrides, the run's task (with its [train] settings), weighting and seed, and ``iterations`` enough for the
+    sample budget."""
     from rl.presets import TrainOptions, build_config, preset_config
 
     base = preset_config(spec.preset)
     envs = spec.envs or base.env.num_envs
     steps = spec.steps or base.ppo.num_steps_per_env
     return build_config(spec.preset, TrainOptions(
-        target=run.task.target, weighting=run.weighting, threads=threads, num_envs=spec.envs,
+        **dict(run.task.options), target=run.task.target, weighting=run.weighting, threads=threads, num_envs=spec.envs,
         num_steps_per_env=spec.steps, hidden=spec.hidden, seed=run.seed,
         iterations=max(1, math.ceil(spec.samples / (envs * steps))), eval_interval=spec.eval_interval,
         eval_seconds=spec.eval_seconds, save_interval=spec.save_interval or min(base.save_interval, 20)))
@@ -408,7 +481,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
             shutil.rmtree(run_dir)  # a run killed before its first checkpoint: nothing to keep
         say(f"{run.name}: training {cfg.iterations} iterations")
         train(robot, ref, cfg, run_dir, reference_path=ref_path, on_iteration=on_iteration, notify=say,
-              minutes=spec.minutes, until_walks=spec.until_walks, threads=threads)
+              minutes=run.task.minutes or spec.minutes, until_walks=spec.until_walks, threads=threads)
     elif before == "partial":
         last = checkpoints(run_dir)[0][0]
         left = cfg.iterations - (last + 1)
@@ -421,7 +494,8 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
 
             resumed = replace(TrainConfig.from_dict(load_run_config(run_dir)["train"]), iterations=left)
             train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,
-                  notify=say, minutes=spec.minutes, until_walks=spec.until_walks, threads=threads)
+                  notify=say, minutes=run.task.minutes or spec.minutes, until_walks=spec.until_walks,
+                  threads=threads)
         else:
             export_checkpoint(robot, ref, run_dir, threads=threads)
     if before != "done":
