@@ -290,6 +290,28 @@ def test_report_claims_are_judged_from_the_runs():
     assert verdict(claims(two), "Adaptive weighting learns to walk") == "does not hold"
 
 
+def test_the_report_names_each_tasks_settings_and_its_stable_walks(tmp_path):
+    from rl.sweeps.report import RunResult, markdown
+
+    text = (tiny().replace("samples = 192", "samples = 192\nuntil_walks = true").replace(
+        'weightings = ["ada", "dm0.5"]', 'weightings = ["ada", "dm0.5"]\nminutes = 10')
+        + '[train]\ndesired_kl = 0.06\n[tasks.t.train.rewards.performance]\nlin_vel = 0.9\n')
+    spec = parse_sweep(text, tmp_path)
+    ev = {"achieved": [0.4, 0.0, 0.0], "target": [0.4, 0.0, 0.0], "falls": 0, "envs": 16, "step_frequency_hz": 3.3,
+          "reference_step_frequency_hz": 3.33, "swing_clearance_m": 0.03, "reference_swing_height_m": 0.04,
+          "imitation_rms_rad": 0.1, "double_support_fraction": 0.2, "mean_abs_torque_nm": 1.0}
+    prog = {"samples": [1e6, 2e6], "performance": [0.5] * 2, "imitation": [0.3] * 2, "omega_mean": [0.5] * 2,
+            "imitation_step": [0.3] * 2, "performance_step": [0.5] * 2, "wall_s": [60.0, 120.0]}
+    results = [RunResult("t_ada_s1", "t", "ada", 1, prog, ev, {"samples": 1e6, "wall_s": 60.0}, tmp_path,
+                         stable={"samples": 2e6, "wall_s": 120.0}),
+               RunResult("t_dm0.5_s1", "t", "dm0.5", 1, prog, ev, None, tmp_path)]
+    md = markdown(spec, results, [], tmp_path)
+    assert "stopped at the first stable walk" in md and "or its task's minutes" in md
+    assert "- Task t: at most 10 min per run, desired_kl 0.06, rewards.performance {\"lin_vel\" 0.9}" in md
+    assert "| t_ada_s1 | 1.00 M / 60 s | 2.00 M / 120 s |" in md and "| t_dm0.5_s1 | did not walk | - |" in md
+    assert "used 2.0-2.0 M" in md  # the samples the runs used, not the budget they did not reach
+
+
 @pytest.mark.slow
 def test_ray_distributes_two_tiny_runs_on_a_local_instance(tmp_path):
     ray = pytest.importorskip("ray")

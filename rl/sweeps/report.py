@@ -443,6 +443,11 @@ def write_report(sweep: str | Path, out: str | Path, *, filmstrips: bool = True)
     return written
 
 
+def _has_minutes(spec: Any) -> bool:
+    """Whether a wall-time limit (the sweep's or a task's) may have ended the runs before their samples."""
+    return bool(spec.minutes or any(r.task.minutes for r in spec.runs))
+
+
 def _settings_lines(spec: Any) -> list[str]:
     """The sweep's ``[train]`` settings over the preset and the tasks' own minutes, a line per task that has
     any (none: no lines)."""
@@ -464,6 +469,7 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
     """The text of ``reproduction.md``."""
     per_it = results[0].samples[0] if results[0].samples else 0
     wall = [r.progress["wall_s"][-1] for r in results]
+    used = [r.samples[-1] for r in results if r.samples] or [0.0]
     lines = [
         "# Reproducing the paper's experiments",
         "",
@@ -471,7 +477,8 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
         "`gaitref sweep run examples/paper_grid.toml --out SWEEP`); regenerate it rather than editing it.",
         "",
         f"Setting: robot {spec.robot}, `{spec.preset}` preset, {spec.samples:,} samples per run "
-        f"({int(per_it):,} per iteration)" + (f" or {spec.minutes:g} min" if spec.minutes else "") + ", "
+        f"({int(per_it):,} per iteration)" + (f" or {spec.minutes:g} min" if spec.minutes else
+                                               " or its task's minutes" if _has_minutes(spec) else "") + ", "
         f"{'stopped at the first stable walk' if spec.until_walks else 'no early stop'}; "
         f"{len(results)} of the sweep's {len(spec.runs)} runs finished; wall time per run "
         f"{min(wall) / 60:.1f}-{max(wall) / 60:.1f} min (mean {sum(wall) / len(wall) / 60:.1f}), "
@@ -492,12 +499,18 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: Pat
     ]
     for c in claims(results):
         lines += [f"- **{c.text}**: **{c.verdict}**. {c.evidence}.", ""]
+    if spec.until_walks:
+        lines += ["Each run stopped at its first stable walk (or its minutes), so the Performance claims compare "
+                  "runs at different sample counts; the walking claim is the one such a sweep measures.", ""]
     lines += [
         "## Differences from the paper's setting",
         "",
-        f"- **Budget.** The paper trains 1000 iterations of 4096 robots x 96 steps (393 M samples) per run on a "
-        f"GPU; here each run has {spec.samples / 1e6:.1f} M samples ({spec.samples / 393.216e6 * 100:.1f} % of that) "
-        "on a 2-core CPU, so the claims are judged early in learning, where the paper's curves are still rising.",
+        "- **Budget.** The paper trains 1000 iterations of 4096 robots x 96 steps (393 M samples) per run on a GPU; "
+        + (f"here each run had at most {spec.samples / 1e6:.1f} M samples or its minutes and used "
+           f"{min(used) / 1e6:.1f}-{max(used) / 1e6:.1f} M ({max(used) / 393.216e6 * 100:.1f} % of that at most)"
+           if _has_minutes(spec) else
+           f"here each run has {spec.samples / 1e6:.1f} M samples ({spec.samples / 393.216e6 * 100:.1f} % of that)")
+        + " on a 2-core CPU, so the claims are judged early in learning, where the paper's curves are still rising.",
         "- **Simulator and model.** MuJoCo (`mujoco.batch`, 5 ms physics, 4 solver iterations) instead of Isaac "
         "Gym; MOS modelled from published specs (gaitref's model 0.3: the legs collide with each other, servo "
         "torque-speed envelopes), not the authors' URDF.",
