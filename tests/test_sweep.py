@@ -288,6 +288,12 @@ def test_report_claims_are_judged_from_the_runs():
     two = [*walked, *(replace(r, name=r.name[:-1] + "2", seed=2, stable=None if r.weighting == "ada" else r.stable)
                       for r in walked)]
     assert verdict(claims(two), "Adaptive weighting learns to walk") == "does not hold"
+    # sooner on one seed, later on the other: a tie on every task, not a win
+    tied = [*walked, *(replace(r, name=r.name[:-1] + "2", seed=2,
+                               stable={"samples": 3e6 if r.weighting == "ada" else 2e6, "wall_s": 1.0})
+                       for r in walked)]
+    assert verdict(claims(tied), "Adaptive weighting learns to walk") == "inconclusive"
+    assert "tied on 3 of 3 tasks" in next(c.evidence for c in claims(tied) if c.text.startswith("Adaptive"))
 
 
 def test_the_report_names_each_tasks_settings_and_its_stable_walks(tmp_path):

@@ -119,6 +119,22 @@ def _walk_rank(walks: dict[int, float | None]) -> tuple[float, float]:
     return len(got) / len(walks), -(sum(got) / len(got)) if got else -math.inf
 
 
+def _walk_compare(ada: dict[int, float | None], dm: dict[int, float | None]) -> int | None:
+    """+1 if Ada walks stably on more of its seeds, or on the same share sooner on every seed both walk on; -1 the
+    other way round; 0 a tie (each sooner on some seed); None if neither walks stably on any seed."""
+    a, d = _walk_rank(ada)[0], _walk_rank(dm)[0]
+    if a == d == 0:
+        return None
+    if a != d:
+        return 1 if a > d else -1
+    both = [(ada[s], dm[s]) for s in ada if s in dm and ada[s] is not None and dm[s] is not None]
+    if both and all(x < y for x, y in both):
+        return 1
+    if both and all(y < x for x, y in both):
+        return -1
+    return 0
+
+
 def _walks_text(walks: dict[int, float | None]) -> str:
     return "/".join(f"{v / 1e6:.2f} M" if v is not None else "no" for v in walks.values()) + \
         f" (seed{'s' if len(walks) > 1 else ''} {'/'.join(str(s) for s in walks)})"
@@ -331,20 +347,24 @@ def claims(results: list[RunResult]) -> list[Claim]:
         dms = {w: got for w in ("dm0.2", "dm0.5", "dm0.8") if (got := stable_walks(results, t, w))}
         if not ada or not dms:
             continue
-        compared += 1
         best = max(dms, key=lambda w: _walk_rank(dms[w]))
-        a, b = _walk_rank(ada), _walk_rank(dms[best])
-        ada_better += a > b
-        dm_better += b > a
+        verdict = _walk_compare(ada, dms[best])
+        if verdict is None:  # no run of either walks stably: nothing to compare
+            walk_detail.append(f"{t}: no stable walk (Ada {_walks_text(ada)})")
+            continue
+        compared += 1
+        ada_better += verdict > 0
+        dm_better += verdict < 0
         walk_detail.append(f"{t}: Ada {_walks_text(ada)}; " + ", ".join(
             f"{LABELS[w]} {_walks_text(got)}" for w, got in dms.items()))
     if compared:
         out.append(Claim(
-            "Adaptive weighting learns to walk where fixed weights struggle (samples to the first stable walk, "
-            "every seed: more seeds walking, then fewer samples on average, against the best fixed weight)",
+            "Adaptive weighting learns to walk where fixed weights struggle (the first stable walk against the best "
+            "fixed weight's: more seeds walking, or sooner on every seed; sooner on some seeds only is a tie)",
             "inconclusive" if compared < MIN_TASKS else "holds" if ada_better > compared / 2 and dm_better == 0 else
             "does not hold" if dm_better > compared / 2 else "inconclusive",
-            f"Ada walks first on {ada_better}, a fixed weight first on {dm_better} of {compared} tasks; "
+            f"Ada walks first on {ada_better}, a fixed weight first on {dm_better}, tied on "
+            f"{compared - ada_better - dm_better} of {compared} tasks; "
             + "; ".join(walk_detail)))
     if len(best_dm) >= 2:
         distinct = sorted(set(best_dm.values()))
