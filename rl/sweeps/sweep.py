@@ -171,18 +171,25 @@ def _train_table(where: str, t: Any) -> tuple[dict[str, Any], list[str]]:
     return out, _unknown(where, t, TRAIN_KEYS)
 
 
-def _check_options(where: str, preset: str, target: tuple[float, float, float], options: dict[str, Any]) -> list[str]:
+def _check_options(where: str, preset: str, options: dict[str, Any]) -> list[str]:
     """The problems of a task's settings, as the config dataclasses find them (a clear message, not a
-    failure in the middle of the sweep)."""
+    failure in the middle of the sweep); TypeError/ValueError: a value of a kind a dataclass could not compare."""
     from rl.presets import TrainOptions, build_config
 
     try:
-        build_config(preset, TrainOptions(target=target, **options))
-    except GaitrefError as e:
-        return [f"{where}: {e}"]
-    except (TypeError, ValueError) as e:  # a value of the wrong kind that a dataclass could not compare
+        build_config(preset, TrainOptions(**options))
+    except (GaitrefError, TypeError, ValueError) as e:
         return [f"{where}: {e}"]
     return []
+
+
+def _minutes(where: str, v: Any) -> tuple[float | None, list[str]]:
+    """A ``minutes`` key (None: not given) and its problems."""
+    if v is None:
+        return None, []
+    if not (is_number(v) and math.isfinite(v) and v > 0):
+        return None, [f"{where} must be a number > 0 (got {v!r})"]
+    return float(v), []
 
 
 def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpec:
@@ -206,9 +213,8 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
     samples = raw.get("samples")
     if not (isinstance(samples, int) and not isinstance(samples, bool) and 1 <= samples <= 10**11):
         p.append(f"samples (the budget of each run, environment steps) must be a whole number >= 1 (got {samples!r})")
-    minutes = raw.get("minutes")
-    if minutes is not None and not (is_number(minutes) and math.isfinite(minutes) and minutes > 0):
-        p.append(f"minutes must be a number > 0 (got {minutes!r})")
+    minutes, mp = _minutes("minutes", raw.get("minutes"))
+    p += mp
     until_walks = raw.get("until_walks", False)
     if not isinstance(until_walks, bool):
         p.append(f"until_walks must be true or false (got {until_walks!r})")
@@ -231,10 +237,9 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
     seeds, sp = _int_list("seeds", raw.get("seeds", [1]))
     p += sp
     sweep_train, tp = _train_table("train", raw.get("train"))
-    p += tp
     if not tp and preset in PRESETS:
-        tp = _check_options("train", preset, (0.0, 0.0, 0.0), sweep_train)
-        p += tp
+        tp = _check_options("train", preset, sweep_train)
+    p += tp
     train_ok = not tp and preset in PRESETS
 
     refs = raw.get("references", {})
@@ -278,20 +283,17 @@ def parse_sweep(text: str, base_dir: Path, what: str = "sweep file") -> SweepSpe
                                                                        for x in target)):
             p.append(f"{where}.target must be [vx, vy, wz] (m/s, m/s, rad/s), got {target!r}")
             target = [0.0, 0.0, 0.0]
-        task_minutes = t.get("minutes")
-        if task_minutes is not None and not (is_number(task_minutes) and math.isfinite(task_minutes)
-                                             and task_minutes > 0):
-            p.append(f"{where}.minutes must be a number > 0 (got {task_minutes!r})")
-            task_minutes = None
+        task_minutes, mp = _minutes(f"{where}.minutes", t.get("minutes"))
+        p += mp
         task_train, tp = _train_table(f"{where}.train", t.get("train"))
         p += tp
         options = {**sweep_train, **task_train}
         if isinstance(sweep_train.get("reward_groups"), dict) and isinstance(task_train.get("reward_groups"), dict):
             options["reward_groups"] = {**sweep_train["reward_groups"], **task_train["reward_groups"]}
         if task_train and train_ok and not tp:
-            p += _check_options(f"{where}.train", preset, (0.0, 0.0, 0.0), options)
+            p += _check_options(f"{where}.train", preset, options)
         task = Task(name, str(ref), tuple(float(x) for x in target),  # type: ignore[arg-type]
-                    tuple(options.items()), None if task_minutes is None else float(task_minutes))
+                    tuple(options.items()), task_minutes)
         tasks[name] = task
         ws = t.get("weightings", ["ada"])
         if not isinstance(ws, list) or not ws or not all(isinstance(w, str) for w in ws):
@@ -476,12 +478,13 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
     ref_path = reference_path(spec, folder, run.task.reference)
     ref, robot = reference.load_with_robot(ref_path, None if spec.robot in ("mos", "g1") else spec.robot)
     cfg = train_config(spec, run, threads)
+    minutes = run.task.minutes or spec.minutes  # the task's wall-time limit, else the sweep's
     if before == "new":
         if run_dir.exists():
             shutil.rmtree(run_dir)  # a run killed before its first checkpoint: nothing to keep
         say(f"{run.name}: training {cfg.iterations} iterations")
         train(robot, ref, cfg, run_dir, reference_path=ref_path, on_iteration=on_iteration, notify=say,
-              minutes=run.task.minutes or spec.minutes, until_walks=spec.until_walks, threads=threads)
+              minutes=minutes, until_walks=spec.until_walks, threads=threads)
     elif before == "partial":
         last = checkpoints(run_dir)[0][0]
         left = cfg.iterations - (last + 1)
@@ -494,8 +497,7 @@ def run_one(spec: SweepSpec, folder: Path, run: RunSpec, *, threads: int = 0,
 
             resumed = replace(TrainConfig.from_dict(load_run_config(run_dir)["train"]), iterations=left)
             train(robot, ref, resumed, run_dir, resume=True, reference_path=ref_path, on_iteration=on_iteration,
-                  notify=say, minutes=run.task.minutes or spec.minutes, until_walks=spec.until_walks,
-                  threads=threads)
+                  notify=say, minutes=minutes, until_walks=spec.until_walks, threads=threads)
         else:
             export_checkpoint(robot, ref, run_dir, threads=threads)
     if before != "done":
