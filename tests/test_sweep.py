@@ -232,6 +232,7 @@ def test_cli_sweep_run_status_report_and_errors(tmp_path, cli):
     md = (rep / "reproduction.md").read_text()
     assert "| t_ada_s1 | did not walk |" in md and "| t_ni_s1 |" in md
     assert "192 samples per run" in md and "2 of the sweep's 2 runs finished" in md
+    assert "the sweep in `../sw` (relative to this file" in md  # the report names the folder it reports
     for f in ("reproduction_curves_other.png", "reproduction_weights.png", "reproduction_filmstrip_ada.png",
               "reproduction_filmstrip_ni.png"):
         assert (rep / f).stat().st_size > 5_000, f
@@ -294,6 +295,13 @@ def test_report_claims_are_judged_from_the_runs():
                        for r in walked)]
     assert verdict(claims(tied), "Adaptive weighting learns to walk") == "inconclusive"
     assert "tied on 3 of 3 tasks" in next(c.evidence for c in claims(tied) if c.text.startswith("Adaptive"))
+    # runs stopped at their first stable walk: the best fixed weight is the one that walks stably first
+    assert verdict(claims(walked), "The best DeepMimic weight changes") == "holds"  # by final Performance
+    same = [replace(r, stable={"samples": 2e6, "wall_s": 1.0}) if r.weighting == "dm0.5" else
+            replace(r, stable=None) if r.weighting in ("dm0.2", "dm0.8") else r for r in walked]
+    by_walk = claims(same, until_walks=True)
+    assert verdict(by_walk, "The best DeepMimic weight changes") == "does not hold"
+    assert "1.1 DM0.5, 2.2 DM0.5, 2.3 DM0.5" in next(c.evidence for c in by_walk if c.text.startswith("The best"))
 
 
 def test_the_report_names_each_tasks_settings_and_its_stable_walks(tmp_path):

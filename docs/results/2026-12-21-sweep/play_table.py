@@ -12,6 +12,8 @@ import json
 import sys
 from pathlib import Path
 
+from gaitref.criterion import check_name
+
 
 def main() -> None:
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent
@@ -27,7 +29,7 @@ def main() -> None:
         print(f"| {f.stem} | {'yes' if w['walks'] else 'no'} | {a[0]:+.3f}, {a[1]:+.3f}, {a[2]:+.3f} | {w['falls']} "
               f"| {w['step_frequency_hz']:.2f} ({w['reference_step_frequency_hz']:.2f}) "
               f"| {w['stance_slip_mps'] * 100:.1f} | {w['envelope_fraction'] * 100:.0f} % "
-              f"| {'; '.join(w['failed_checks']) or '-'} |")
+              f"| {', '.join(check_name(c) for c in w['failed_checks']) or '-'} |")
 
 
 if __name__ == "__main__":
