@@ -319,7 +319,7 @@ def test_the_report_names_each_tasks_settings_and_its_stable_walks(tmp_path):
     results = [RunResult("t_ada_s1", "t", "ada", 1, prog, ev, {"samples": 1e6, "wall_s": 60.0}, tmp_path,
                          stable={"samples": 2e6, "wall_s": 120.0}),
                RunResult("t_dm0.5_s1", "t", "dm0.5", 1, prog, ev, None, tmp_path)]
-    md = markdown(spec, results, [], tmp_path)
+    md = markdown(spec, results, [], str(tmp_path))
     assert "stopped at the first stable walk" in md and "or its task's minutes" in md
     assert "- Task t: at most 10 min per run, desired_kl 0.06, rewards.performance {\"lin_vel\" 0.9}" in md
     assert "| t_ada_s1 | 1.00 M / 60 s | 2.00 M / 120 s |" in md and "| t_dm0.5_s1 | did not walk | - |" in md

@@ -373,15 +373,13 @@ def claims(results: list[RunResult], *, until_walks: bool = False) -> list[Claim
             f"Ada walks first on {ada_better}, a fixed weight first on {dm_better}, tied on "
             f"{compared - ada_better - dm_better} of {compared} tasks; "
             + "; ".join(walk_detail)))
-    by = "final Performance"
-    if until_walks:
-        best_dm, by = walk_best, "the first stable walk; tasks where none walks stably are left out"
-    if len(best_dm) >= 2:
-        distinct = sorted(set(best_dm.values()))
+    best_of, by = ((walk_best, "the first stable walk; tasks where none walks stably are left out") if until_walks
+                   else (best_dm, "final Performance"))
+    if len(best_of) >= 2:
         out.append(Claim(
             "The best DeepMimic weight changes with the reference and target (Ada needs no such tuning)",
-            "holds" if len(distinct) > 1 else "does not hold",
-            f"best fixed weight per task (by {by}): " + ", ".join(f"{t} {LABELS[w]}" for t, w in best_dm.items())))
+            "holds" if len(set(best_of.values())) > 1 else "does not hold",
+            f"best fixed weight per task (by {by}): " + ", ".join(f"{t} {LABELS[w]}" for t, w in best_of.items())))
     ni_detail, unreasonable, ni_n = [], 0, 0
     for t in ("1.1", "1.2", "1.3"):
         ni, ada = _by(results, t, "ni"), _by(results, t, "ada")
