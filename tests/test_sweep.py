@@ -85,6 +85,20 @@ def test_the_weighting_grid_is_issue_26s_24_runs_with_each_tasks_setting_and_min
     assert cfg["2.2"].env.rewards.regularization["feet_slip"] == -1.0
 
 
+def test_the_paper_preset_grid_runs_tasks_1_1_and_2_3_under_table_3_with_no_imitation():
+    spec = read_sweep(Path(__file__).parents[1] / "examples" / "paper_preset_grid.toml")
+    assert spec.preset == "paper" and spec.until_walks
+    assert {(r.task.name, r.weighting, r.seed) for r in spec.runs} == {
+        (t, w, 1) for t in ("1.1", "2.3") for w in ("ada", "dm0.2", "dm0.5", "dm0.8", "ni")}
+    assert {r.task.name: r.task.minutes for r in spec.runs} == {"1.1": 10, "2.3": 20}  # the weighting grid's 2.3
+    cfg = {r.task.name: train_config(spec, r, threads=0) for r in spec.runs if r.weighting == "ni"}
+    from rl.presets import paper_config
+
+    paper = paper_config()
+    assert all(c.env.rewards == paper.env.rewards and c.env.action_offset == paper.env.action_offset
+               and c.ppo.desired_kl == paper.ppo.desired_kl and c.env.weighting == "ni" for c in cfg.values())
+
+
 @pytest.mark.parametrize(("text", "match"), [
     (tiny().replace("samples = 192", "samples = 0"), "samples"),
     (tiny() + "\nbogus = 1\n", "unknown key 'bogus'"),
@@ -324,6 +338,10 @@ def test_the_report_names_each_tasks_settings_and_its_stable_walks(tmp_path):
     assert "- Task t: at most 10 min per run, desired_kl 0.06, rewards.performance {\"lin_vel\" 0.9}" in md
     assert "| t_ada_s1 | 1.00 M / 60 s | 2.00 M / 120 s |" in md and "| t_dm0.5_s1 | did not walk | - |" in md
     assert "used 2.0-2.0 M" in md  # the samples the runs used, not the budget they did not reach
+    assert "residual actions around the reference" in md and "NI (w^P = 1, no r^I) starts from the reference" in md
+    paper = markdown(parse_sweep('preset = "paper"\n' + text, tmp_path), results, [], str(tmp_path))
+    assert "`paper` preset: Table 3's rewards" in paper and "NI** is the paper's" in paper
+    assert "residual actions around the reference" not in paper  # the default preset's differences are not claimed
 
 
 @pytest.mark.slow

@@ -551,9 +551,13 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: str
         "- **Simulator and model.** MuJoCo (`mujoco.batch`, 5 ms physics, 4 solver iterations) instead of Isaac "
         "Gym; MOS modelled from published specs (gaitref's model 0.3: the legs collide with each other, servo "
         "torque-speed envelopes), not the authors' URDF.",
-        f"- **Training settings.** The `{spec.preset}` preset (`docs/training.md` lists its differences from "
-        "the paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
-        "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6.",
+        (f"- **Training settings.** The `{spec.preset}` preset (`docs/training.md` lists its differences from "
+         "the paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
+         "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6."
+         if spec.preset != "paper" else
+         "- **Training settings.** The `paper` preset: Table 3's rewards and Eqs. 2, 4 and 6, actions around the "
+         "nominal posture, legged_gym's PPO (KL target 0.01, entropy 0.01, initial action std 1.0) with networks "
+         "256-128-64 instead of 512-256-128 and 2048 x 24 samples per iteration, MuJoCo's Newton solver."),
         "- **What NI means here.** The weightings change only w^P of Eq. 2. Under the `default` preset the policy's "
         "actions are residuals on the reference's joint positions and r^O keeps a fixed-weight contact-rhythm term, "
         "so even NI (w^P = 1, no r^I) starts from the reference's motion and is paid for its stance pattern: it is "
