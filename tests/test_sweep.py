@@ -284,6 +284,10 @@ def test_report_claims_are_judged_from_the_runs():
     assert verdict(found, "AdaMimic outperforms the DeepMimic formulation") == "holds"
     assert verdict(found, "The best DeepMimic weight changes") == "holds"
     assert verdict(found, "Without imitation (NI)") == "holds"
+    # where Ada's policy steps off the reference's rhythm too (nothing walks), NI stepping off it proves nothing
+    standing = [run("1.1", "ada", 1, 0.3, step_hz=0.0), *results[1:]]
+    nothing = next(c for c in claims(standing) if c.text.startswith("Without imitation"))
+    assert nothing.verdict == "inconclusive" and "left out: 1.1" in nothing.evidence
     assert verdict(found, "Imitation is encouraged first") == "holds"
     assert verdict(found, "A Performance above 0.5") == "inconclusive"  # dm0.8 on 2.2: Performance 0.55 at vx 0.1
     # a second seed of Ada far from the first makes the comparison fall within the noise

@@ -308,6 +308,13 @@ def _seed_noise(results: list[RunResult]) -> float:
     return max(gaps, default=0.0)
 
 
+def _off_reference_gait(e: dict[str, Any]) -> bool:
+    """Whether a final evaluation falls, or steps far from the reference's rhythm (30 %) or clearance (half)."""
+    f_ref = e["reference_step_frequency_hz"]
+    return bool(e["falls"] > 0 or abs(e["step_frequency_hz"] - f_ref) > 0.3 * f_ref
+                or e["swing_clearance_m"] < 0.5 * e["reference_swing_height_m"])
+
+
 def claims(results: list[RunResult], *, until_walks: bool = False) -> list[Claim]:
     """The paper's claims, each judged on this sweep's seed-1 runs (seed 2 gives the noise margin).
 
@@ -380,28 +387,30 @@ def claims(results: list[RunResult], *, until_walks: bool = False) -> list[Claim
             "The best DeepMimic weight changes with the reference and target (Ada needs no such tuning)",
             "holds" if len(set(best_of.values())) > 1 else "does not hold",
             f"best fixed weight per task (by {by}): " + ", ".join(f"{t} {LABELS[w]}" for t, w in best_of.items())))
-    ni_detail, unreasonable, ni_n = [], 0, 0
+    ni_detail, unreasonable, ni_n, ada_off = [], 0, 0, []
     for t in ("1.1", "1.2", "1.3"):
         ni, ada = _by(results, t, "ni"), _by(results, t, "ada")
         if ni is None or ada is None:
             continue
-        ni_n += 1
         e, ea = ni.final_eval, ada.final_eval
-        f_ref = e["reference_step_frequency_hz"]
-        off = (e["falls"] > 0 or abs(e["step_frequency_hz"] - f_ref) > 0.3 * f_ref
-               or e["swing_clearance_m"] < 0.5 * e["reference_swing_height_m"])
-        unreasonable += off
+        if _off_reference_gait(ea):  # Ada steps off the rhythm too: the task says nothing of what imitation buys
+            ada_off.append(t)
+        else:
+            ni_n += 1
+            unreasonable += _off_reference_gait(e)
         ni_detail.append(f"{t}: NI {e['step_frequency_hz']:.1f} steps/s, {e['swing_clearance_m'] * 1000:.0f} mm, "
                          f"imitation RMS {e['imitation_rms_rad']:.2f} rad, {e['falls']} falls (Ada "
                          f"{ea['step_frequency_hz']:.1f}, {ea['swing_clearance_m'] * 1000:.0f} mm, "
                          f"{ea['imitation_rms_rad']:.2f} rad)")
-    if ni_n:
+    if ni_detail:
         out.append(Claim(
             "Without imitation (NI) the robot does not learn a reasonable gait (step rhythm or clearance far "
             "from the reference's, or falls)",
-            "holds" if unreasonable == ni_n else "does not hold" if unreasonable == 0 else "inconclusive",
-            f"{unreasonable} of {ni_n} NI policies step off the reference's rhythm/clearance or fall; "
-            + "; ".join(ni_detail)))
+            "inconclusive" if not ni_n else "holds" if unreasonable == ni_n else "does not hold" if unreasonable == 0
+            else "inconclusive",
+            f"{unreasonable} of {ni_n} NI policies step off the reference's rhythm/clearance or fall where Ada's "
+            "does not" + (f" (left out: {', '.join(ada_off)}, where Ada's policy steps off it too)" if ada_off else "")
+            + "; " + "; ".join(ni_detail)))
     fig8 = []
     for t in ("1.1", "2.2"):
         r = _by(results, t, "ada")
