@@ -511,6 +511,33 @@ def _settings_lines(spec: Any) -> list[str]:
             ""] if lines else []
 
 
+def _preset_lines(preset: str) -> list[str]:
+    """The report's lines on the sweep's preset: its training settings and what NI means under it (the paper
+    preset's figures read from :func:`rl.presets.paper_config`, so the text follows the preset)."""
+    if preset != "paper":
+        return [
+            f"- **Training settings.** The `{preset}` preset (`docs/training.md` lists its differences from the "
+            "paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
+            "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6.",
+            "- **What NI means here.** The weightings change only w^P of Eq. 2. Under the `default` preset the "
+            "policy's actions are residuals on the reference's joint positions and r^O keeps a fixed-weight "
+            "contact-rhythm term, so even NI (w^P = 1, no r^I) starts from the reference's motion and is paid for its "
+            "stance pattern: it is not the paper's reference-free NI, whose unreasonable gaits the `paper` preset "
+            "(actions around the nominal posture, Table 3 only) would show.",
+        ]
+    from rl.presets import paper_config
+
+    c = paper_config()
+    return [
+        "- **Training settings.** The `paper` preset: Table 3's rewards and Eqs. 2, 4 and 6, actions around the "
+        f"{c.env.action_offset} posture, legged_gym's PPO (KL target {c.ppo.desired_kl:g}, entropy "
+        f"{c.ppo.entropy_coef:g}, initial action std {c.ppo.init_noise_std:.1f}) with networks "
+        f"{'-'.join(map(str, c.ppo.actor_hidden))} instead of 512-256-128 and {c.env.num_envs} x "
+        f"{c.ppo.num_steps_per_env} samples per iteration, MuJoCo's {c.env.solver.capitalize()} solver.",
+        "- **NI** is the paper's: no r^I, actions around the nominal posture.",
+    ]
+
+
 def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: str) -> str:
     """The text of ``reproduction.md``; ``sweep`` names the sweep folder it reports."""
     per_it = results[0].samples[0] if results[0].samples else 0
@@ -560,19 +587,7 @@ def markdown(spec: Any, results: list[RunResult], figures: list[str], sweep: str
         "- **Simulator and model.** MuJoCo (`mujoco.batch`, 5 ms physics, 4 solver iterations) instead of Isaac "
         "Gym; MOS modelled from published specs (gaitref's model 0.3: the legs collide with each other, servo "
         "torque-speed envelopes), not the authors' URDF.",
-        (f"- **Training settings.** The `{spec.preset}` preset (`docs/training.md` lists its differences from "
-         "the paper's: residual actions around the reference, rhythm reward terms, smaller networks, 1024 x 24 "
-         "samples per iteration); the weighting strategies themselves are the paper's Eqs. 2 and 6."
-         if spec.preset != "paper" else
-         "- **Training settings.** The `paper` preset: Table 3's rewards and Eqs. 2, 4 and 6, actions around the "
-         "nominal posture, legged_gym's PPO (KL target 0.01, entropy 0.01, initial action std 1.0) with networks "
-         "256-128-64 instead of 512-256-128 and 2048 x 24 samples per iteration, MuJoCo's Newton solver."),
-        "- **What NI means here.** The weightings change only w^P of Eq. 2. Under the `default` preset the policy's "
-        "actions are residuals on the reference's joint positions and r^O keeps a fixed-weight contact-rhythm term, "
-        "so even NI (w^P = 1, no r^I) starts from the reference's motion and is paid for its stance pattern: it is "
-        "not the paper's reference-free NI, whose unreasonable gaits the `paper` preset (actions around the "
-        "nominal posture, Table 3 only) would show." if spec.preset != "paper" else
-        "- **NI** is the paper's: no r^I, actions around the nominal posture.",
+        *_preset_lines(spec.preset),
         "- **Walks.** Time-to-walk uses gaitref's walking criterion (`docs/training.md`): velocity within "
         "tolerance, no falls, the reference's step rhythm and clearance; the paper judges by Performance > 0.5.",
         "",
