@@ -1,0 +1,62 @@
+"""Print the command-box runs side by side from their `bench/bench_box.py --json` files.
+
+    python docs/results/2026-12-23-box/compare.py NAME=BOX.json [NAME=BOX.json ...]
+
+Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
+the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
+within both bounds without a fall, the robots fallen inside the reachable box), the mean map errors, the 60 s
+schedule's errors and falls, and the map's left/right asymmetry in yaw: for each command c = (vx, vy, wz) and its
+mirror (vx, -vy, -wz) (both on the map, all robots up), the even part (wz(c) + wz(mirror)) / 2 is yaw the policy adds
+whatever the side (a mirror-symmetric policy has none); its mean absolute value, and the yaw gain of the odd part
+(wz(c) - wz(mirror)) / 2 alone (what the gain would be without the asymmetry).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from rl.evaluation.box import MapReport, map_gains
+
+
+def yaw_asymmetry(m: dict, *, min_command: float = 0.2) -> tuple[float, float]:
+    """(mean |even yaw| [rad/s], odd-part yaw gain) over the map's mirror pairs; see the module's docstring."""
+    cmd, ach = np.array(m["commands"], float), np.array(m["achieved"], float)
+    key = {tuple(np.round(c, 3)): i for i, c in enumerate(cmd)}
+    even, gains = [], []
+    for i, c in enumerate(cmd):
+        j = key.get(tuple(np.round([c[0], -c[1], -c[2]], 3)))
+        if j is None or not (np.isfinite(ach[i, 2]) and np.isfinite(ach[j, 2])):
+            continue
+        even.append(abs(ach[i, 2] + ach[j, 2]) / 2)
+        if abs(c[2]) >= min_command - 1e-9:
+            gains.append((ach[i, 2] - ach[j, 2]) / 2 / c[2])
+    return float(np.mean(even)), float(np.mean(gains))
+
+
+def main() -> None:
+    if len(sys.argv) < 2:
+        raise SystemExit(__doc__)
+    print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
+          "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
+          "gain |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for arg in sys.argv[1:]:
+        name, _, path = arg.partition("=")
+        d = json.loads(Path(path).read_text())
+        m, s, last = d["map"], d["schedule"], d["curve"][-1]
+        g = map_gains(MapReport(**m), {k: tuple(v) for k, v in d["reachable_box"].items()})
+        err = np.nanmean(np.array(m["abs_error"], float), axis=0)
+        even, odd_gain = yaw_asymmetry(m)
+        falls = int(np.sum(np.array(m["falls"]) > 0))
+        print(f"| {name} | {last['samples'] / 1e6:.1f} M | {last['wall_min']:.1f} | {g.vx_gain:.2f} | {g.wz_gain:.2f} "
+              f"| {g.within_bounds} of {g.points} | {falls} | {g.falls_in_reachable_box} | {err[0]:.3f} / {err[2]:.3f} "
+              f"| {s['mean_abs_error'][0]:.3f} / {s['mean_abs_error'][2]:.3f}, {s['falls']} of {s['envs']} "
+              f"| {even:.3f} | {odd_gain:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
