@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +18,7 @@ from rl.config import EnvConfig
 from rl.env.commands import CommandBox, check_box, parse_box
 from rl.env.mimic import MimicEnv
 
+ROOT = Path(__file__).resolve().parents[1]
 BOX = ((-0.2, 0.2), (-0.1, 0.1), (-0.5, 0.5))
 
 
@@ -175,6 +179,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     assert (tmp_path / "s.png").stat().st_size > 10_000
     assert (run / "library.npz").is_file()  # the player needs it beside policy.json
     _evaluates_a_chosen_checkpoint(run, tmp_path)
+    _splits_the_turn(run, tmp_path)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -193,6 +198,26 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     ):
         code, _, err = cli(argv)
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+
+
+def _splits_the_turn(run, tmp_path):
+    """bench/box_turn.py: each command's foot yaw rate is its swing share plus its stance share, and the yaw
+    joints' range in the library's cycle is larger for a turn than for walking straight."""
+    out = tmp_path / "turn.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands",
+                        "0.1,0,0;0,0,0.5", "--robots", "1", "--seconds", "1", "--settle", "0.5", "--json", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    rep = json.loads(out.read_text())
+    assert rep["yaw_joints"] == ["left_knee_yaw", "right_knee_yaw"] and len(rep["commands"]) == 2
+    for row in rep["commands"]:
+        if row["falls"] == 0:
+            assert row["foot_wz"] == pytest.approx(row["swing_wz"] + row["stance_wz"], abs=1e-9)
+    straight, turn = rep["commands"]
+    assert turn["yaw_joint_range_ref"] > straight["yaw_joint_range_ref"] + 0.05
+    bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands", "0.1,0"],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "three numbers per command" in bad.stderr
 
 
 def _evaluates_a_chosen_checkpoint(run, tmp_path):

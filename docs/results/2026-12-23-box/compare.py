@@ -1,6 +1,7 @@
 """Print the command-box runs side by side from their `bench/bench_box.py --json` files.
 
     python docs/results/2026-12-23-box/compare.py NAME=BOX.json [NAME=BOX.json ...]
+    python docs/results/2026-12-23-box/compare.py --turn NAME=BOX_TURN.json [...]   # bench/box_turn.py's files
 
 Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
 the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
@@ -37,9 +38,27 @@ def yaw_asymmetry(m: dict, *, min_command: float = 0.2) -> tuple[float, float]:
     return float(np.mean(even)), float(np.mean(gains))
 
 
+def turn_table(args: list[str]) -> None:
+    """The table of `bench/box_turn.py --json` files: per run and command, where the turn is lost."""
+    print("| run | command | base wz | foot wz | swing | stance | knee-yaw range (reference) |")
+    print("|---|---|---|---|---|---|---|")
+    for arg in args:
+        name, _, path = arg.partition("=")
+        for row in json.loads(Path(path).read_text())["commands"]:
+            c = row["command"]
+            cmd = f"({c[0]:g}, {c[1]:g}, {c[2]:+g})" if c[2] else f"({c[0]:g}, {c[1]:g}, 0)"
+            if "base_wz" not in row:
+                print(f"| {name} | {cmd} | all {row['falls']} fell | | | | ({row['yaw_joint_range_ref']:.3f}) |")
+                continue
+            print(f"| {name} | {cmd} | {row['base_wz']:+.3f} | {row['foot_wz']:+.3f} | {row['swing_wz']:+.3f} "
+                  f"| {row['stance_wz']:+.3f} | {row['yaw_joint_range']:.3f} ({row['yaw_joint_range_ref']:.3f}) |")
+
+
 def main() -> None:
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
+    if sys.argv[1] == "--turn":
+        return turn_table(sys.argv[2:])
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")

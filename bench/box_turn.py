@@ -1,0 +1,128 @@
+"""Where a command-box policy's turn is lost: the feet's yaw split into swing and stance, the yaw joints' swing.
+
+A walking robot turns by its feet: over a steady walk the base's mean yaw rate equals each foot's, and a foot's yaw
+changes in two phases, which call for different fixes:
+
+- **swing**: the foot is placed turned (its yaw changes while it is off the floor): the policy's choice; a swing
+  share below the command means the policy places its feet with less turn than asked for;
+- **stance twist**: the foot turns while on the floor (about its contact, or sliding): a stance share against the
+  turn means the floor takes back part of what the placement gave.
+
+For each command (default: turning on the spot and while walking at 0.3 m/s, both ways, and straight) the run's
+policy (newest checkpoint, deterministic, nominal physics, training's solver) holds it for ``--seconds`` with
+``--robots`` robots from the reference state; after ``--settle`` s it prints the base's mean yaw rate, each foot's
+mean yaw rate split into its swing and stance shares (rad/s of the whole window), and the range of the yaw joints
+(the legs' joints with "yaw" in the name) over the window against the range of the library's cycle for the
+command (what the reference asks of them). ``--json`` writes it. A short simulation: a few seconds.
+
+    python bench/box_turn.py runs/box --json box_turn.json
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_COMMANDS = "0,0,0.8;0,0,-0.8;0.3,0,0.8;0.3,0,-0.8;0.3,0,0"
+
+
+def _commands(text: str) -> np.ndarray:
+    try:
+        c = np.array([[float(x) for x in part.split(",")] for part in text.split(";") if part.strip()])
+    except ValueError:
+        raise SystemExit(f"--commands: expected 'vx,vy,wz;vx,vy,wz;...' (got {text!r})") from None
+    if c.ndim != 2 or c.shape[1] != 3:
+        raise SystemExit(f"--commands: expected three numbers per command (got {text!r})")
+    return c
+
+
+def _yaw(xquat: np.ndarray) -> np.ndarray:
+    """Yaw [rad] of quaternions (..., 4), w x y z."""
+    w, x, y, z = (xquat[..., i] for i in range(4))
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
+    ap.add_argument("--commands", default=DEFAULT_COMMANDS, help="'vx,vy,wz;...' [m/s, m/s, rad/s]")
+    ap.add_argument("--robots", type=int, default=4, help="robots per command")
+    ap.add_argument("--seconds", type=float, default=6.0)
+    ap.add_argument("--settle", type=float, default=2.0, help="seconds left out at the start")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+    commands = _commands(args.commands)
+
+    import torch
+
+    from gaitref.authoring.library import load_with_robot
+    from rl.evaluation.policy import evaluation_env
+
+    lib, robot = load_with_robot(args.run / "library.npz")
+    p, r = len(commands), args.robots
+    env, policy, _ = evaluation_env(robot, lib, args.run, p * r, args.seconds)
+    env.reseed(0)
+    env.hold_commands(np.repeat(commands, r, axis=0))
+    env.reset_envs(np.arange(env.num_envs))
+    m = env.model
+    feet = [int(m.site_bodyid[s]) for s in env.index.sole_site]
+    xquat = env.batch.bind("xquat")
+    names = [robot.joint_names[j] for j in env.imitated]
+    yaw_cols = [c for c, n in enumerate(names) if "yaw" in n and ("left" in n or "right" in n)]
+    steps, settle = int(round(args.seconds / env.dt)), int(round(args.settle / env.dt))
+    alive = np.ones(env.num_envs, dtype=bool)
+    wz, contact, foot_yaw, q, q_ref = [], [], [], [], []
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for k in range(steps):
+            obs, _, done, extras = env.step(policy(obs))
+            alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
+            if k >= settle - 1:
+                s = env.last_quantities
+                wz.append(s.w_base[:, 2].copy())
+                contact.append(s.contact.copy())
+                foot_yaw.append(_yaw(xquat[:, feet, :]))
+                q.append(s.q[:, yaw_cols].copy())
+                q_ref.append(s.q_ref[:, yaw_cols].copy())
+    dt = env.dt
+    wz, contact = np.array(wz)[1:], np.array(contact)  # (T, N), (T + 1, N, 2)
+    dyaw = np.diff(np.unwrap(np.array(foot_yaw), axis=0), axis=0)  # (T, N, 2): yaw change over each step
+    on = contact[1:] & contact[:-1]  # on the floor at both ends of the step
+    q, q_ref = np.array(q), np.array(q_ref)  # (T + 1, N, J)
+    window = dyaw.shape[0] * dt
+    rows = []
+    print(f"{args.run}: {r} robots per command, {args.seconds:g} s, scored after {args.settle:g} s; foot yaw rates "
+          f"[rad/s] averaged over both feet and the window; yaw joints: {', '.join(names[c] for c in yaw_cols)}")
+    print(f"{'command (vx, vy, wz)':>24} {'falls':>5} {'base wz':>8} {'foot wz':>8} {'swing':>7} {'stance':>7} "
+          f"{'yaw-joint range (ref)':>22}")
+    for g in range(p):
+        ids = np.arange(g * r, (g + 1) * r)
+        up = ids[alive[ids]]
+        row = {"command": commands[g].tolist(), "falls": int(r - len(up)),
+               # what the library's cycle asks of the yaw joints at the command (whatever the policy does)
+               "yaw_joint_range_ref": float(np.ptp(q_ref[:, ids], axis=0).mean())}
+        if len(up):
+            d = dyaw[:, up]
+            row.update(
+                base_wz=float(wz[:, up].mean()),
+                foot_wz=float(d.sum(axis=0).mean() / window),
+                swing_wz=float(np.where(on[:, up], 0.0, d).sum(axis=0).mean() / window),
+                stance_wz=float(np.where(on[:, up], d, 0.0).sum(axis=0).mean() / window),
+                yaw_joint_range=float(np.ptp(q[:, up], axis=0).mean()))
+            c = commands[g]
+            print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) {row['falls']:5d} {row['base_wz']:+8.3f} "
+                  f"{row['foot_wz']:+8.3f} {row['swing_wz']:+7.3f} {row['stance_wz']:+7.3f} "
+                  f"{row['yaw_joint_range']:10.3f} ({row['yaw_joint_range_ref']:.3f}) rad")
+        rows.append(row)
+    if args.json is not None:
+        from gaitref.atomic import write_json_atomic
+
+        write_json_atomic(args.json, {"run": str(args.run), "robots": r, "seconds": args.seconds,
+                                      "settle_s": args.settle, "yaw_joints": [names[c] for c in yaw_cols],
+                                      "commands": rows})
+
+
+if __name__ == "__main__":
+    main()
