@@ -54,6 +54,8 @@ def main() -> None:
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     commands = _commands(args.commands)
+    if not (args.run / "library.npz").is_file():
+        raise SystemExit(f"{args.run}: no library.npz: not a command-box run folder (gaitref train LIB --commands ...)")
 
     import torch
 

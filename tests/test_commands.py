@@ -218,6 +218,9 @@ def _splits_the_turn(run, tmp_path):
     bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands", "0.1,0"],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "three numbers per command" in bad.stderr
+    empty = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(tmp_path)],
+                           capture_output=True, text=True)
+    assert empty.returncode != 0 and "not a command-box run folder" in empty.stderr
 
 
 def _evaluates_a_chosen_checkpoint(run, tmp_path):
