@@ -38,12 +38,6 @@ def _commands(text: str) -> np.ndarray:
     return c
 
 
-def _yaw(xquat: np.ndarray) -> np.ndarray:
-    """Yaw [rad] of quaternions (..., 4), w x y z."""
-    w, x, y, z = (xquat[..., i] for i in range(4))
-    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
@@ -60,6 +54,7 @@ def main() -> None:
     import torch
 
     from gaitref.authoring.library import load_with_robot
+    from gaitref.rotations import yaw_of_quat_wxyz
     from rl.evaluation.policy import evaluation_env
 
     lib, robot = load_with_robot(args.run / "library.npz")
@@ -85,7 +80,7 @@ def main() -> None:
                 s = env.last_quantities
                 wz.append(s.w_base[:, 2].copy())
                 contact.append(s.contact.copy())
-                foot_yaw.append(_yaw(xquat[:, feet, :]))
+                foot_yaw.append(yaw_of_quat_wxyz(xquat[:, feet, :]))
                 q.append(s.q[:, yaw_cols].copy())
                 q_ref.append(s.q_ref[:, yaw_cols].copy())
     dt = env.dt

@@ -47,6 +47,7 @@ def main() -> None:
 
     from gaitref.authoring import reference
     from gaitref.robot import load_robot
+    from gaitref.rotations import yaw_of_quat_wxyz
     from rl.evaluation.policy import evaluate
 
     if args.solver or args.iterations:  # the environment takes its solver from the run's EnvConfig
@@ -96,8 +97,7 @@ def main() -> None:
         gx = state["geom_xpos"]
         rec["geoms"].append([gx[:, f, :].copy() for f in state["feet"]])
         q = state["xquat"][:, state["bodies"], :]  # (N, 2, 4) wxyz
-        rec["yaw"].append(np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
-                                     1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2)))
+        rec["yaw"].append(yaw_of_quat_wxyz(q))
 
     report = evaluate(robot, ref, args.run, args.seconds, frame_callback=callback)
     dt = state["dt"]  # the control period: one sample per control step

@@ -28,6 +28,12 @@ def quat_wxyz_to_rpy(q: np.ndarray) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
+def yaw_of_quat_wxyz(q: np.ndarray) -> np.ndarray:
+    """Yaw [rad] (intrinsic z-y-x, as :func:`quat_wxyz_to_rpy`) of unit quaternions ``q`` (..., 4) [w, x, y, z]."""
+    w, x, y, z = (q[..., i] for i in range(4))
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
 def yaw_quat_xyzw(yaw: np.ndarray) -> np.ndarray:
     """Quaternions ``(n, 4)`` [qx, qy, qz, qw] of rotations by ``yaw`` (n,) [rad] about z."""
     yaw = np.asarray(yaw, dtype=float)

@@ -9,7 +9,7 @@ from gaitref.authoring.gait import GaitParams
 from gaitref.authoring.ik import IKSettings, solve_path
 from gaitref.authoring.keyframes import interpolate, plan_keyframes
 from gaitref.errors import IKError
-from gaitref.rotations import rot_z, yaw_quat_xyzw
+from gaitref.rotations import quat_wxyz_to_rpy, rot_z, yaw_of_quat_wxyz, yaw_quat_xyzw
 
 
 @pytest.mark.parametrize("robot_name", ["mos", "g1"])
@@ -54,3 +54,13 @@ def test_body_too_high_is_unreachable(mos):
     p = GaitParams.for_robot(mos.spec.gait_defaults, body_height=0.5, cycles=2)
     with pytest.raises(IKError):
         solve_path(mos, interpolate(p, plan_keyframes(p)))
+
+
+def test_yaw_of_quat_wxyz_is_the_yaw_of_quat_wxyz_to_rpy_for_every_quaternion_of_a_batch():
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(3, 5, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    yaw = yaw_of_quat_wxyz(q)
+    assert yaw.shape == (3, 5)
+    for i, j in np.ndindex(3, 5):
+        assert yaw[i, j] == pytest.approx(quat_wxyz_to_rpy(q[i, j])[2], abs=1e-12)
