@@ -27,9 +27,12 @@ from pathlib import Path
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run", type=Path, nargs="?", help="a command-box run folder (gaitref train LIB --commands ...)")
-    ap.add_argument("--points", type=int, default=8, help="checkpoints to evaluate, spread over training")
+    ap.add_argument("--points", type=int, default=8,
+                    help="checkpoints to evaluate, spread over training (1: the newest)")
     ap.add_argument("--plot-dir", type=Path, default=None, help="write box_tracking_curve.png, box_schedule.png, "
                     "box_map.png here")
+    ap.add_argument("--with-noise", action="store_true", help="sample each policy with its exploration noise (as "
+                    "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
@@ -38,8 +41,11 @@ def main() -> None:
         return _redraw(args.redraw, args.plot_dir)
     if args.run is None:
         ap.error("give a run folder, or --redraw JSON")
+    if args.points < 1:
+        ap.error(f"--points must be at least 1 (got {args.points})")
 
     import numpy as np
+    import torch
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
@@ -53,10 +59,13 @@ def main() -> None:
     progress = read_progress(run)
     row_of = {int(it): i for i, it in enumerate(progress["iteration"])}
     found = sorted(checkpoints(run))
-    pick = sorted({round(i) for i in np.linspace(0, len(found) - 1, min(args.points, len(found)))})
+    # spread from the oldest to the newest; one point is the newest (the last one is the one mapped)
+    pick = sorted({round(i) for i in np.linspace(0 if args.points > 1 else len(found) - 1, len(found) - 1,
+                                                  min(args.points, len(found)))})
     crit = TrackingCriterion()
+    noise = ", with the training noise" if args.with_noise else ""
     print(f"command-box run {run}: {len(found)} checkpoints, evaluating {len(pick)} over the 60 s default schedule "
-          f"(16 robots); tracks = |vx err| <= {crit.vx_error} m/s, |wz err| <= {crit.wz_error} rad/s, no falls, "
+          f"(16 robots{noise}); tracks = |vx err| <= {crit.vx_error} m/s, |wz err| <= {crit.wz_error} rad/s, no falls, "
           "the reference's rhythm")
     print(f"{'iter':>6} {'samples':>10} {'min':>6} {'|vx err|':>9} {'|vy err|':>9} {'|wz err|':>9} {'falls':>6} "
           f"{'steps/s':>8} {'clear mm':>9}  tracks")
@@ -65,7 +74,9 @@ def main() -> None:
     for k, i in enumerate(pick):
         it, path = found[i]
         last = k == len(pick) - 1
-        sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None)
+        torch.manual_seed(0)
+        sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None,
+                                with_noise=args.with_noise)
         grid = g if last else grid
         i_row = row_of[it]
         e = sched.mean_abs_error
@@ -101,7 +112,8 @@ def main() -> None:
         if grid is not None:
             print(f"wrote {plot_map(grid, out / 'box_map.png')}")
     if args.json is not None:
-        write_json_atomic(args.json, {"curve": results, "map": grid.to_dict() if grid else None,
+        write_json_atomic(args.json, {"with_noise": args.with_noise, "curve": results,
+                                      "map": grid.to_dict() if grid else None,
                                       "gains": gains.to_dict() if grid else None, "schedule": sched.to_dict(),
                                       "reachable_box": lib.reachable_box()})
 

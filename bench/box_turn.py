@@ -13,7 +13,10 @@ policy (newest checkpoint, deterministic, nominal physics, training's solver) ho
 ``--robots`` robots from the reference state; after ``--settle`` s it prints the base's mean yaw rate, each foot's
 mean yaw rate split into its swing and stance shares (rad/s of the whole window), and the range of the yaw joints
 (the legs' joints with "yaw" in the name) over the window against the range of the library's cycle for the
-command (what the reference asks of them). ``--json`` writes it. A short simulation: a few seconds.
+command (what the reference asks of them) and the range of their targets (what the policy asks of them: above the
+joints' own range, the servos lag it). ``--with-noise`` samples the policy with its training noise instead (mean +
+std * N(0, 1), as PPO collects: what training rewards, against what is deployed; ``bench/noise_gap.py``).
+``--json`` writes it. A short simulation: a few seconds.
 
     python bench/box_turn.py runs/box --json box_turn.json
 """
@@ -45,6 +48,8 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=4, help="robots per command")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--settle", type=float, default=2.0, help="seconds left out at the start")
+    ap.add_argument("--with-noise", action="store_true",
+                    help="sample the policy with its exploration noise (as training does), not its mean")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     commands = _commands(args.commands)
@@ -55,11 +60,18 @@ def main() -> None:
 
     from gaitref.authoring.library import load_with_robot
     from gaitref.rotations import yaw_of_quat_wxyz
+    from rl.env.mimic import ACTION_CLIP
     from rl.evaluation.policy import evaluation_env
 
     lib, robot = load_with_robot(args.run / "library.npz")
     p, r = len(commands), args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, p * r, args.seconds)
+    if args.with_noise:
+        actor = policy
+        torch.manual_seed(0)
+
+        def policy(obs):
+            return actor(obs, stochastic_output=True)
     env.reseed(0)
     env.hold_commands(np.repeat(commands, r, axis=0))
     env.reset_envs(np.arange(env.num_envs))
@@ -70,11 +82,16 @@ def main() -> None:
     yaw_cols = [c for c, n in enumerate(names) if "yaw" in n and ("left" in n or "right" in n)]
     steps, settle = int(round(args.seconds / env.dt)), int(round(args.settle / env.dt))
     alive = np.ones(env.num_envs, dtype=bool)
-    wz, contact, foot_yaw, q, q_ref = [], [], [], [], []
+    yaw_joints = [env.imitated[c] for c in yaw_cols]  # the same joints among all of the robot's
+    wz, contact, foot_yaw, q, q_ref, q_target = [], [], [], [], [], []
     obs = env.get_observations()
     with torch.inference_mode():
         for k in range(steps):
-            obs, _, done, extras = env.step(policy(obs))
+            action = policy(obs)
+            if k >= settle:  # the targets this step's action sets (the joint part of it, as MimicEnv.step clips it)
+                a = np.clip(action.numpy().astype(np.float64), -ACTION_CLIP, ACTION_CLIP)[:, :robot.nj]
+                q_target.append(env.joint_targets(a)[:, yaw_joints])
+            obs, _, done, extras = env.step(action)
             alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
             if k >= settle - 1:
                 s = env.last_quantities
@@ -87,13 +104,14 @@ def main() -> None:
     wz, contact = np.array(wz)[1:], np.array(contact)  # (T, N), (T + 1, N, 2)
     dyaw = np.diff(np.unwrap(np.array(foot_yaw), axis=0), axis=0)  # (T, N, 2): yaw change over each step
     on = contact[1:] & contact[:-1]  # on the floor at both ends of the step
-    q, q_ref = np.array(q), np.array(q_ref)  # (T + 1, N, J)
+    q, q_ref, q_target = np.array(q), np.array(q_ref), np.array(q_target)  # (T + 1, N, J), (T, N, J)
     window = dyaw.shape[0] * dt
     rows = []
-    print(f"{args.run}: {r} robots per command, {args.seconds:g} s, scored after {args.settle:g} s; foot yaw rates "
-          f"[rad/s] averaged over both feet and the window; yaw joints: {', '.join(names[c] for c in yaw_cols)}")
+    how = "with its training noise" if args.with_noise else "mean action"
+    print(f"{args.run}: {how}, {r} robots per command, {args.seconds:g} s, scored after {args.settle:g} s; foot yaw "
+          f"rates [rad/s] averaged over both feet and the window; yaw joints: {', '.join(names[c] for c in yaw_cols)}")
     print(f"{'command (vx, vy, wz)':>24} {'falls':>5} {'base wz':>8} {'foot wz':>8} {'swing':>7} {'stance':>7} "
-          f"{'yaw-joint range (ref)':>22}")
+          f"{'yaw-joint range (ref)':>22} {'target':>7}")
     for g in range(p):
         ids = np.arange(g * r, (g + 1) * r)
         up = ids[alive[ids]]
@@ -107,17 +125,21 @@ def main() -> None:
                 foot_wz=float(d.sum(axis=0).mean() / window),
                 swing_wz=float(np.where(on[:, up], 0.0, d).sum(axis=0).mean() / window),
                 stance_wz=float(np.where(on[:, up], d, 0.0).sum(axis=0).mean() / window),
-                yaw_joint_range=float(np.ptp(q[:, up], axis=0).mean()))
+                yaw_joint_range=float(np.ptp(q[:, up], axis=0).mean()),
+                # what the policy asked of them: a target range above the joints' own means the servos lag it
+                yaw_target_range=float(np.ptp(q_target[:, up], axis=0).mean()))
             c = commands[g]
             print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) {row['falls']:5d} {row['base_wz']:+8.3f} "
                   f"{row['foot_wz']:+8.3f} {row['swing_wz']:+7.3f} {row['stance_wz']:+7.3f} "
-                  f"{row['yaw_joint_range']:10.3f} ({row['yaw_joint_range_ref']:.3f}) rad")
+                  f"{row['yaw_joint_range']:10.3f} ({row['yaw_joint_range_ref']:.3f}) rad "
+                  f"{row['yaw_target_range']:7.3f}")
         rows.append(row)
     if args.json is not None:
         from gaitref.atomic import write_json_atomic
 
         write_json_atomic(args.json, {"run": str(args.run), "robots": r, "seconds": args.seconds,
-                                      "settle_s": args.settle, "yaw_joints": [names[c] for c in yaw_cols],
+                                      "settle_s": args.settle, "with_noise": args.with_noise,
+                                      "yaw_joints": [names[c] for c in yaw_cols],
                                       "commands": rows})
 
 

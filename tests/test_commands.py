@@ -213,8 +213,18 @@ def _splits_the_turn(run, tmp_path):
     for row in rep["commands"]:
         if row["falls"] == 0:
             assert row["foot_wz"] == pytest.approx(row["swing_wz"] + row["stance_wz"], abs=1e-9)
+            assert row["yaw_target_range"] > 0.0
     straight, turn = rep["commands"]
     assert turn["yaw_joint_range_ref"] > straight["yaw_joint_range_ref"] + 0.05
+    assert rep["with_noise"] is False
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands",
+                        "0.1,0,0;0,0,0.5", "--robots", "1", "--seconds", "1", "--settle", "0.5", "--with-noise",
+                        "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    noisy = json.loads(out.read_text())
+    assert noisy["with_noise"] is True
+    targets = [[r.get("yaw_target_range") for r in x["commands"]] for x in (noisy, rep)]
+    assert targets[0] != targets[1]
     bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands", "0.1,0"],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "three numbers per command" in bad.stderr
@@ -238,6 +248,10 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     sched = [Segment(0.3, (0.1, 0.0, 0.0))]
     oldest, _ = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1])
     assert oldest.segments[0].command == [0.1, 0.0, 0.0] and oldest.envs == 2
+    again, _ = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1])
+    noisy, _ = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1], with_noise=True)
+    assert again.segments[0].achieved == oldest.segments[0].achieved  # the mean action repeats
+    assert noisy.segments[0].achieved != oldest.segments[0].achieved  # the sampled one walks otherwise
     bad = tmp_path / "model_7.pt"
     bad.write_bytes(b"not a checkpoint")
     with pytest.raises(GaitrefError, match="model_7.pt"):

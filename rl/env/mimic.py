@@ -255,7 +255,7 @@ class MimicEnv(VecEnv):
         nj = self.robot.nj
         a, a_clock = a[:, :nj], a[:, nj:]
         self.action = a
-        targets = np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
+        targets = self.joint_targets(a)
         pushed = self.randomizer.pushes(self.dt)
         if pushed is not None:
             self.push(*pushed)
@@ -477,6 +477,11 @@ class MimicEnv(VecEnv):
         self._qvel[ids] = 0.0
         self.qd_prev[ids] = 0.0
         self._obs_stale = True
+
+    def joint_targets(self, a: np.ndarray) -> np.ndarray:
+        """``(N, nj)`` joint position targets [rad] that the joint part of an action gives in this step:
+        :meth:`action_offset` + ``action_scale * a``, clipped to the actuators' control ranges."""
+        return np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
 
     def action_offset(self) -> np.ndarray:
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during

@@ -95,10 +95,11 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_S
 
 def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = VERDICT_ROBOTS,
                  map_counts: tuple[int, int, int] | None = None, map_robots: int = 4,
-                 checkpoint: Path | None = None) -> tuple[Any, Any]:
+                 checkpoint: Path | None = None, with_noise: bool = False) -> tuple[Any, Any]:
     """A command-box run over a schedule (default: :func:`rl.evaluation.box.default_schedule` of its box) and,
     with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). The policy is the
-    run's newest checkpoint, or ``checkpoint``."""
+    run's newest checkpoint, or ``checkpoint``; its mean action, or with ``with_noise`` sampled with its
+    exploration noise as training collects (``torch``'s global generator: seed it for a repeatable draw)."""
     from rl.evaluation.box import command_grid, default_schedule, evaluate_map, evaluate_schedule
 
     box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
@@ -107,13 +108,18 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
                            "--schedule / --map (or gaitref play --schedule)")
     schedule = schedule or default_schedule(box)
     env, policy, _ = evaluation_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
-    rep = evaluate_schedule(env, policy, schedule)
+    rep = evaluate_schedule(env, _sampled(policy) if with_noise else policy, schedule)
     grid_rep = None
     if map_counts is not None:
         commands = command_grid(box, map_counts)
         env, policy, _ = evaluation_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
-        grid_rep = evaluate_map(env, policy, commands)
+        grid_rep = evaluate_map(env, _sampled(policy) if with_noise else policy, commands)
     return rep, grid_rep
+
+
+def _sampled(actor: Any) -> Callable[[Any], torch.Tensor]:
+    """``actor`` sampled with its exploration noise (mean + std * N(0, 1)), as PPO collects its samples."""
+    return lambda obs: actor(obs, stochastic_output=True)
 
 
 class EnvRecorder:
