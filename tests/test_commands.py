@@ -217,14 +217,18 @@ def _splits_the_turn(run, tmp_path):
     straight, turn = rep["commands"]
     assert turn["yaw_joint_range_ref"] > straight["yaw_joint_range_ref"] + 0.05
     assert rep["with_noise"] is False
-    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands",
-                        "0.1,0,0;0,0,0.5", "--robots", "1", "--seconds", "1", "--settle", "0.5", "--with-noise",
-                        "--json", str(out)], capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    noisy = json.loads(out.read_text())
-    assert noisy["with_noise"] is True
-    targets = [[r.get("yaw_target_range") for r in x["commands"]] for x in (noisy, rep)]
-    assert targets[0] != targets[1]
+    # a window short enough that the tiny policy's robots are still up: the mean action and the sampled one
+    short = []
+    for noise in ([], ["--with-noise"]):
+        p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands", "0,0,0.5",
+                            "--robots", "1", "--seconds", "0.3", "--settle", "0.1", *noise, "--json", str(out)],
+                           capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        short.append(json.loads(out.read_text()))
+    assert [s["with_noise"] for s in short] == [False, True]
+    (mean_row,), (noisy_row,) = (s["commands"] for s in short)
+    assert mean_row["falls"] == noisy_row["falls"] == 0
+    assert mean_row["yaw_target_range"] > 0.0 and noisy_row["yaw_target_range"] != mean_row["yaw_target_range"]
     bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(run), "--commands", "0.1,0"],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "three numbers per command" in bad.stderr

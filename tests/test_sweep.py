@@ -78,8 +78,12 @@ def test_the_weighting_grid_is_issue_26s_24_runs_with_each_tasks_setting_and_min
         (t, w, s) for t in ("1.2", "2.2", "2.3") for w in ("ada", "dm0.2", "dm0.5", "dm0.8") for s in (1, 2)}
     cfg = {r.task.name: train_config(spec, r, threads=0) for r in spec.runs if r.weighting == "dm0.5" and r.seed == 2}
     assert {t: r.task.minutes for r in spec.runs for t in [r.task.name]} == {"1.2": 10, "2.2": 10, "2.3": 20}
-    assert all(c.ppo.desired_kl == 0.06 and c.ppo.final_noise_std == 0.15 and c.env.weighting == "dm0.5"
-               and c.seed == 2 for c in cfg.values())
+    assert all(c.ppo.desired_kl == 0.06 and c.env.weighting == "dm0.5" and c.seed == 2 for c in cfg.values())
+    # the noise ceiling: 0.15 over 5-8 M samples, task 2.2's 0.05 over 3-5 M (docs/results/2026-12-23-ceiling/)
+    assert {t: (c.ppo.final_noise_std, tuple(c.ppo.noise_decay_samples)) for t, c in cfg.items()} == {
+        "1.2": (0.15, (5_000_000, 8_000_000)), "2.2": (0.05, (3_000_000, 5_000_000)),
+        "2.3": (0.15, (5_000_000, 8_000_000))}
+    assert cfg["2.2"].env.rewards.performance["lin_vel_fine"] == 0.375
     assert cfg["2.3"].env.clock == "steered" and cfg["1.2"].env.clock == cfg["2.2"].env.clock == "reference"
     assert cfg["1.2"].env.rewards == cfg["2.3"].env.rewards != cfg["2.2"].env.rewards
     assert cfg["2.2"].env.rewards.regularization["feet_slip"] == -1.0
