@@ -60,18 +60,14 @@ def main() -> None:
 
     from gaitref.authoring.library import load_with_robot
     from gaitref.rotations import yaw_of_quat_wxyz
-    from rl.env.mimic import ACTION_CLIP
-    from rl.evaluation.policy import evaluation_env
+    from rl.evaluation.policy import evaluation_env, sampled
 
     lib, robot = load_with_robot(args.run / "library.npz")
     p, r = len(commands), args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, p * r, args.seconds)
     if args.with_noise:
-        actor = policy
         torch.manual_seed(0)
-
-        def policy(obs):
-            return actor(obs, stochastic_output=True)
+        policy = sampled(policy)
     env.reseed(0)
     env.hold_commands(np.repeat(commands, r, axis=0))
     env.reset_envs(np.arange(env.num_envs))
@@ -87,11 +83,9 @@ def main() -> None:
     obs = env.get_observations()
     with torch.inference_mode():
         for k in range(steps):
-            action = policy(obs)
-            if k >= settle:  # the targets this step's action sets (the joint part of it, as MimicEnv.step clips it)
-                a = np.clip(action.numpy().astype(np.float64), -ACTION_CLIP, ACTION_CLIP)[:, :robot.nj]
-                q_target.append(env.joint_targets(a)[:, yaw_joints])
-            obs, _, done, extras = env.step(action)
+            obs, _, done, extras = env.step(policy(obs))
+            if k >= settle:  # the targets this step's action set
+                q_target.append(env.last_targets[:, yaw_joints].copy())
             alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
             if k >= settle - 1:
                 s = env.last_quantities

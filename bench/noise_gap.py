@@ -41,13 +41,14 @@ def main() -> None:
 
     import torch
 
+    from rl.evaluation.policy import sampled
     from rl.evaluation.rollout import evaluate_walking
     from rl.training.noise import noise_std
 
     _, env, actor, cfg = load_policy_env(args)
     mean = evaluate_walking(env, actor, args.seconds, seed=cfg.seed)
     torch.manual_seed(args.noise_seed)
-    noisy = evaluate_walking(env, lambda obs: actor(obs, stochastic_output=True), args.seconds, seed=cfg.seed)
+    noisy = evaluate_walking(env, sampled(actor), args.seconds, seed=cfg.seed)
     std = noise_std(actor)
     print(f"{args.run.name}: {args.robots} robots x {args.seconds:g} s, nominal physics; action std {std:.3f}")
     print(f"  {'':22s} {'mean action':>12s} {'with noise':>12s}")

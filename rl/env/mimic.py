@@ -210,6 +210,9 @@ class MimicEnv(VecEnv):
         self.episode_length_buf = torch.zeros(n, dtype=torch.long)
         self.last_action = np.zeros((n, nj))
         self.action = np.zeros((n, nj))
+        # the joint position targets [rad] the last step's action set (offset + scale * action, clipped to the
+        # actuators' control ranges)
+        self.last_targets = np.zeros((n, nj))
         self.qd_prev = np.zeros((n, nj))
         # the soles' floor positions and contacts at the last step's end (the feet_slip term's speeds)
         self._foot_xy_prev = np.zeros((n, 2, 2))
@@ -255,7 +258,8 @@ class MimicEnv(VecEnv):
         nj = self.robot.nj
         a, a_clock = a[:, :nj], a[:, nj:]
         self.action = a
-        targets = self.joint_targets(a)
+        targets = np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
+        self.last_targets = targets
         pushed = self.randomizer.pushes(self.dt)
         if pushed is not None:
             self.push(*pushed)
@@ -477,11 +481,6 @@ class MimicEnv(VecEnv):
         self._qvel[ids] = 0.0
         self.qd_prev[ids] = 0.0
         self._obs_stale = True
-
-    def joint_targets(self, a: np.ndarray) -> np.ndarray:
-        """``(N, nj)`` joint position targets [rad] that the joint part of an action gives in this step:
-        :meth:`action_offset` + ``action_scale * a``, clipped to the actuators' control ranges."""
-        return np.clip(self.action_offset() + self.cfg.action_scale * a, self._ctrl_lo, self._ctrl_hi)
 
     def action_offset(self) -> np.ndarray:
         """``(N, nj)`` joint targets of a zero action [rad]: the nominal posture, the reference frame held during

@@ -108,17 +108,18 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
                            "--schedule / --map (or gaitref play --schedule)")
     schedule = schedule or default_schedule(box)
     env, policy, _ = evaluation_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
-    rep = evaluate_schedule(env, _sampled(policy) if with_noise else policy, schedule)
+    rep = evaluate_schedule(env, sampled(policy) if with_noise else policy, schedule)
     grid_rep = None
     if map_counts is not None:
         commands = command_grid(box, map_counts)
         env, policy, _ = evaluation_env(robot, lib, run, len(commands) * map_robots, 6.0, checkpoint)
-        grid_rep = evaluate_map(env, _sampled(policy) if with_noise else policy, commands)
+        grid_rep = evaluate_map(env, sampled(policy) if with_noise else policy, commands)
     return rep, grid_rep
 
 
-def _sampled(actor: Any) -> Callable[[Any], torch.Tensor]:
-    """``actor`` sampled with its exploration noise (mean + std * N(0, 1)), as PPO collects its samples."""
+def sampled(actor: Any) -> Callable[[Any], torch.Tensor]:
+    """``actor`` (a loaded run's policy, :func:`load_policy`) sampled with its exploration noise (mean + std *
+    N(0, 1), ``torch``'s global generator), as PPO collects its samples; the evaluations run its mean."""
     return lambda obs: actor(obs, stochastic_output=True)
 
 
