@@ -308,6 +308,28 @@ def test_foot_slip_is_the_speed_of_a_sole_on_the_floor_at_both_ends_of_the_step(
     assert not on[0, 1]
 
 
+def test_foot_twist_is_the_yaw_rate_of_a_sole_on_the_floor_at_both_ends_of_the_step(mos, ref):
+    """A stance sole turned 0.01 rad about the vertical between two steps reads 0.5 rad/s at dt 0.02 s, either way,
+    across the angle's wrap at pi too; a sole that was in the air at the step's start, and every sole on an
+    episode's first step, reads 0; the sole's centre does not move, so foot_slip does not see it."""
+    env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(regularization={"feet_twist": -1.0}))
+    env.step(torch.zeros(2, mos.nj))
+    assert np.all(env.last_quantities.foot_twist == 0.0)  # the first step of an episode
+    env.step(torch.zeros(2, mos.nj))
+    yaw = env.foot_yaws()
+    xmat = env._site_xmat[:, env.index.sole_site].reshape(2, 2, 3, 3)
+    np.testing.assert_allclose(yaw, np.arctan2(xmat[..., 1, 0], xmat[..., 0, 0]))
+    env._foot_yaw_prev = yaw - np.array([[0.01, -0.01], [0.01, 0.01]])
+    env._contact_prev = np.array([[True, True], [False, True]])
+    q = env.quantities()
+    on = q.contact & env._contact_prev
+    np.testing.assert_allclose(q.foot_twist[on], 0.01 / env.dt, rtol=1e-6)
+    assert on.any() and np.all(q.foot_twist[~on] == 0.0)
+    assert not on[1, 0]
+    env._foot_yaw_prev = yaw + 2 * np.pi - 0.01  # the same turn, one revolution round
+    np.testing.assert_allclose(env.quantities().foot_twist[on], 0.01 / env.dt, rtol=1e-6)
+
+
 def test_a_foot_put_down_after_a_short_air_phase_is_a_hop_and_a_reset_forgets_the_air_phase(mos, ref):
     """The hops term's flags: a foot on the floor now after 2 control steps in the air (shorter than a step by
     the criterion) is a hop, after a swing of a step's length it is not; a new episode starts with no air time."""

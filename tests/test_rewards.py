@@ -176,6 +176,14 @@ def test_feet_slip_sums_the_soles_floor_speeds():
     np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])
 
 
+def test_feet_twist_sums_the_soles_floor_yaw_rates():
+    """feet_twist adds both soles' yaw-rate magnitudes [rad/s], per second of the step (scale * value * dt)."""
+    s = quantities(foot_twist=np.array([[0.2, 0.1], [0.0, 0.0]]))
+    np.testing.assert_allclose(R.feet_twist(s), [0.3, 0.0])
+    cfg = R.RewardConfig(regularization={"feet_twist": -0.5})
+    np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])
+
+
 def test_hops_count_each_hopping_touch_down_once_not_per_second():
     """An event term: a foot put down after a hop costs its scale (no dt), two at once twice."""
     s = quantities(hops=np.array([[True, True], [False, False]]))

@@ -144,6 +144,7 @@ class MimicEnv(VecEnv):
         self._qpos, self._qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
         self._ctrl, self._force = self.batch.bind("ctrl"), self.batch.bind("actuator_force")
         self._sensordata, self._site_xpos = self.batch.bind("sensordata"), self.batch.bind("site_xpos")
+        self._site_xmat = self.batch.bind("site_xmat")
         names = set(self.actor_terms)
         unknown = sorted(set(cfg.randomization.obs_noise) - names)
         if unknown:
@@ -216,6 +217,7 @@ class MimicEnv(VecEnv):
         self.qd_prev = np.zeros((n, nj))
         # the soles' floor positions and contacts at the last step's end (the feet_slip term's speeds)
         self._foot_xy_prev = np.zeros((n, 2, 2))
+        self._foot_yaw_prev = np.zeros((n, 2))  # and their yaw angles [rad] (the feet_twist term's rates)
         self._contact_prev = np.zeros((n, 2), dtype=bool)
         # control steps each foot has been off the floor, and the shortest air phase that is a step (the hops term)
         self._air_steps = np.zeros((n, 2), dtype=np.int64)
@@ -286,6 +288,7 @@ class MimicEnv(VecEnv):
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         self._foot_xy_prev, self._contact_prev = s.foot_xy, s.contact
+        self._foot_yaw_prev = self.foot_yaws()
         _, self._air_steps = hops_now(s.contact, self._air_steps, self._step_air_steps)
         self._cycle_velocity.push(_planar_velocity(s.v_base, s.w_base))
         done = fell | timeout
@@ -514,6 +517,11 @@ class MimicEnv(VecEnv):
         """``(N, 2)`` sole heights above the floor [m]."""
         return self._site_xpos[:, self.index.sole_site, 2]
 
+    def foot_yaws(self) -> np.ndarray:
+        """``(N, 2)`` the soles' yaw angles about the world vertical [rad] (the sole frame's x axis on the floor)."""
+        xmat = self._site_xmat[:, self.index.sole_site]  # (N, 2, 9), row-major rotation matrices
+        return np.arctan2(xmat[..., 3], xmat[..., 0])
+
     def quantities(self) -> R.StepQuantities:
         """What the reward terms read after a step (the state at the step's end, before resets)."""
         qpos, qvel, idx = self._qpos, self._qvel, self.index
@@ -529,6 +537,8 @@ class MimicEnv(VecEnv):
         foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
         held = contact & self._contact_prev  # on the floor at both ends of the step
         slip = np.where(held, np.linalg.norm(foot_xy - self._foot_xy_prev, axis=-1) / self.dt, 0.0)
+        turned = np.angle(np.exp(1j * (self.foot_yaws() - self._foot_yaw_prev)))  # wrapped to (-pi, pi]
+        twist = np.where(held, np.abs(turned) / self.dt, 0.0)
         hop, _ = hops_now(contact, self._air_steps, self._step_air_steps)
         v_base, w_base = quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6]
         return R.StepQuantities(
@@ -539,7 +549,8 @@ class MimicEnv(VecEnv):
             torque=self._force[:, idx.actuator], qdd=(qd - self.qd_prev) / self.dt, action=self.action,
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
             qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
-            contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip, hops=hop,
+            contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip,
+            foot_twist=twist, hops=hop,
             servo_load=self.robot.motor_torque(self._force[:, idx.actuator], qd) / self.robot.continuous_torque,
         )
 

@@ -39,6 +39,9 @@ class StepQuantities:
         foot_xy: the soles' positions on the floor plane (N, 2, 2) [m], world frame.
         foot_slip: each sole's horizontal speed over the step when it was on the floor at both of its ends, else 0
             (N, 2) [m/s] (what the walking criterion's sliding check averages).
+        foot_twist: each sole's yaw rate about the vertical over the step when it was on the floor at both of its ends,
+            else 0, as a magnitude (N, 2) [rad/s]: a stance foot spinning on the floor, which ``foot_slip`` (the
+            speed of the sole's centre) does not see.
         velocity_cycle_mean: (vx, vy, wz) of the base averaged over the environment's last gait cycle (fewer
             steps early in an episode), base frame (N, 3) [m/s, m/s, rad/s] (:mod:`rl.env.cycle_mean`).
         hops: feet that touched down in this step after an air phase the walking criterion calls a hop, shorter
@@ -67,6 +70,7 @@ class StepQuantities:
     servo_load: np.ndarray | None = None
     foot_xy: np.ndarray | None = None
     foot_slip: np.ndarray | None = None
+    foot_twist: np.ndarray | None = None
     velocity_cycle_mean: np.ndarray | None = None
     hops: np.ndarray | None = None
 
@@ -197,6 +201,12 @@ def feet_slip(s: StepQuantities) -> np.ndarray:
     return s.foot_slip.sum(axis=1)
 
 
+def feet_twist(s: StepQuantities) -> np.ndarray:
+    """sum over the feet of |yaw rate| of a sole that stays on the floor [rad/s]: a stance foot spinning about the
+    vertical, which gives back the turn the swing foot placed (``bench/box_turn.py``'s stance share)."""
+    return s.foot_twist.sum(axis=1)
+
+
 def hops(s: StepQuantities) -> np.ndarray:
     """Feet that touched down in this step after a hop [count]: a stance foot lifted and put down again sooner
     than half the reference's swing time (what the walking criterion's hop check counts); an event term."""
@@ -217,7 +227,7 @@ TERMS: dict[str, Term] = {
     "lin_vel_coarse": lin_vel_coarse, "lin_vel_cycle": lin_vel_cycle, "ang_vel_cycle": ang_vel_cycle,
     "torque": torque, "servo_heat": servo_heat,
     "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
-    "action_rate": action_rate, "feet_slip": feet_slip, "hops": hops, "fell": fell,
+    "action_rate": action_rate, "feet_slip": feet_slip, "feet_twist": feet_twist, "hops": hops, "fell": fell,
 }
 #: Terms counted once per event, not per second: their reward is scale * value (no dt).
 EVENT_TERMS = frozenset({"fell", "hops"})

@@ -5,9 +5,10 @@ grid (data/sweep.toml, a copy of examples/weighting_grid.toml) with task 2.2's r
 Task 2.2's runs were trained by bench/bench_learning.py, not `gaitref sweep run`; each is taken only if its saved
 training config is the sweep's for that run (rl.sweeps.sweep.train_config) in everything but the iteration cap
 (the minutes bind first) and the checkpoint interval, and its final evaluation is bench.json's 20 s evaluation of 16
-robots, the sweep's final_eval.json. Needs the runs (runs/k8, not committed); the result is committed.
+robots, the sweep's final_eval.json. Needs the runs (runs/k8, and runs/k9 for DM0.2, trained 2026-12-23 evening;
+not committed); the result is committed. Each run is looked up in the roots in the order given.
 
-    python docs/results/2026-12-23-ceiling/make_data.py runs/k8
+    python docs/results/2026-12-23-ceiling/make_data.py runs/k8 runs/k9
 """
 
 from __future__ import annotations
@@ -31,7 +32,9 @@ def _plain(v):
 def main() -> None:
     from rl.sweeps.sweep import FINAL_EVAL, read_sweep, selected, train_config
 
-    runs_root = Path(sys.argv[1])
+    roots = [Path(a) for a in sys.argv[1:]]
+    if not roots:
+        raise SystemExit("usage: make_data.py RUNS_ROOT [RUNS_ROOT ...]")
     data = HERE / "data"
     spec = read_sweep(data / "sweep.toml")
     out = data / "runs"
@@ -43,9 +46,10 @@ def main() -> None:
             shutil.copytree(old, out / old.name)
     for run in selected(spec, "2.2_*"):
         weighting, seed = run.weighting, run.seed
-        folder = runs_root / ("t22_ceil" if weighting == "ada" else f"t22_ceil_{weighting}")
-        found = sorted(folder.glob(f"task2.2_*_{weighting}_seed{seed}"))
-        if not found or not (found[0] / "bench.json").is_file():
+        name = "t22_ceil" if weighting == "ada" else f"t22_ceil_{weighting}"
+        found = [r for root in roots for r in sorted((root / name).glob(f"task2.2_*_{weighting}_seed{seed}"))
+                 if (r / "bench.json").is_file()]
+        if not found:
             print(f"{run.name}: not run (or not finished)")
             continue
         src = found[0]
