@@ -14,8 +14,12 @@ policy (newest checkpoint, deterministic, nominal physics, training's solver) ho
 mean yaw rate split into its swing and stance shares (rad/s of the whole window), and the range of the yaw joints
 (the legs' joints with "yaw" in the name) over the window against the range of the library's cycle for the
 command (what the reference asks of them) and the range of their targets (what the policy asks of them: above the
-joints' own range, the servos lag it). ``--with-noise`` samples the policy with its training noise instead (mean +
-std * N(0, 1), as PPO collects: what training rewards, against what is deployed; ``bench/noise_gap.py``).
+joints' own range, the servos lag it), and what the box's fine yaw term reads of it: the base yaw rate's sway (its
+standard deviation over the window, per robot), the term's kernel RBF(wz, wz*, 0.1) averaged over the window (what
+training collects) and at the window's mean yaw rate (what it would pay for the mean turn without the sway): where
+the sway is as wide as the kernel, the kernel pays for a quiet yaw more than for the commanded mean.
+``--with-noise`` samples the policy with its training noise instead (mean + std * N(0, 1), as PPO collects: what
+training rewards, against what is deployed; ``bench/noise_gap.py``).
 ``--json`` writes it. A short simulation: a few seconds.
 
     python bench/box_turn.py runs/box --json box_turn.json
@@ -39,6 +43,18 @@ def _commands(text: str) -> np.ndarray:
     if c.ndim != 2 or c.shape[1] != 3:
         raise SystemExit(f"--commands: expected three numbers per command (got {text!r})")
     return c
+
+
+def _fine_yaw_reading(wz: np.ndarray, wz_command: float) -> dict[str, float]:
+    """The base yaw rate's sway and the fine yaw kernel over a window, ``wz`` (T, robots) [rad/s]: the mean over
+    the robots of each one's std, of RBF(wz, wz*, ANG_VEL_FINE_SIGMA2) over the window, and of the RBF at its mean."""
+    from rl.rewards.terms import ANG_VEL_FINE_SIGMA2
+
+    def kernel(x: np.ndarray) -> float:
+        return float(np.exp(-((x - wz_command) ** 2) / ANG_VEL_FINE_SIGMA2).mean())
+
+    return {"wz_sway": float(wz.std(axis=0).mean()), "fine_wz_kernel": kernel(wz),
+            "fine_wz_kernel_at_mean": kernel(wz.mean(axis=0))}
 
 
 def main() -> None:
@@ -105,7 +121,7 @@ def main() -> None:
     print(f"{args.run}: {how}, {r} robots per command, {args.seconds:g} s, scored after {args.settle:g} s; foot yaw "
           f"rates [rad/s] averaged over both feet and the window; yaw joints: {', '.join(names[c] for c in yaw_cols)}")
     print(f"{'command (vx, vy, wz)':>24} {'falls':>5} {'base wz':>8} {'foot wz':>8} {'swing':>7} {'stance':>7} "
-          f"{'yaw-joint range (ref)':>22} {'target':>7}")
+          f"{'yaw-joint range (ref)':>22} {'target':>7} {'sway':>6} {'E[fine]':>7} {'fine(mean)':>10}")
     for g in range(p):
         ids = np.arange(g * r, (g + 1) * r)
         up = ids[alive[ids]]
@@ -121,12 +137,14 @@ def main() -> None:
                 stance_wz=float(np.where(on[:, up], d, 0.0).sum(axis=0).mean() / window),
                 yaw_joint_range=float(np.ptp(q[:, up], axis=0).mean()),
                 # what the policy asked of them: a target range above the joints' own means the servos lag it
-                yaw_target_range=float(np.ptp(q_target[:, up], axis=0).mean()))
+                yaw_target_range=float(np.ptp(q_target[:, up], axis=0).mean()),
+                **_fine_yaw_reading(wz[:, up], commands[g][2]))
             c = commands[g]
             print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) {row['falls']:5d} {row['base_wz']:+8.3f} "
                   f"{row['foot_wz']:+8.3f} {row['swing_wz']:+7.3f} {row['stance_wz']:+7.3f} "
                   f"{row['yaw_joint_range']:10.3f} ({row['yaw_joint_range_ref']:.3f}) rad "
-                  f"{row['yaw_target_range']:7.3f}")
+                  f"{row['yaw_target_range']:7.3f} {row['wz_sway']:6.3f} {row['fine_wz_kernel']:7.3f} "
+                  f"{row['fine_wz_kernel_at_mean']:10.3f}")
         rows.append(row)
     if args.json is not None:
         from gaitref.atomic import write_json_atomic

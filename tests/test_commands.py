@@ -217,6 +217,10 @@ def _splits_the_turn(run, tmp_path):
     straight, turn = rep["commands"]
     assert turn["yaw_joint_range_ref"] > straight["yaw_joint_range_ref"] + 0.05
     assert rep["with_noise"] is False
+    for row in rep["commands"]:
+        if row["falls"] == 0:
+            assert row["wz_sway"] >= 0.0 and 0.0 <= row["fine_wz_kernel"] <= 1.0
+            assert 0.0 <= row["fine_wz_kernel_at_mean"] <= 1.0
     # a window short enough that the tiny policy's robots are still up: the mean action and the sampled one
     short = []
     for noise in ([], ["--with-noise"]):
@@ -260,6 +264,30 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     bad.write_bytes(b"not a checkpoint")
     with pytest.raises(GaitrefError, match="model_7.pt"):
         evaluate_box(robot, lib, run, sched, envs=2, checkpoint=bad)
+
+
+def test_box_turn_reads_the_fine_yaw_kernel_through_the_sway():
+    """bench/box_turn.py's fine-kernel reading: a steady yaw rate has no sway and the kernel collected equals the
+    kernel at the mean; a sway about the commanded mean costs the collected kernel what the mean does not."""
+    import importlib.util
+
+    from rl.rewards.terms import ANG_VEL_FINE_SIGMA2
+
+    spec = importlib.util.spec_from_file_location("box_turn", ROOT / "bench" / "box_turn.py")
+    box_turn = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(box_turn)
+    steady = box_turn._fine_yaw_reading(np.full((50, 2), 0.6), 0.8)
+    assert steady["wz_sway"] == pytest.approx(0.0, abs=1e-12)
+    assert steady["fine_wz_kernel"] == pytest.approx(steady["fine_wz_kernel_at_mean"])
+    assert steady["fine_wz_kernel"] == pytest.approx(np.exp(-0.04 / ANG_VEL_FINE_SIGMA2))
+    t = np.arange(100)[:, None]
+    swaying = box_turn._fine_yaw_reading(0.8 + 0.3 * np.sin(2 * np.pi * t / 20) * np.ones((1, 2)), 0.8)
+    assert swaying["wz_sway"] == pytest.approx(0.3 / np.sqrt(2), rel=1e-6)
+    assert swaying["fine_wz_kernel_at_mean"] == pytest.approx(1.0, abs=1e-9)
+    # E[exp(-a sin^2)] = exp(-a / 2) I0(a / 2), a = 0.3^2 / sigma^2: a third of the kernel lost to the sway alone
+    a = 0.3**2 / ANG_VEL_FINE_SIGMA2
+    assert swaying["fine_wz_kernel"] == pytest.approx(np.exp(-a / 2) * np.i0(a / 2), rel=1e-4)
+    assert swaying["fine_wz_kernel"] < 0.7
 
 
 def test_a_command_box_adds_fine_tracking_except_under_the_paper_preset():

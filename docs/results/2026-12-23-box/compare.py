@@ -40,8 +40,9 @@ def yaw_asymmetry(m: dict, *, min_command: float = 0.2) -> tuple[float, float]:
 
 def turn_table(args: list[str]) -> None:
     """The table of `bench/box_turn.py --json` files: per run and command, where the turn is lost."""
-    print("| run | command | base wz | foot wz | swing | stance | knee-yaw range (reference) | knee-yaw target range |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| run | command | base wz | foot wz | swing | stance | knee-yaw range (reference) | knee-yaw target range "
+          "| wz sway (std) | fine yaw kernel: collected / at the mean |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for arg in args:
         name, _, path = arg.partition("=")
         d = json.loads(Path(path).read_text())
@@ -50,12 +51,14 @@ def turn_table(args: list[str]) -> None:
             c = row["command"]
             cmd = f"({c[0]:g}, {c[1]:g}, {c[2]:+g})" if c[2] else f"({c[0]:g}, {c[1]:g}, 0)"
             if "base_wz" not in row:
-                print(f"| {name} | {cmd} | all {row['falls']} fell | | | | ({row['yaw_joint_range_ref']:.3f}) | |")
+                print(f"| {name} | {cmd} | all {row['falls']} fell | | | | ({row['yaw_joint_range_ref']:.3f}) | | | |")
                 continue
             target = f"{row['yaw_target_range']:.3f}" if "yaw_target_range" in row else "not recorded"
+            sway = (f"{row['wz_sway']:.3f} | {row['fine_wz_kernel']:.3f} / {row['fine_wz_kernel_at_mean']:.3f}"
+                    if "wz_sway" in row else "not recorded | not recorded")
             print(f"| {name} | {cmd} | {row['base_wz']:+.3f} | {row['foot_wz']:+.3f} | {row['swing_wz']:+.3f} "
                   f"| {row['stance_wz']:+.3f} | {row['yaw_joint_range']:.3f} ({row['yaw_joint_range_ref']:.3f}) "
-                  f"| {target} |")
+                  f"| {target} | {sway} |")
 
 
 def main() -> None:
