@@ -84,10 +84,7 @@ def main() -> None:
     def callback(env, k: int) -> None:
         if not state:
             m = env.model
-            feet = []
-            for s in env.index.sole_site:
-                body = int(m.site_bodyid[s])
-                feet.append([g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_contype[g]])
+            feet = [_foot_geoms(m, int(s)) for s in env.index.sole_site]
             state.update(dt=env.dt, feet=feet, geom_xpos=env.batch.bind("geom_xpos"), xquat=env.batch.bind("xquat"),
                          bodies=[int(m.site_bodyid[s]) for s in env.index.sole_site],
                          bottom=[[float(_bottom(m, g)) for g in f] for f in feet])
@@ -175,6 +172,18 @@ def main() -> None:
         print(f"{k:28s} {v}")
     if args.json:
         args.json.write_text(json.dumps(out, indent=2))
+
+
+def _foot_geoms(model, site: int) -> list[int]:
+    """The collision geoms of the body holding sole ``site``, or of its nearest ancestor that has any (MOS's sole
+    site sits in a geom-less ``*_sole`` body under the foot's)."""
+    body = int(model.site_bodyid[site])
+    while body > 0:
+        geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_contype[g]]
+        if geoms:
+            return geoms
+        body = int(model.body_parentid[body])
+    raise SystemExit(f"site {site}: neither its body nor any above it has a collision geom")
 
 
 def _bottom(model, g: int) -> float:

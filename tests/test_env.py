@@ -362,3 +362,23 @@ def test_the_environment_averages_the_base_velocity_over_its_last_cycle_and_rest
     s = env.last_quantities
     np.testing.assert_allclose(s.velocity_cycle_mean[0], [s.v_base[0, 0], s.v_base[0, 1], s.w_base[0, 2]],
                                atol=1e-12)
+
+
+def test_stance_slip_bench_finds_the_foot_geoms_above_a_geomless_sole_body(mos):
+    """bench/stance_slip.py looks for a sole's collision geoms in the sole site's body or the nearest body above it
+    that has one: MOS's sole sites sit in geom-less ``*_sole`` bodies under the feet (the script used to find none
+    and fail on every MOS run)."""
+    import importlib.util
+    from pathlib import Path
+
+    from gaitref.simulation.scene import SceneIndex, build_model
+
+    spec = importlib.util.spec_from_file_location(
+        "stance_slip", Path(__file__).resolve().parent.parent / "bench" / "stance_slip.py")
+    stance_slip = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(stance_slip)
+    model = build_model(mos)
+    for side, site in zip(("left", "right"), SceneIndex(model, mos).sole_site, strict=True):
+        geoms = stance_slip._foot_geoms(model, int(site))
+        assert geoms and all(model.geom_contype[g] for g in geoms)
+        assert {model.body(int(model.geom_bodyid[g])).name for g in geoms} == {f"{side}_foot"}
