@@ -75,7 +75,6 @@ def main() -> None:
     import torch
 
     from gaitref.authoring.library import load_with_robot
-    from gaitref.rotations import yaw_of_quat_wxyz
     from rl.evaluation.policy import evaluation_env, sampled
 
     lib, robot = load_with_robot(args.run / "library.npz")
@@ -87,9 +86,6 @@ def main() -> None:
     env.reseed(0)
     env.hold_commands(np.repeat(commands, r, axis=0))
     env.reset_envs(np.arange(env.num_envs))
-    m = env.model
-    feet = [int(m.site_bodyid[s]) for s in env.index.sole_site]
-    xquat = env.batch.bind("xquat")
     names = [robot.joint_names[j] for j in env.imitated]
     yaw_cols = [c for c, n in enumerate(names) if "yaw" in n and ("left" in n or "right" in n)]
     steps, settle = int(round(args.seconds / env.dt)), int(round(args.settle / env.dt))
@@ -107,7 +103,7 @@ def main() -> None:
                 s = env.last_quantities
                 wz.append(s.w_base[:, 2].copy())
                 contact.append(s.contact.copy())
-                foot_yaw.append(yaw_of_quat_wxyz(xquat[:, feet, :]))
+                foot_yaw.append(s.foot_yaw.copy())
                 q.append(s.q[:, yaw_cols].copy())
                 q_ref.append(s.q_ref[:, yaw_cols].copy())
     dt = env.dt

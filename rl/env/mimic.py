@@ -288,7 +288,7 @@ class MimicEnv(VecEnv):
         self.last_action = a
         self.qd_prev = self._qvel[:, self.index.dof].copy()
         self._foot_xy_prev, self._contact_prev = s.foot_xy, s.contact
-        self._foot_yaw_prev = self.foot_yaws()
+        self._foot_yaw_prev = s.foot_yaw
         _, self._air_steps = hops_now(s.contact, self._air_steps, self._step_air_steps)
         self._cycle_velocity.push(_planar_velocity(s.v_base, s.w_base))
         done = fell | timeout
@@ -537,7 +537,8 @@ class MimicEnv(VecEnv):
         foot_xy = self._site_xpos[:, idx.sole_site, :2].copy()
         held = contact & self._contact_prev  # on the floor at both ends of the step
         slip = np.where(held, np.linalg.norm(foot_xy - self._foot_xy_prev, axis=-1) / self.dt, 0.0)
-        turned = np.angle(np.exp(1j * (self.foot_yaws() - self._foot_yaw_prev)))  # wrapped to (-pi, pi]
+        foot_yaw = self.foot_yaws()
+        turned = np.angle(np.exp(1j * (foot_yaw - self._foot_yaw_prev)))  # wrapped to (-pi, pi]
         twist = np.where(held, np.abs(turned) / self.dt, 0.0)
         hop, _ = hops_now(contact, self._air_steps, self._step_air_steps)
         v_base, w_base = quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6]
@@ -550,7 +551,7 @@ class MimicEnv(VecEnv):
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
             qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
             contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip,
-            foot_twist=twist, hops=hop,
+            foot_yaw=foot_yaw, foot_twist=twist, hops=hop,
             servo_load=self.robot.motor_torque(self._force[:, idx.actuator], qd) / self.robot.continuous_torque,
         )
 

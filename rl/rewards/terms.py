@@ -39,6 +39,8 @@ class StepQuantities:
         foot_xy: the soles' positions on the floor plane (N, 2, 2) [m], world frame.
         foot_slip: each sole's horizontal speed over the step when it was on the floor at both of its ends, else 0
             (N, 2) [m/s] (what the walking criterion's sliding check averages).
+        foot_yaw: the soles' yaw angles about the world vertical (N, 2) [rad] (what the next step's ``foot_twist``
+            is measured from).
         foot_twist: each sole's yaw rate about the vertical over the step when it was on the floor at both of its ends,
             else 0, as a magnitude (N, 2) [rad/s]: a stance foot spinning on the floor, which ``foot_slip`` (the
             speed of the sole's centre) does not see.
@@ -70,6 +72,7 @@ class StepQuantities:
     servo_load: np.ndarray | None = None
     foot_xy: np.ndarray | None = None
     foot_slip: np.ndarray | None = None
+    foot_yaw: np.ndarray | None = None
     foot_twist: np.ndarray | None = None
     velocity_cycle_mean: np.ndarray | None = None
     hops: np.ndarray | None = None
