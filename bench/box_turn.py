@@ -75,6 +75,7 @@ def main() -> None:
     import torch
 
     from gaitref.authoring.library import load_with_robot
+    from rl.evaluation.box import HeldCommands
     from rl.evaluation.policy import evaluation_env, sampled
 
     lib, robot = load_with_robot(args.run / "library.npz")
@@ -83,30 +84,23 @@ def main() -> None:
     if args.with_noise:
         torch.manual_seed(0)
         policy = sampled(policy)
-    env.reseed(0)
-    env.hold_commands(np.repeat(commands, r, axis=0))
-    env.reset_envs(np.arange(env.num_envs))
     names = [robot.joint_names[j] for j in env.imitated]
     yaw_cols = [c for c, n in enumerate(names) if "yaw" in n and ("left" in n or "right" in n)]
-    steps, settle = int(round(args.seconds / env.dt)), int(round(args.settle / env.dt))
-    alive = np.ones(env.num_envs, dtype=bool)
+    settle = int(round(args.settle / env.dt))
     yaw_joints = [env.imitated[c] for c in yaw_cols]  # the same joints among all of the robot's
     wz, contact, foot_yaw, q, q_ref, q_target = [], [], [], [], [], []
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for k in range(steps):
-            obs, _, done, extras = env.step(policy(obs))
-            if k >= settle:  # the targets this step's action set
-                q_target.append(env.last_targets[:, yaw_joints].copy())
-            alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
-            if k >= settle - 1:
-                s = env.last_quantities
-                wz.append(s.w_base[:, 2].copy())
-                contact.append(s.contact.copy())
-                foot_yaw.append(s.foot_yaw.copy())
-                q.append(s.q[:, yaw_cols].copy())
-                q_ref.append(s.q_ref[:, yaw_cols].copy())
-    dt = env.dt
+    run = HeldCommands(env, policy, commands, seconds=args.seconds)
+    for k in run:
+        if k >= settle:  # the targets this step's action set
+            q_target.append(env.last_targets[:, yaw_joints].copy())
+        if k >= settle - 1:
+            s = env.last_quantities
+            wz.append(s.w_base[:, 2].copy())
+            contact.append(s.contact.copy())
+            foot_yaw.append(s.foot_yaw.copy())
+            q.append(s.q[:, yaw_cols].copy())
+            q_ref.append(s.q_ref[:, yaw_cols].copy())
+    alive, dt = run.alive, env.dt
     wz, contact = np.array(wz)[1:], np.array(contact)  # (T, N), (T + 1, N, 2)
     dyaw = np.diff(np.unwrap(np.array(foot_yaw), axis=0), axis=0)  # (T, N, 2): yaw change over each step
     on = contact[1:] & contact[:-1]  # on the floor at both ends of the step

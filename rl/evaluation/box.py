@@ -11,7 +11,7 @@ the parameterized-walking issue (one place).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -165,31 +165,50 @@ class MapReport:
         return asdict(self)
 
 
+class HeldCommands:
+    """A deterministic roll-out that holds command ``p`` in robots ``p * r ... p * r + r - 1``
+    (``r = env.num_envs / P``) for ``seconds``, from the reference state (``env.reseed(seed)``), the policy's
+    actions under ``torch.inference_mode``. Iterating runs it: after each control step ``k`` it yields ``k``; read
+    ``env.last_quantities`` and the like there. :attr:`alive` (num_envs,): the robots that have not fallen so far
+    (a time-out is not a fall)."""
+
+    def __init__(self, env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands: np.ndarray, *,
+                 seconds: float, seed: int = 0) -> None:
+        if env.num_envs % len(commands):
+            raise ValueError(f"{env.num_envs} robots cannot be split into {len(commands)} equal groups")
+        self.env, self.policy, self.commands, self.seconds, self.seed = env, policy, commands, seconds, seed
+        self.robots_per_command = env.num_envs // len(commands)
+        self.alive = np.ones(env.num_envs, dtype=bool)
+
+    def __iter__(self) -> Iterator[int]:
+        env = self.env
+        env.reseed(self.seed)
+        env.hold_commands(np.repeat(self.commands, self.robots_per_command, axis=0))
+        env.reset_envs(np.arange(env.num_envs))
+        self.alive[:] = True
+        obs = env.get_observations()
+        with torch.inference_mode():
+            for k in range(int(round(self.seconds / env.dt))):
+                obs, _, done, extras = env.step(self.policy(obs))
+                self.alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
+                yield k
+
+
 def evaluate_map(env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands: np.ndarray, *, seconds: float = 6.0,
                  settle_s: float = 2.0, seed: int = 0) -> MapReport:
     """Hold command ``p`` in robots ``p * r ... p * r + r - 1`` (``r = env.num_envs / P``) for ``seconds`` and
-    score each command after ``settle_s``."""
+    score each command after ``settle_s`` (:class:`HeldCommands`)."""
     p = len(commands)
-    if env.num_envs % p:
-        raise ValueError(f"{env.num_envs} robots cannot be split into {p} equal groups")
-    r = env.num_envs // p
-    env.reseed(seed)
-    env.hold_commands(np.repeat(commands, r, axis=0))
-    env.reset_envs(np.arange(env.num_envs))
-    steps = int(round(seconds / env.dt))
     settle = int(round(settle_s / env.dt))
-    alive = np.ones(env.num_envs, dtype=bool)
+    run = HeldCommands(env, policy, commands, seconds=seconds, seed=seed)
     vel_sum, n_sum = np.zeros((env.num_envs, 3)), np.zeros(env.num_envs)
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for k in range(steps):
-            obs, _, done, extras = env.step(policy(obs))
-            alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
-            if k >= settle:
-                s = env.last_quantities
-                v = np.concatenate([s.v_base[:, :2], s.w_base[:, 2:3]], axis=1)
-                vel_sum += v * alive[:, None]
-                n_sum += alive
+    for k in run:
+        if k >= settle:
+            s = env.last_quantities
+            v = np.concatenate([s.v_base[:, :2], s.w_base[:, 2:3]], axis=1)
+            vel_sum += v * run.alive[:, None]
+            n_sum += run.alive
+    r, alive = run.robots_per_command, run.alive
     g_vel, g_n = vel_sum.reshape(p, r, 3).sum(1), n_sum.reshape(p, r).sum(1)
     ach = g_vel / np.maximum(g_n, 1)[:, None]
     ach[g_n == 0] = np.nan
