@@ -126,7 +126,7 @@ def test_a_library_needs_a_box_and_a_box_needs_a_library(mos, lib, mos_ref_04):
 
 def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
     from gaitref.deploy.schedule import Segment
-    from rl.evaluation.box import command_grid, evaluate_map, evaluate_schedule
+    from rl.evaluation.box import HeldCommands, command_grid, evaluate_map, evaluate_schedule
 
     env = box_env(mos, lib, n=4)
     env = MimicEnv(mos, lib, replace(env.cfg, episode_s=3.0), seed=0)
@@ -146,6 +146,11 @@ def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
     m = evaluate_map(menv, policy, grid, seconds=1.0, settle_s=0.5)
     assert m.robots_per_point == 2 and len(m.achieved) == 6 and all(0 <= f <= 2 for f in m.falls)
     np.testing.assert_array_equal(menv.commands, np.repeat(grid, 2, axis=0))
+    with pytest.raises(ValueError, match="equal groups"):
+        HeldCommands(menv, policy, grid[:5], seconds=1.0)
+    run = HeldCommands(menv, policy, grid, seconds=1.0)
+    assert list(run) == list(range(int(round(1.0 / menv.dt))))  # one yield per control step
+    assert (~run.alive).reshape(6, 2).sum(1).tolist() == m.falls  # the map's roll-out, again from the same start
 
 
 @pytest.mark.slow

@@ -2,6 +2,7 @@
 
     python docs/results/2026-12-23-box/compare.py NAME=BOX.json [NAME=BOX.json ...]
     python docs/results/2026-12-23-box/compare.py --turn NAME=BOX_TURN.json [...]   # bench/box_turn.py's files
+    python docs/results/2026-12-23-box/compare.py --lateral NAME=BOX.json [...]     # the map's sideways commands
 
 Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
 the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
@@ -10,6 +11,8 @@ schedule's errors and falls, and the map's left/right asymmetry in yaw: for each
 mirror (vx, -vy, -wz) (both on the map, all robots up), the even part (wz(c) + wz(mirror)) / 2 is yaw the policy adds
 whatever the side (a mirror-symmetric policy has none); its mean absolute value, and the yaw gain of the odd part
 (wz(c) - wz(mirror)) / 2 alone (what the gain would be without the asymmetry).
+`--lateral`: per run, the map's vy gain (mean achieved / commanded vy over its commands with |vy*| >= 0.1 where a
+robot stayed up) and the robots fallen at those commands against those fallen at vy* = 0.
 """
 
 from __future__ import annotations
@@ -61,11 +64,28 @@ def turn_table(args: list[str]) -> None:
                   f"| {target} | {sway} |")
 
 
+def lateral_table(args: list[str], *, min_vy: float = 0.1) -> None:
+    """The sideways commands of `bench/bench_box.py --json` files' maps: vy gain and where the robots fell."""
+    print(f"| run | vy gain, abs(vy*) >= {min_vy:g} | robots fallen at abs(vy*) >= {min_vy:g} "
+          "| robots fallen at vy* = 0 |")
+    print("|---|---|---|---|")
+    for arg in args:
+        name, _, path = arg.partition("=")
+        m = json.loads(Path(path).read_text())["map"]
+        cmd, ach, falls = np.array(m["commands"], float), np.array(m["achieved"], float), np.array(m["falls"])
+        side = np.abs(cmd[:, 1]) >= min_vy - 1e-9
+        use = side & np.isfinite(ach[:, 1])
+        print(f"| {name} | {np.mean(ach[use, 1] / cmd[use, 1]):.2f} | {falls[side].sum()} "
+              f"| {falls[np.abs(cmd[:, 1]) < 1e-9].sum()} |")
+
+
 def main() -> None:
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
     if sys.argv[1] == "--turn":
         return turn_table(sys.argv[2:])
+    if sys.argv[1] == "--lateral":
+        return lateral_table(sys.argv[2:])
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")
