@@ -194,3 +194,16 @@ def test_projected_gravity_matches_trainings():
     expected = quat_rotate_inverse(q, np.broadcast_to([0.0, 0.0, -1.0], (20, 3)))
     got = np.stack([policy_file.projected_gravity(x) for x in q])
     np.testing.assert_allclose(got, expected, atol=1e-12)
+
+
+def test_play_judges_a_held_command_against_itself_and_a_schedule_against_the_target():
+    """`play --command C` judges the walk against C (a box policy played off its target was reported against
+    the target); a schedule of several segments against the policy's trained target."""
+    from types import SimpleNamespace
+
+    from gaitref.deploy.player import judged_command
+    from gaitref.deploy.schedule import Segment
+
+    info = SimpleNamespace(target=(0.3, 0.0, 0.0))
+    assert judged_command(info, [Segment(10.0, (0.0, 0.15, 0.0))]) == (0.0, 0.15, 0.0)
+    assert judged_command(info, [Segment(1.0, (0.0, 0.15, 0.0)), Segment(1.0, (0.1, 0, 0))]) == (0.3, 0.0, 0.0)

@@ -50,7 +50,7 @@ class SegmentReport:
 
 @dataclass
 class PlayReport:
-    """Result of :func:`play`: the walking statistics on the trained target, per-segment tracking,
+    """Result of :func:`play`: the walking statistics (judged against :func:`judged_command`), per-segment tracking,
     when the robot fell (None: it did not) and the physics it ran with."""
 
     walk: WalkReport
@@ -134,6 +134,15 @@ class PolicySim:
         self._mujoco.mj_forward(self.model, d)  # sensors and sites of the new state
 
 
+def judged_command(info: PolicyInfo, schedule: list[Segment]) -> tuple[float, float, float]:
+    """The command (vx [m/s], vy [m/s], wz [rad/s]) that :func:`play`'s walking statistics are judged against: a
+    schedule of one segment (``play --command``) against its own command, a longer schedule against the policy's
+    trained target."""
+    if len(schedule) == 1:
+        return tuple(float(v) for v in schedule[0].command)  # type: ignore[return-value]
+    return tuple(float(v) for v in info.target)  # type: ignore[return-value]
+
+
 def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Segment], *,
          physics: PhysicsConfig = SIM_TO_SIM_PHYSICS, start: str = "reference", phase: int = 0,
          frame_callback: Callable[[Any, Any, int], None] | None = None) -> PlayReport:
@@ -175,9 +184,9 @@ def play(robot: Any, onnx_path: str | Path, info: PolicyInfo, schedule: list[Seg
         if fell_at is not None and k * physics.control_dt > fell_at + 0.5:
             rec = rec.until(k + 1)
             break
-    walk = summarize(rec, dt=physics.control_dt, target=info.target, step_period_s=info.step_period_s,
-                     swing_height_m=info.swing_height_m, double_support=info.double_support,
-                     mass_kg=float(m.body_mass.sum()))
+    walk = summarize(rec, dt=physics.control_dt, target=judged_command(info, schedule),
+                     step_period_s=info.step_period_s, swing_height_m=info.swing_height_m,
+                     double_support=info.double_support, mass_kg=float(m.body_mass.sum()))
     segs, t0 = [], 0
     vel = rec.velocity[:, 0]
     for seg, n in zip(schedule, steps, strict=True):
