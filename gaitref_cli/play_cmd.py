@@ -123,7 +123,8 @@ def _print_report(policy: Path, rep, training_physics: bool) -> None:  # noqa: A
     if rep.fell_at_s is not None:
         verdict = f"FELL after {rep.fell_at_s:.2f} s"
     elif w.walks:
-        verdict = "WALKS at its command" if len(rep.segments) == 1 else "WALKS on its trained target"
+        c = w.target  # what player.judged_command judged the walk against
+        verdict = f"WALKS at ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}), the command it was judged against"
     else:
         verdict = "stays up; does not walk by the criterion (" + "; ".join(w.failed_checks) + ")"
     print(f"play {policy} ({setting}): {verdict}")
