@@ -114,3 +114,29 @@ def test_first_swing_foot_leads_the_motion(vy, wz, first):
     t = plan_keyframes(_params(vy=vy, wz=wz)).table
     first_lift = t[t[:, 2] == LIFT_OFF][0]
     assert int(first_lift[1]) == first
+
+
+def _sideways_gap_m(path) -> np.ndarray:
+    """(n,) the left sole's offset from the right one along the body's left axis [m]."""
+    d = path.foot_pos[:, 0, :2] - path.foot_pos[:, 1, :2]
+    return -np.sin(path.base_yaw) * d[:, 0] + np.cos(path.base_yaw) * d[:, 1]
+
+
+@pytest.mark.parametrize("vx, vy", [(0.0, 0.15), (0.0, -0.15), (0.3, 0.2), (-0.3, -0.1)])
+def test_a_sideways_walk_never_brings_the_feet_closer_than_the_spacing(vx, vy):
+    """The trailing foot closes to foot_spacing and the leading one opens to foot_spacing + 2 |vy| T: the gap
+    swings by the step's lateral travel on the outer side of the spacing, never inside it (the symmetric
+    placement closed it to foot_spacing - |vy| T, where MOS's legs pass through each other)."""
+    p = _params(vx=vx, vy=vy)
+    gap = _sideways_gap_m(interpolate(p, plan_keyframes(p)))
+    assert gap.min() >= p.foot_spacing - 1e-9
+    steady = gap[p.frames_per_cycle:]
+    assert steady.min() == pytest.approx(p.foot_spacing, abs=1e-9)
+    assert steady.max() == pytest.approx(p.foot_spacing + 2 * abs(vy) * p.step_period, abs=1e-9)
+
+
+def test_a_walk_without_sideways_command_keeps_the_feet_at_the_spacing():
+    """vy = 0: the feet stay foot_spacing apart, whatever vx and wz."""
+    for cmd in (dict(vx=0.4), dict(vx=0.0, wz=0.0), dict(vx=-0.2)):
+        p = _params(**cmd)
+        np.testing.assert_allclose(_sideways_gap_m(interpolate(p, plan_keyframes(p))), p.foot_spacing, atol=1e-9)

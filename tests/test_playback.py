@@ -142,3 +142,36 @@ def test_check_rejects_bad_references_with_exit_2(tmp_path, paper_refs, kind):
     res = _cli(args)
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+
+
+def test_legs_overlap_sees_crossed_legs_and_none_in_a_sideways_reference(mos, paper_refs, monkeypatch):
+    """legs_overlap_m finds a hip rolled into the other leg, not a standing posture; MOS's sideways references
+    keep their legs apart, and check says so when a reference does not (the feet placed without the lateral
+    widening, which closes them to foot_spacing - |vy| T)."""
+    from gaitref.authoring import keyframes
+    from gaitref.simulation.scene import legs_overlap_m
+
+    model = build_model(mos)
+    idx = SceneIndex(model, mos)
+    stand = paper_refs[0.15].joint_pos[0]
+    roll = mos.joint_names.index("left_hip_roll")
+    crossed = [stand.copy() for _ in range(2)]
+    crossed[0][roll] += 0.35
+    crossed[1][roll] -= 0.35
+    postures = np.array([stand, *crossed])
+    depth = legs_overlap_m(model, idx, np.tile([0.0, 0.0, 0.5], (3, 1)), np.zeros(3), postures)
+    assert depth[0] == 0.0 and depth[1:].max() > 0.005, depth
+
+    def sideways(vy):
+        return reference.make_reference(mos, GaitParams.for_robot(mos.spec.gait_defaults, vy=vy, cycles=2),
+                                        explain=False)
+
+    for vy in (0.15, -0.15):
+        ref = sideways(vy)
+        assert legs_overlap_m(model, idx, ref.base_pos, ref.base_yaw, ref.joint_pos).max() == 0.0
+    assert not any("legs pass through" in n for n in check(mos, ref, 1.0)[0].notes)
+    monkeypatch.setattr(keyframes, "stance_half_width", lambda p: 0.5 * p.foot_spacing)
+    ref = sideways(0.15)
+    assert legs_overlap_m(model, idx, ref.base_pos, ref.base_yaw, ref.joint_pos).max() > 0.005
+    report, _, _ = check(mos, ref, 1.0)
+    assert any("legs pass through each other" in n for n in report.notes), report.notes

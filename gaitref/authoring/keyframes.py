@@ -8,11 +8,12 @@ interpolate the frames.
 
 Conventions: world frame x forward (at t = 0), y left, z up; yaw about z [rad]. The steady
 body pose ``b(t)`` integrates the body-frame command (vx, vy, wz) from the origin. Each foot is
-placed so that the body passes over it (offset by +-foot_spacing/2 sideways) at the middle of
-its stance; both feet start side by side at the first stance foot's place, which makes the
-first swing exactly half as long as the steady ones. The body starts at rest, centred between
-the feet, and joins ``b(t)`` at the end of the first step, so the first frame is a standing
-posture.
+placed so that the body passes over it (offset sideways by :func:`stance_half_width`: half of
+``foot_spacing``, widened by half a step's lateral travel so that a sideways walk never brings the
+feet closer than ``foot_spacing``) at the middle of its stance; both feet start side by side at the
+first stance foot's place, which makes the first swing exactly half as long as the steady ones.
+The body starts at rest, centred between the feet, and joins ``b(t)`` at the end of the first
+step, so the first frame is a standing posture.
 """
 
 from __future__ import annotations
@@ -56,11 +57,23 @@ def body_pose(p: GaitParams, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     return np.stack([dx, dy, yaw], axis=1), vel, acc
 
 
+def stance_half_width(p: GaitParams) -> float:
+    """The sideways offset of each foot from the body's path [m]: half of ``foot_spacing``, widened by half a
+    step's lateral travel, ``|vy| * step_period / 2``.
+
+    Each foot is placed beside the body at the middle of its stance, and the two stances' middles are one step
+    period apart, so the feet's sideways gap swings by ``|vy| * step_period`` either way of twice this offset. With
+    the widening the trailing foot closes to ``foot_spacing`` and the leading foot opens to ``foot_spacing +
+    2 |vy| step_period``; without it the trailing foot would close to ``foot_spacing - |vy| step_period`` (at
+    vy = 0.15 m/s MOS's legs would pass up to 15 mm through each other in 40 % of the cycle)."""
+    return 0.5 * p.foot_spacing + 0.5 * abs(p.vy) * p.step_period
+
+
 def _foot_place(p: GaitParams, t_mid: float, side: int) -> np.ndarray:
     """(x, y, z, yaw) of a foot whose stance midpoint is ``t_mid``."""
     pose, _, _ = body_pose(p, np.array([t_mid]))
     x, y, yaw = pose[0]
-    lateral = (0.5 if side == LEFT else -0.5) * p.foot_spacing
+    lateral = (1.0 if side == LEFT else -1.0) * stance_half_width(p)
     return np.array([x - np.sin(yaw) * lateral, y + np.cos(yaw) * lateral, 0.0, yaw])
 
 

@@ -27,7 +27,14 @@ from gaitref.errors import ReferenceFileError, SimulationError
 from gaitref.robot import Robot
 from gaitref.rotations import quat_wxyz_to_rpy
 from gaitref.simulation.contacts import touchdowns_and_clearance
-from gaitref.simulation.scene import PhysicsConfig, SceneIndex, build_model, place_on_floor, set_state
+from gaitref.simulation.scene import (
+    PhysicsConfig,
+    SceneIndex,
+    build_model,
+    legs_overlap_m,
+    place_on_floor,
+    set_state,
+)
 from gaitref.simulation.timing import compared_frame, target_frame
 from gaitref.validate import number_problem
 
@@ -294,6 +301,8 @@ def check_duration(duration: float) -> float:
 
 #: Foot slip while holding still that ``check`` warns about [m].
 SLIP_WARNING_M = 0.02
+#: How deep the reference's legs may pass through each other before ``check`` says so [m].
+LEGS_OVERLAP_NOTE_M = 0.001
 
 
 def check(robot: Robot, ref: Reference, duration: float | None = None, *,
@@ -314,6 +323,11 @@ def check(robot: Robot, ref: Reference, duration: float | None = None, *,
     elif control.foot_slip_m > SLIP_WARNING_M:
         notes.append(f"the feet slid {control.foot_slip_m * 1000:.0f} mm while standing still: the robot is not "
                      "resting on its feet (floor contact, placement or gains)")
+    overlap = legs_overlap_m(model, SceneIndex(model, robot), ref.base_pos, ref.base_yaw, ref.joint_pos)
+    if overlap.max() > LEGS_OVERLAP_NOTE_M:
+        notes.append(f"the reference's legs pass through each other in {int((overlap > LEGS_OVERLAP_NOTE_M).sum())} "
+                     f"of {len(overlap)} frames (up to {overlap.max() * 1000:.0f} mm): the robot cannot take those "
+                     "postures (a wider --foot-spacing keeps the legs apart)")
     ik = ref.meta.get("ik", {})
     if ik.get("speed_ratio_max", 0.0) > 1.0:
         notes.append(f"the reference asks {ik.get('speed_ratio_joint')} for {ik['speed_ratio_max'] * 100:.0f} % of "

@@ -322,6 +322,32 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex, bas
     mujoco.mj_forward(model, data)
 
 
+def legs_overlap_now_m(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """How deep the two legs pass through each other in ``data``'s contacts (after ``mj_forward`` or a step) [m]:
+    the deepest contact between a left-leg and a right-leg geom (:data:`COLLISION_BITS`), 0 where they do not
+    touch."""
+    left, right = COLLISION_BITS["left_leg"][0], COLLISION_BITS["right_leg"][0]
+    depth = 0.0
+    for c in data.contact[: data.ncon]:
+        if {int(model.geom_contype[c.geom1]), int(model.geom_contype[c.geom2])} == {left, right}:
+            depth = max(depth, -float(c.dist))
+    return depth
+
+
+def legs_overlap_m(model: mujoco.MjModel, index: SceneIndex, base_pos: np.ndarray, base_yaw: np.ndarray,
+                   joint_pos: np.ndarray) -> np.ndarray:
+    """:func:`legs_overlap_now_m` in each of ``F`` kinematic postures [m]: the base at ``base_pos`` (F, 3) [m]
+    with heading ``base_yaw`` (F,) [rad] and level, the joints at ``joint_pos`` (F, nj) [rad] (robot order).
+    A reference whose legs overlap asks for a posture the robot cannot take; the physics pushes the legs apart,
+    from a reference start state at once."""
+    data = mujoco.MjData(model)
+    depth = np.zeros(len(base_pos))
+    for k, (pos, yaw, q) in enumerate(zip(base_pos, base_yaw, joint_pos, strict=True)):
+        set_state(model, data, index, pos, np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]), q)
+        depth[k] = legs_overlap_now_m(model, data)
+    return depth
+
+
 def place_on_floor(model: mujoco.MjModel, data: mujoco.MjData, index: SceneIndex) -> float:
     """Shift the base vertically so the lowest foot geom just touches z = 0 (the lowest sole frame, for feet
     without collision geometry); returns the shift [m]."""
