@@ -2,7 +2,7 @@
 
 Trains nothing itself: give it a run folder made by (alone on the machine, nothing beside it)
 
-    gaitref make --grid "vx=-0.4:0.6:0.1,vy=-0.2:0.2:0.1,wz=-1:1:0.25" --out lib.npz
+    gaitref make --grid "vx=-0.4:0.6:0.1,vy=-0.2:0.2:0.05,wz=-1:1:0.25" --out lib.npz
     gaitref train lib.npz --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --target 0.3,0,0 --minutes 75 --out box
 
 and it runs up to ``--points`` of the run's checkpoints (spread over training) through the run's default
