@@ -65,7 +65,7 @@ def stance_half_width(p: GaitParams) -> float:
     period apart, so the feet's sideways gap swings by ``|vy| * step_period`` either way of twice this offset. With
     the widening the trailing foot closes to ``foot_spacing`` and the leading foot opens to ``foot_spacing +
     2 |vy| step_period``; without it the trailing foot would close to ``foot_spacing - |vy| step_period`` (at
-    vy = 0.15 m/s MOS's legs would pass up to 15 mm through each other in 40 % of the cycle)."""
+    vy = 0.15 m/s MOS's legs would pass up to 15 mm through each other in a third of the cycle)."""
     return 0.5 * p.foot_spacing + 0.5 * abs(p.vy) * p.step_period
 
 
