@@ -33,6 +33,7 @@ def main() -> None:
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
+    from gaitref.rotations import yaw_of_quat_wxyz
     from gaitref.simulation.scene import legs_overlap_now_m
     from rl.config import TrainConfig
     from rl.evaluation.box import HeldCommands, command_grid
@@ -62,8 +63,7 @@ def main() -> None:
     def sideways_gap(k: int, i: int) -> float:
         data.qpos[:] = qpos[k, i]
         mujoco.mj_kinematics(model, data)
-        w, x, y, z = qpos[k, i, 3:7]
-        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        yaw = yaw_of_quat_wxyz(qpos[k, i, 3:7])
         d = data.site_xpos[sole[0]] - data.site_xpos[sole[1]]
         return float(-np.sin(yaw) * d[0] + np.cos(yaw) * d[1])
 

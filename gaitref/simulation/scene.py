@@ -340,10 +340,12 @@ def legs_overlap_m(model: mujoco.MjModel, index: SceneIndex, base_pos: np.ndarra
     with heading ``base_yaw`` (F,) [rad] and level, the joints at ``joint_pos`` (F, nj) [rad] (robot order).
     A reference whose legs overlap asks for a posture the robot cannot take; the physics pushes the legs apart,
     from a reference start state at once."""
+    from gaitref.rotations import yaw_quat_xyzw
+
     data = mujoco.MjData(model)
     depth = np.zeros(len(base_pos))
-    for k, (pos, yaw, q) in enumerate(zip(base_pos, base_yaw, joint_pos, strict=True)):
-        set_state(model, data, index, pos, np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]), q)
+    for k, (pos, quat, q) in enumerate(zip(base_pos, yaw_quat_xyzw(base_yaw), joint_pos, strict=True)):
+        set_state(model, data, index, pos, quat, q)
         depth[k] = legs_overlap_now_m(model, data)
     return depth
 
