@@ -12,9 +12,11 @@ time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clea
 by the issue's criterion (rl.evaluation.box.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
 rad/s, no falls, the reference's rhythm). The last checkpoint is also evaluated over a 5 x 3 x 5 grid of the
 box (where in the box it fails). With ``--plot-dir`` it writes the tracking curve, the last checkpoint's
-schedule figure and its map.
+schedule figure and its map. ``--commands`` puts the schedule and the map on another box than the run's (a run
+trained on a wider box, judged on the issue's).
 
     python bench/bench_box.py box --plot-dir docs --json box.json
+    python bench/bench_box.py wider --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --json wider.json
     python bench/bench_box.py --redraw box.json --plot-dir docs   # the gains and figures again, from the JSON
 """
 
@@ -34,6 +36,10 @@ def main() -> None:
     ap.add_argument("--with-noise", action="store_true", help="sample each policy with its exploration noise (as "
                     "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
+    ap.add_argument("--commands", default=None, metavar="BOX",
+                    help="evaluate the schedule and map on this box (gaitref train's --commands syntax, e.g. "
+                    "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8) instead of the run's own: a run trained on a wider box, "
+                    "judged on the issue's")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
@@ -49,11 +55,17 @@ def main() -> None:
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
+    from gaitref.errors import GaitrefError
+    from rl.env.commands import parse_box
     from rl.evaluation.box import TrackingCriterion, map_gains, plot_map, plot_schedule
     from rl.evaluation.policy import evaluate_box
     from rl.runs.curves import read_progress
     from rl.runs.folder import checkpoints
 
+    try:
+        box = parse_box(args.commands) if args.commands is not None else None
+    except GaitrefError as e:
+        ap.error(str(e))
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")
     progress = read_progress(run)
@@ -64,7 +76,8 @@ def main() -> None:
                                                   min(args.points, len(found)))})
     crit = TrackingCriterion()
     noise = ", with the training noise" if args.with_noise else ""
-    print(f"command-box run {run}: {len(found)} checkpoints, evaluating {len(pick)} over the 60 s default schedule "
+    on = f" of the box {args.commands}" if box is not None else ""
+    print(f"command-box run {run}: {len(found)} checkpoints, evaluating {len(pick)} over the 60 s default schedule{on} "
           f"(16 robots{noise}); tracks = |vx err| <= {crit.vx_error} m/s, |wz err| <= {crit.wz_error} rad/s, no falls, "
           "the reference's rhythm")
     print(f"{'iter':>6} {'samples':>10} {'min':>6} {'|vx err|':>9} {'|vy err|':>9} {'|wz err|':>9} {'falls':>6} "
@@ -76,7 +89,7 @@ def main() -> None:
         last = k == len(pick) - 1
         torch.manual_seed(0)
         sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None,
-                                with_noise=args.with_noise)
+                                with_noise=args.with_noise, box=box)
         grid = g if last else grid
         i_row = row_of[it]
         e = sched.mean_abs_error
@@ -115,7 +128,7 @@ def main() -> None:
         write_json_atomic(args.json, {"with_noise": args.with_noise, "curve": results,
                                       "map": grid.to_dict() if grid else None,
                                       "gains": gains.to_dict() if grid else None, "schedule": sched.to_dict(),
-                                      "reachable_box": lib.reachable_box()})
+                                      "reachable_box": lib.reachable_box(), "box": args.commands})
 
 
 def _redraw(path: Path, plot_dir: Path | None) -> None:

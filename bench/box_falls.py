@@ -1,13 +1,13 @@
 """When and how a command-box policy falls on the map of bench/bench_box.py: the fall times and the legs' contact.
 
-The run's policy (newest checkpoint, deterministic, nominal physics) holds each command of the same 5 x 3 x 5 map
-of its box as ``bench/bench_box.py`` (``rl.evaluation.box.command_grid``, the same seed), ``--robots`` robots each,
-for ``--seconds``, from the reference state. For every command it prints the robots that fell and when, the
-share of the control steps in which the two legs touch each other (MuJoCo's contacts between a left-leg and a
-right-leg geom, :func:`gaitref.simulation.scene.legs_overlap_now_m`, replayed from the recorded states) while
-the robot is up, and the smallest sideways gap between the soles (left minus right, along the base's heading,
-mean over the robots); for every fallen robot, the legs' contact over its last second ('x' a step with the legs
-touching, '.' without). ``--json`` writes it. A minute of simulation.
+The run's policy (newest checkpoint, deterministic, nominal physics) holds each command of the same 5 x 3 x 5 map of
+its box (or ``--commands``'s) as ``bench/bench_box.py`` (``rl.evaluation.box.command_grid``, the same seed),
+``--robots`` robots each, for ``--seconds``, from the reference state. For every command it prints the robots that
+fell and when, the share of the control steps in which the two legs touch each other (MuJoCo's contacts between a
+left-leg and a right-leg geom, :func:`gaitref.simulation.scene.legs_overlap_now_m`, replayed from the recorded
+states) while the robot is up, and the smallest sideways gap between the soles (left minus right, along the base's
+heading, mean over the robots); for every fallen robot, the legs' contact over its last second ('x' a step with the
+legs touching, '.' without). ``--json`` writes it. A minute of simulation.
 
     python bench/box_falls.py runs/box --json box_falls.json
 """
@@ -24,6 +24,8 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--commands", default=None, metavar="BOX",
+                    help="the map of this box (bench_box.py's --commands), not of the run's own")
     args = ap.parse_args()
     if not (args.run / "library.npz").is_file():
         raise SystemExit(f"{args.run}: no library.npz: not a command-box run folder (gaitref train LIB --commands ...)")
@@ -33,15 +35,21 @@ def main() -> None:
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
+    from gaitref.errors import GaitrefError
     from gaitref.rotations import yaw_of_quat_wxyz
     from gaitref.simulation.scene import legs_overlap_now_m
     from rl.config import TrainConfig
+    from rl.env.commands import parse_box
     from rl.evaluation.box import HeldCommands, command_grid
     from rl.evaluation.policy import evaluation_env
     from rl.runs.folder import load_run_config
 
     lib, robot = load_with_robot(args.run / "library.npz")
-    box = TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    try:
+        box = parse_box(args.commands) if args.commands is not None else None
+    except GaitrefError as e:
+        ap.error(str(e))
+    box = box or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
     commands = command_grid(box, (5, 3, 5))
     r = args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * r, args.seconds)

@@ -265,6 +265,10 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     noisy, _ = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1], with_noise=True)
     assert again.segments[0].achieved == oldest.segments[0].achieved  # the mean action repeats
     assert noisy.segments[0].achieved != oldest.segments[0].achieved  # the sampled one walks otherwise
+    # a box of its own (a run trained on a wider box, judged on a narrower one): the map's grid spans that box
+    _, grid = evaluate_box(robot, lib, run, sched, envs=2, checkpoint=found[-1][1], map_counts=(2, 1, 1),
+                           map_robots=1, box=((0.05, 0.15), (0.0, 0.0), (-0.2, -0.2)))
+    assert np.allclose(grid.commands, [[0.05, 0.0, -0.2], [0.15, 0.0, -0.2]])
     bad = tmp_path / "model_7.pt"
     bad.write_bytes(b"not a checkpoint")
     with pytest.raises(GaitrefError, match="model_7.pt"):

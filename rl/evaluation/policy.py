@@ -95,17 +95,21 @@ def evaluate(robot: Robot, ref: Reference, run: Path, seconds: float = VERDICT_S
 
 def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None, *, envs: int = VERDICT_ROBOTS,
                  map_counts: tuple[int, int, int] | None = None, map_robots: int = 4,
-                 checkpoint: Path | None = None, with_noise: bool = False) -> tuple[Any, Any]:
+                 checkpoint: Path | None = None, with_noise: bool = False,
+                 box: tuple | None = None) -> tuple[Any, Any]:
     """A command-box run over a schedule (default: :func:`rl.evaluation.box.default_schedule` of its box) and,
-    with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). The policy is the
+    with ``map_counts``, over a grid of its box; returns (ScheduleReport, MapReport or None). ``box`` (per axis
+    (lo, hi), :func:`rl.env.commands.parse_box`) evaluates on that box instead of the one the run trained on,
+    e.g. a run trained on a wider box measured on the narrower one it is judged by. The policy is the
     run's newest checkpoint, or ``checkpoint``; its mean action, or with ``with_noise`` sampled with its
     exploration noise as training collects (``torch``'s global generator: seed it for a repeatable draw)."""
     from rl.evaluation.box import command_grid, default_schedule, evaluate_map, evaluate_schedule
 
-    box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
-    if box is None:
+    trained = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
+    if trained is None:
         raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
                            "--schedule / --map (or gaitref play --schedule)")
+    box = box or trained
     schedule = schedule or default_schedule(box)
     env, policy, _ = evaluation_env(robot, lib, run, envs, sum(s.seconds for s in schedule), checkpoint)
     rep = evaluate_schedule(env, sampled(policy) if with_noise else policy, schedule)
