@@ -11,6 +11,9 @@ schedule's errors and falls, and the map's left/right asymmetry in yaw: for each
 mirror (vx, -vy, -wz) (both on the map, all robots up), the even part (wz(c) + wz(mirror)) / 2 is yaw the policy adds
 whatever the side (a mirror-symmetric policy has none); its mean absolute value, and the yaw gain of the odd part
 (wz(c) - wz(mirror)) / 2 alone (what the gain would be without the asymmetry).
+An argument without `=` is a results folder: it stands for each of its run folders that holds a box.json, in name
+order (the main table: its 6.2 M and 8.6 M checkpoints' box_at250.json and box_at350.json where present, then
+box.json in bold; `--lateral` box.json; `--turn` box_turn.json).
 `--lateral`: per run, the map's vy gain (mean achieved / commanded vy over its commands with |vy*| >= 0.1 where a
 robot stayed up) and the robots fallen at those commands against those fallen at vy* = 0.
 """
@@ -79,18 +82,38 @@ def lateral_table(args: list[str], *, min_vy: float = 0.1) -> None:
               f"| {falls[np.abs(cmd[:, 1]) < 1e-9].sum()} |")
 
 
+def expand(args: list[str], table: str) -> list[str]:
+    """``args`` with each results folder (an argument without ``=``) replaced by NAME=FILE for its run folders."""
+    out = []
+    for arg in args:
+        if "=" in arg:
+            out.append(arg)
+            continue
+        for run in sorted(d for d in Path(arg).iterdir() if (d / "box.json").is_file()):
+            n = run.name
+            if table == "turn":
+                out.append(f"{n}={run / 'box_turn.json'}")
+            elif table == "lateral":
+                out.append(f"{n}={run / 'box.json'}")
+            else:
+                out += [f"{n} at {at}={run / f}" for at, f in (("6.2 M", "box_at250.json"), ("8.6 M", "box_at350.json"))
+                        if (run / f).is_file()]
+                out.append(f"**{n}**={run / 'box.json'}")
+    return out
+
+
 def main() -> None:
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
     if sys.argv[1] == "--turn":
-        return turn_table(sys.argv[2:])
+        return turn_table(expand(sys.argv[2:], "turn"))
     if sys.argv[1] == "--lateral":
-        return lateral_table(sys.argv[2:])
+        return lateral_table(expand(sys.argv[2:], "lateral"))
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for arg in sys.argv[1:]:
+    for arg in expand(sys.argv[1:], "box"):
         name, _, path = arg.partition("=")
         d = json.loads(Path(path).read_text())
         m, s, last = d["map"], d["schedule"], d["curve"][-1]

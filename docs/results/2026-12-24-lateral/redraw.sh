@@ -3,26 +3,14 @@
 # and their earlier checkpoints beside the 2026-12-21 baseline and ../2026-12-23-yaw/'s box_yaw; the map's sideways
 # commands; the turn split of bench/box_turn.py), the falls of bench/box_falls.py, the libraries' leg overlap of
 # bench/legs_overlap.py (totals), and redraws each run's three figures (bench/bench_box.py --redraw).
-set -euo pipefail
-HERE=$(cd "$(dirname "$0")" && pwd)
-ROOT=$(cd "$HERE/../../.." && pwd)
-BIN="${BIN:-$ROOT/.venv/bin}"
-BOX="$HERE/../2026-12-23-box"
+source "$(dirname "$0")/../redraw_env.sh"
 YAW="$HERE/../2026-12-23-yaw"
 BASE="docs/results/2026-12-21-late/box/box.json"
-cd "$ROOT"
-runs=() lat=() turns=()
-for d in "$HERE"/wide*/; do
-    n=$(basename "$d")
-    runs+=("$n at 6.2 M=$d/box_at250.json" "$n at 8.6 M=$d/box_at350.json" "**$n**=$d/box.json")
-    lat+=("$n=$d/box.json")
-    turns+=("$n=$d/box_turn.json")
-done
 "$BIN/python" "$BOX/compare.py" "baseline (2026-12-21)=$BASE" "box_yaw (seed 1)=$YAW/box_yaw/box.json" \
-    "box_yaw seed 2=$YAW/box_yaw_s2/box.json" "box_yaw seed 3=$YAW/box_yaw_s3/box.json" "${runs[@]}"
+    "box_yaw seed 2=$YAW/box_yaw_s2/box.json" "box_yaw seed 3=$YAW/box_yaw_s3/box.json" "$HERE"
 echo; "$BIN/python" "$BOX/compare.py" --lateral "baseline (2026-12-21)=$BASE" "box_yaw=$YAW/box_yaw/box.json" \
-    "box_yaw seed 2=$YAW/box_yaw_s2/box.json" "box_yaw seed 3=$YAW/box_yaw_s3/box.json" "${lat[@]}"
-echo; "$BIN/python" "$BOX/compare.py" --turn "box_yaw=$YAW/box_yaw/box_turn.json" "${turns[@]}"
+    "box_yaw seed 2=$YAW/box_yaw_s2/box.json" "box_yaw seed 3=$YAW/box_yaw_s3/box.json" "$HERE"
+echo; "$BIN/python" "$BOX/compare.py" --turn "box_yaw=$YAW/box_yaw/box_turn.json" "$HERE"
 echo
 for f in "$HERE"/falls/*.json "$HERE"/wide*/box_falls.json; do
     "$BIN/python" - "$f" <<'PY'
