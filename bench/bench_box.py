@@ -56,18 +56,20 @@ def main() -> None:
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
     from gaitref.errors import GaitrefError
-    from rl.env.commands import parse_box
+    from rl.env.commands import check_box, parse_box
     from rl.evaluation.box import TrackingCriterion, map_gains, plot_map, plot_schedule
     from rl.evaluation.policy import evaluate_box
     from rl.runs.curves import read_progress
     from rl.runs.folder import checkpoints
 
-    try:
-        box = parse_box(args.commands) if args.commands is not None else None
-    except GaitrefError as e:
-        ap.error(str(e))
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")
+    try:
+        box = parse_box(args.commands) if args.commands is not None else None
+        if box is not None:
+            check_box(box, lib)  # inside the library's grid (beyond its reachable box the nearest reference is used)
+    except GaitrefError as e:
+        ap.error(str(e))
     progress = read_progress(run)
     row_of = {int(it): i for i, it in enumerate(progress["iteration"])}
     found = sorted(checkpoints(run))
