@@ -25,6 +25,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from policy_args import add_box_option, box_option
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -36,10 +38,7 @@ def main() -> None:
     ap.add_argument("--with-noise", action="store_true", help="sample each policy with its exploration noise (as "
                     "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
-    ap.add_argument("--commands", default=None, metavar="BOX",
-                    help="evaluate the schedule and map on this box (gaitref train's --commands syntax, e.g. "
-                    "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8) instead of the run's own: a run trained on a wider box, "
-                    "judged on the issue's")
+    add_box_option(ap)
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
@@ -55,8 +54,6 @@ def main() -> None:
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
-    from gaitref.errors import GaitrefError
-    from rl.env.commands import check_box, parse_box
     from rl.evaluation.box import TrackingCriterion, map_gains, plot_map, plot_schedule
     from rl.evaluation.policy import evaluate_box
     from rl.runs.curves import read_progress
@@ -64,12 +61,7 @@ def main() -> None:
 
     run = args.run
     lib, robot = load_with_robot(run / "library.npz")
-    try:
-        box = parse_box(args.commands) if args.commands is not None else None
-        if box is not None:
-            check_box(box, lib)  # inside the library's grid (beyond its reachable box the nearest reference is used)
-    except GaitrefError as e:
-        ap.error(str(e))
+    box = box_option(ap, args.commands, lib)
     progress = read_progress(run)
     row_of = {int(it): i for i, it in enumerate(progress["iteration"])}
     found = sorted(checkpoints(run))

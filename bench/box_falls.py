@@ -17,6 +17,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from policy_args import add_box_option, box_option
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -24,8 +26,7 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--json", type=Path, default=None)
-    ap.add_argument("--commands", default=None, metavar="BOX",
-                    help="the map of this box (bench_box.py's --commands), not of the run's own")
+    add_box_option(ap)
     args = ap.parse_args()
     if not (args.run / "library.npz").is_file():
         raise SystemExit(f"{args.run}: no library.npz: not a command-box run folder (gaitref train LIB --commands ...)")
@@ -35,21 +36,15 @@ def main() -> None:
 
     from gaitref.atomic import write_json_atomic
     from gaitref.authoring.library import load_with_robot
-    from gaitref.errors import GaitrefError
     from gaitref.rotations import yaw_of_quat_wxyz
     from gaitref.simulation.scene import legs_overlap_now_m
     from rl.config import TrainConfig
-    from rl.env.commands import parse_box
     from rl.evaluation.box import HeldCommands, command_grid
     from rl.evaluation.policy import evaluation_env
     from rl.runs.folder import load_run_config
 
     lib, robot = load_with_robot(args.run / "library.npz")
-    try:
-        box = parse_box(args.commands) if args.commands is not None else None
-    except GaitrefError as e:
-        ap.error(str(e))
-    box = box or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    box = box_option(ap, args.commands, lib) or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
     commands = command_grid(box, (5, 3, 5))
     r = args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * r, args.seconds)

@@ -1,5 +1,6 @@
 """The arguments and the loading the policy diagnostics share (``noise_gap.py``, ``clock_gait.py``): a run folder,
-its robot and reference, a checkpoint, the evaluation's robots and seconds, and a JSON output."""
+its robot and reference, a checkpoint, the evaluation's robots and seconds, and a JSON output; and the command-box
+scripts' ``--commands`` (``bench_box.py``, ``box_falls.py``)."""
 
 from __future__ import annotations
 
@@ -33,3 +34,29 @@ def load_policy_env(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
     ref = reference.load(args.ref, robot)
     env, actor, cfg = evaluation_env(robot, ref, args.run, args.robots, args.seconds, args.checkpoint)
     return ref, env, actor, cfg
+
+
+def add_box_option(ap: argparse.ArgumentParser) -> None:
+    """``--commands BOX``: evaluate a command-box run on this box instead of the one it trained on
+    (``bench_box.py``, ``box_falls.py``)."""
+    ap.add_argument("--commands", default=None, metavar="BOX",
+                    help="evaluate on this box (gaitref train's --commands syntax, e.g. "
+                    "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8) instead of the run's own: a run trained on a wider box, "
+                    "judged on the issue's")
+
+
+def box_option(ap: argparse.ArgumentParser, text: str | None, lib: Any) -> Any:
+    """The box ``--commands`` gave (:func:`rl.env.commands.parse_box`), checked to lie inside ``lib``'s grid as
+    ``gaitref train`` checks it (beyond its reachable box the nearest reference is used), or None; a bad one is
+    ``ap``'s one-line error."""
+    from gaitref.errors import GaitrefError
+    from rl.env.commands import check_box, parse_box
+
+    if text is None:
+        return None
+    try:
+        box = parse_box(text)
+        check_box(box, lib)
+    except GaitrefError as e:
+        ap.error(str(e))
+    return box

@@ -32,6 +32,7 @@ import numpy as np
 
 from gaitref.errors import RobotSpecError
 from gaitref.robot import Robot
+from gaitref.rotations import yaw_quat_xyzw
 from gaitref.simulation.urdf_import import urdf_for_mujoco
 
 #: MuJoCo's constraint solvers by name (``PhysicsConfig.solver``).
@@ -340,8 +341,6 @@ def legs_overlap_m(model: mujoco.MjModel, index: SceneIndex, base_pos: np.ndarra
     with heading ``base_yaw`` (F,) [rad] and level, the joints at ``joint_pos`` (F, nj) [rad] (robot order).
     A reference whose legs overlap asks for a posture the robot cannot take; the physics pushes the legs apart,
     from a reference start state at once."""
-    from gaitref.rotations import yaw_quat_xyzw
-
     data = mujoco.MjData(model)
     depth = np.zeros(len(base_pos))
     for k, (pos, quat, q) in enumerate(zip(base_pos, yaw_quat_xyzw(base_yaw), joint_pos, strict=True)):

@@ -237,13 +237,21 @@ class MapGains:
         return asdict(self)
 
 
+def within_bounds_mask(rep: MapReport, criterion: TrackingCriterion = TrackingCriterion()) -> np.ndarray:
+    """``(M,)`` bool: the map's commands tracked within both of ``criterion``'s bounds (|vx err|, |wz err|) with no
+    robot fallen (a command whose robots all fell has no error and is not within them)."""
+    err, falls = np.array(rep.abs_error, dtype=float), np.array(rep.falls)
+    return (np.nan_to_num(err[:, 0], nan=np.inf) <= criterion.vx_error) & (
+        np.nan_to_num(err[:, 2], nan=np.inf) <= criterion.wz_error) & (falls == 0)
+
+
 def map_gains(rep: MapReport, reachable_box: dict[str, tuple[float, float]] | None, *, min_command: float = 0.2,
               criterion: TrackingCriterion = TrackingCriterion()) -> MapGains:
     """:class:`MapGains` of ``rep`` given the library's reachable box (``GaitLibrary.reachable_box()``: axis name
     ``vx``/``vy``/``wz`` -> (lo, hi); ``None``: no command is inside it). A command whose robots all fell has no
     achieved velocity and is left out of the gains (it counts as a fall)."""
     cmd, ach = np.array(rep.commands, dtype=float), np.array(rep.achieved, dtype=float)
-    err, falls = np.array(rep.abs_error, dtype=float), np.array(rep.falls)
+    falls = np.array(rep.falls)
     if reachable_box is None:
         inside = np.zeros(len(cmd), dtype=bool)
     else:
@@ -256,9 +264,8 @@ def map_gains(rep: MapReport, reachable_box: dict[str, tuple[float, float]] | No
         return (float(np.mean(ach[use, col] / cmd[use, col])) if use.any() else float("nan")), int(use.sum())
 
     (gx, nx), (gw, nw) = gain(0), gain(2)
-    ok = (np.nan_to_num(err[:, 0], nan=np.inf) <= criterion.vx_error) & (
-        np.nan_to_num(err[:, 2], nan=np.inf) <= criterion.wz_error) & (falls == 0)
-    return MapGains(vx_gain=gx, wz_gain=gw, vx_points=nx, wz_points=nw, within_bounds=int(ok.sum()), points=len(cmd),
+    return MapGains(vx_gain=gx, wz_gain=gw, vx_points=nx, wz_points=nw,
+                    within_bounds=int(within_bounds_mask(rep, criterion).sum()), points=len(cmd),
                     falls_in_reachable_box=int(falls[inside].sum()), min_command=min_command)
 
 

@@ -14,13 +14,14 @@ echo
 "$BIN/python" - "$LAT"/wide*/box.json "$HERE"/wide*/box.json <<'PY'
 import json, sys
 import numpy as np
+from rl.evaluation.box import MapReport, within_bounds_mask
 print("| run | achieved vx at vx* = -0.3 / -0.1 / +0.1 / +0.3 / +0.5 (mean over the map's 15 commands each) "
       "| map commands missed at vx* = +0.5 | missed elsewhere |")
 print("|---|---|---|---|")
 for f in sys.argv[1:]:
     m = json.load(open(f))["map"]
-    c, a, e = np.array(m["commands"]), np.array(m["achieved"]), np.array(m["abs_error"])
-    ok = (e[:, 0] <= 0.08) & (e[:, 2] <= 0.2) & (np.array(m["falls"]) == 0)
+    c, a = np.array(m["commands"]), np.array(m["achieved"])
+    ok = within_bounds_mask(MapReport(**m))
     vx = sorted(set(np.round(c[:, 0], 3)))
     top = np.isclose(c[:, 0], 0.5)
     row = " / ".join(f"{np.nanmean(a[np.isclose(c[:, 0], v), 0]):+.3f}" for v in vx)
