@@ -10,10 +10,10 @@ and it runs up to ``--points`` of the run's checkpoints (spread over training) t
 robots, deterministically, and prints per checkpoint: iteration, samples, training wall time [min],
 time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clearance, and whether it tracks
 by the issue's criterion (rl.evaluation.box.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
-rad/s, no falls, the reference's rhythm). The last checkpoint is also evaluated over a 5 x 3 x 5 grid of the
-box (where in the box it fails). With ``--plot-dir`` it writes the tracking curve, the last checkpoint's
-schedule figure and its map. ``--commands`` puts the schedule and the map on another box than the run's (a run
-trained on a wider box, judged on the issue's).
+rad/s, no falls, the reference's rhythm). The last checkpoint (with ``--select``: the one ``gaitref train --select
+schedule`` exports) is also evaluated over a 5 x 3 x 5 grid of the box (where in the box it fails). With
+``--plot-dir`` it writes the tracking curve, that checkpoint's schedule figure and its map. ``--commands`` puts
+the schedule and the map on another box than the run's (a run trained on a wider box, judged on the issue's).
 
     python bench/bench_box.py box --plot-dir docs --json box.json
     python bench/bench_box.py wider --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --json wider.json
@@ -39,6 +39,9 @@ def main() -> None:
                     "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
     add_box_option(ap)
+    ap.add_argument("--select", action="store_true", help="map the checkpoint that gaitref train --select schedule "
+                    "exports (the later checkpoint that tracks the run's own default schedule best: "
+                    "rl/evaluation/selection.py) instead of the newest, and print every candidate's score")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
@@ -68,6 +71,18 @@ def main() -> None:
     # spread from the oldest to the newest; one point is the newest (the last one is the one mapped)
     pick = sorted({round(i) for i in np.linspace(0 if args.points > 1 else len(found) - 1, len(found) - 1,
                                                   min(args.points, len(found)))})
+    map_at, selection = len(found) - 1, None
+    if args.select:
+        from rl.evaluation.selection import select_checkpoint
+
+        print(f"command-box run {run}: choosing the checkpoint to map as gaitref train --select schedule does "
+              "(rl.evaluation.selection, on the run's own box)")
+        selection = select_checkpoint(robot, lib, run, on_candidate=lambda c: print(
+            f"  checkpoint {c.iteration}: score {c.score:.2f}, mean |err| vx {c.mean_abs_error[0]:.3f} m/s, "
+            f"wz {c.mean_abs_error[2]:.3f} rad/s, falls {c.falls}"))
+        map_at = next(i for i, (it, _) in enumerate(found) if it == selection.iteration)
+        pick = sorted(set(pick) | {map_at})
+        print(f"  chosen: checkpoint {selection.iteration}")
     crit = TrackingCriterion()
     noise = ", with the training noise" if args.with_noise else ""
     on = f" of the box {args.commands}" if box is not None else ""
@@ -77,14 +92,14 @@ def main() -> None:
     print(f"{'iter':>6} {'samples':>10} {'min':>6} {'|vx err|':>9} {'|vy err|':>9} {'|wz err|':>9} {'falls':>6} "
           f"{'steps/s':>8} {'clear mm':>9}  tracks")
     results = []
-    sched = grid = gains = None
-    for k, i in enumerate(pick):
+    sched = mapped_sched = grid = gains = None
+    for i in pick:
         it, path = found[i]
-        last = k == len(pick) - 1
+        mapped = i == map_at
         torch.manual_seed(0)
-        sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if last else None,
+        sched, g = evaluate_box(robot, lib, run, envs=16, checkpoint=path, map_counts=(5, 3, 5) if mapped else None,
                                 with_noise=args.with_noise, box=box)
-        grid = g if last else grid
+        grid, mapped_sched = (g, sched) if mapped else (grid, mapped_sched)
         i_row = row_of[it]
         e = sched.mean_abs_error
         res = {"iteration": it, "samples": int(progress["samples"][i_row]),
@@ -95,8 +110,10 @@ def main() -> None:
         print(f"{it:6d} {res['samples']:10d} {res['wall_min']:6.1f} {e[0]:9.3f} {e[1]:9.3f} {e[2]:9.3f} "
               f"{sched.falls:6d} {sched.step_frequency_hz:8.2f} {sched.swing_clearance_m * 1000:9.0f}  "
               f"{'yes' if sched.tracks else 'no: ' + '; '.join(sched.failed_checks)}")
+    sched = mapped_sched
     assert sched is not None
-    print(f"last checkpoint, per segment (reference step frequency {sched.reference_step_frequency_hz:.2f} Hz):")
+    print(f"checkpoint {found[map_at][0]}, per segment (reference step frequency "
+          f"{sched.reference_step_frequency_hz:.2f} Hz):")
     for s in sched.segments:
         c, a, er = s.command, s.achieved, s.abs_error
         print(f"  {s.start_s:5.1f} s  command ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f})  achieved "
@@ -122,7 +139,9 @@ def main() -> None:
         write_json_atomic(args.json, {"with_noise": args.with_noise, "curve": results,
                                       "map": grid.to_dict() if grid else None,
                                       "gains": gains.to_dict() if grid else None, "schedule": sched.to_dict(),
-                                      "reachable_box": lib.reachable_box(), "box": args.commands})
+                                      "reachable_box": lib.reachable_box(), "box": args.commands,
+                                      "mapped_iteration": found[map_at][0],
+                                      "selection": selection.to_dict() if selection is not None else None})
 
 
 def _redraw(path: Path, plot_dir: Path | None) -> None:

@@ -89,6 +89,19 @@ def train(
                                       "'vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8' (lo:hi per axis; axes left out are "
                                       "0); each robot draws a new command every few seconds, some of them zero.")
     ] = None,
+    reach: Annotated[
+        str | None, typer.Option(help="With --commands: the reference of a command beyond the library's reachable "
+                                      "box: 'box' (the box's edge) or 'grid' (as far toward the command as the "
+                                      "library's grid holds references, e.g. faster straight walks than faster "
+                                      "turns: GaitLibrary.reference_commands). Default: box.")
+    ] = None,
+    select: Annotated[
+        str | None, typer.Option(help="The policy the run exports: 'last' (its newest checkpoint) or, with "
+                                      "--commands, 'schedule' (of its later half of checkpoints, the one that "
+                                      "tracks the run's default 60 s command schedule best, a set of commands held "
+                                      "out from bench_box's map; selection.json: rl/evaluation/selection.py). "
+                                      "Default: last.")
+    ] = None,
     weights: Annotated[
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")
     ] = "ada",
@@ -241,13 +254,16 @@ def train(
     else:
         dims = _parse_hidden(hidden) if hidden is not None else None
         _check_source(ref_path, commands)
+        if reach is not None and commands is None:
+            raise GaitrefError("--reach goes with --commands (a gait library's command box)")
         box = None
         if commands is not None:
             from rl.env.commands import parse_box
 
             box = parse_box(commands)
         cfg = build_config(preset, TrainOptions(
-            target=_parse_target(target), weighting=weights, commands=box, num_envs=envs, num_steps_per_env=steps,
+            target=_parse_target(target), weighting=weights, commands=box, library_reach=reach, num_envs=envs,
+            num_steps_per_env=steps, select=select,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,
             final_noise_std=noise_final,
@@ -274,7 +290,7 @@ def train(
     if isinstance(ref, library.GaitLibrary):
         from rl.env.commands import check_box
 
-        note = check_box(cfg.env.commands, ref)
+        note = check_box(cfg.env.commands, ref, cfg.env.library_reach)
         if note:
             print(f"gaitref: note: {note}", file=sys.stderr)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from gaitref.authoring.library import REACHES
 from gaitref.defaults import PERIODIC_SECONDS, VERDICT_ROBOTS
 from gaitref.errors import ConfigError
 from gaitref.simulation.scene import SOLVERS
@@ -20,6 +21,10 @@ from rl.env.cadence import CADENCES
 from rl.env.curriculum import MAX_LEAD
 from rl.env.randomization import RandomizationConfig
 from rl.rewards.terms import RewardConfig, paper_rewards
+
+#: How a run chooses the policy it exports (:mod:`rl.evaluation.selection`): its newest checkpoint, or (a command
+#: box) the later checkpoint that tracks the held-out default schedule best.
+SELECTIONS = ("last", "schedule")
 
 #: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
 MAX_ENVS = 65_536
@@ -93,6 +98,10 @@ class EnvConfig:
             periodic walking evaluation. None: one reference, one command (``target``).
         command_resample_s: with ``commands``: each environment draws a new command this often [s].
         zero_command_fraction: with ``commands``: share of draws that are (0, 0, 0).
+        library_reach: with ``commands``: how far the library's references reach
+            (:meth:`gaitref.authoring.library.GaitLibrary.reference_commands`): ``"box"`` (every command beyond
+            the library's reachable box imitates the box's edge) or ``"grid"`` (a command beyond the box that the
+            library's grid still holds imitates its own reference).
         cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
             (a reference made for a slower walk re-made with quicker steps for a faster target,
             :mod:`rl.env.cadence`; single references only).
@@ -145,6 +154,7 @@ class EnvConfig:
     commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
     command_resample_s: float = 4.0
     zero_command_fraction: float = 0.1
+    library_reach: str = "box"
     cadence: str = "reference"
     solver: str = "newton"
     target_curriculum: bool = False
@@ -218,6 +228,8 @@ class EnvConfig:
             raise ConfigError("the adaptive anchor needs one reference (a command box's anchors are its library's)")
         if not isinstance(self.randomization, RandomizationConfig):
             raise ConfigError("randomization must be a RandomizationConfig")
+        if self.library_reach not in REACHES:
+            raise ConfigError(f"library_reach must be one of {', '.join(REACHES)} (got {self.library_reach!r})")
         c = self.commands
         if c is not None:
             if not (isinstance(c, tuple) and len(c) == 3 and all(
@@ -297,7 +309,12 @@ class PPOConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """A training run."""
+    """A training run.
+
+    ``select``: the policy the run exports (:data:`SELECTIONS`): ``"last"`` (its newest checkpoint) or, for a
+    command box, ``"schedule"`` (its later checkpoint that tracks the held-out default schedule best,
+    :mod:`rl.evaluation.selection`).
+    """
 
     env: EnvConfig = field(default_factory=EnvConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -308,10 +325,15 @@ class TrainConfig:
     eval_interval: int = 10
     eval_envs: int = VERDICT_ROBOTS
     eval_seconds: float = PERIODIC_SECONDS
+    select: str = "last"
 
     def __post_init__(self) -> None:
         if not isinstance(self.env, EnvConfig) or not isinstance(self.ppo, PPOConfig):
             raise ConfigError("env and ppo must be EnvConfig and PPOConfig")
+        if self.select not in SELECTIONS:
+            raise ConfigError(f"select must be one of {', '.join(SELECTIONS)} (got {self.select!r})")
+        if self.select == "schedule" and self.env.commands is None:
+            raise ConfigError("--select schedule chooses among a command-box run's checkpoints: it needs --commands")
         if not isinstance(self.preset, str):
             raise ConfigError(f"preset must be a name (got {self.preset!r})")
         _raise_first(

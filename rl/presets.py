@@ -100,6 +100,7 @@ class TrainOptions:
     target: tuple[float, float, float] | None = None
     weighting: str | None = None
     commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
+    library_reach: str | None = None
     num_envs: int | None = None
     num_steps_per_env: int | None = None
     hidden: tuple[int, ...] | None = None
@@ -108,6 +109,7 @@ class TrainOptions:
     save_interval: int | None = None
     eval_interval: int | None = None
     eval_seconds: float | None = None
+    select: str | None = None
     threads: int | None = None
     bf16: bool | None = None
     symmetry: bool | None = None
@@ -136,12 +138,12 @@ class TrainOptions:
 
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
-_ENV_OPTIONS = ("target", "weighting", "commands", "num_envs", "threads", "cadence", "action_offset", "clock",
-                "clock_rate_range", "clock_gain", "clock_starts", "target_curriculum", "target_curriculum_lead",
-                "target_curriculum_max_falls", "randomization")
+_ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "num_envs", "threads", "cadence", "action_offset",
+                "clock", "clock_rate_range", "clock_gain", "clock_starts", "target_curriculum",
+                "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")
-_RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds")
+_RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds", "select")
 
 
 def build_config(preset: str, options: TrainOptions = TrainOptions()) -> TrainConfig:

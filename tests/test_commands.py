@@ -57,6 +57,39 @@ def test_beyond_the_reachable_box_commands_imitate_its_edge_and_beyond_the_grid_
     np.testing.assert_array_equal(box.cycles(np.array([[0.5, 0, 0]])).joint_pos[0], lib.at(0.4).joint_pos)
 
 
+def _straight_only_at_04(lib):
+    """``lib`` with vx 0.6 unreachable and vx 0.4 reachable only at vy 0: the reachable box ends at vx 0.2,
+    the grid reaches vx 0.4 straight ahead (with any wz)."""
+    ok = lib.reachable.copy()
+    ok[4] = False
+    ok[3] = False
+    ok[3, 1] = True
+    return replace(lib, reachable=ok)
+
+
+def test_the_grid_reach_serves_commands_beyond_the_box_with_the_grids_own_references(lib):
+    wide = _straight_only_at_04(lib)
+    assert wide.reachable_box() == {"vx": (-0.2, 0.2), "vy": (-0.1, 0.1), "wz": (-0.5, 0.5)}
+    cmds = np.array([[0.4, 0.0, 0.5], [0.3, 0.0, -0.2], [0.3, 0.05, 0.0], [0.6, 0.0, 0.0], [0.5, 0.1, 0.0],
+                     [-0.3, 0.0, 0.0], [0.1, -0.05, 0.3]])
+    box = wide.reference_commands(cmds)
+    np.testing.assert_array_equal(box, np.clip(cmds, [-0.2, -0.1, -0.5], [0.2, 0.1, 0.5]))
+    grid = wide.reference_commands(cmds, reach="grid")
+    np.testing.assert_allclose(grid, [[0.4, 0.0, 0.5], [0.3, 0.0, -0.2], [0.2, 0.05, 0.0], [0.4, 0.0, 0.0],
+                                      [0.2, 0.1, 0.0], [-0.2, 0.0, 0.0], [0.1, -0.05, 0.3]], atol=1e-3)
+    assert wide.blendable(grid).all() and not wide.blendable(cmds[[2, 3, 4, 5]]).any()
+    # each on the segment from the box's edge to its command, and never past the command
+    t = np.linalg.norm(grid - box, axis=1) / np.maximum(np.linalg.norm(cmds - box, axis=1), 1e-12)
+    np.testing.assert_allclose(np.cross(grid - box, cmds - box), 0.0, atol=1e-12)
+    assert np.all((t >= 0) & (t <= 1 + 1e-12))
+    with pytest.raises(L.LibraryError, match="unknown reach 'far'"):
+        wide.reference_commands(cmds, reach="far")
+    cyc = CommandBox(wide, ((0.0, 0.4), (0, 0), (0, 0)), zero_fraction=0.0, library_reach="grid")
+    np.testing.assert_array_equal(cyc.cycles(np.array([[0.4, 0, 0]])).joint_pos[0], lib.at(0.4).joint_pos)
+    note = check_box(((0.0, 0.4), (0, 0), (0, 0)), wide, "grid")
+    assert "reachable box (vx in [-0.2, +0.2]" in note and "--reach grid" in note
+
+
 def test_sampling_stays_in_the_box_with_a_share_of_zero_commands(lib):
     box = CommandBox(lib, BOX, zero_fraction=0.25)
     c = box.sample(np.random.default_rng(0), 4000)
@@ -160,14 +193,19 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     run = tmp_path / "run"
     tiny = ["--envs", "16", "--steps", "4", "--hidden", "8,8", "--iterations", "2", "--eval-seconds", "0.5"]
     code, out, err = cli(["train", lib_file, "--commands", "vx=-0.2:0.2,wz=-0.5:0.5", "--target", "0.1,0,0",
-                          "--out", run, *tiny])
+                          "--select", "schedule", "--out", run, *tiny])
     assert code == 0, err
+    chosen = json.loads((run / "selection.json").read_text())  # the later half of checkpoints 0, 1: just 1
+    assert [c["iteration"] for c in chosen["candidates"]] == [1] and chosen["checkpoint"] == "model_1.pt"
+    assert "checkpoint 1: score" in err and "exporting checkpoint 1" in err
     cfg = json.loads((run / "config.json").read_text())["train"]
     assert cfg["env"]["commands"] == [[-0.2, 0.2], [0.0, 0.0], [-0.5, 0.5]]
     assert cfg["env"]["rewards"]["performance"] == {"lin_vel": 0.375, "ang_vel": 0.125, "lin_vel_fine": 0.375,
                                                     "ang_vel_fine": 0.125}  # the box trains on fine tracking
     meta = json.loads((run / "policy.json").read_text())
     assert meta["library"]["commands"][0] == [-0.2, 0.2] and "reference_cycle_joint_pos" not in meta
+    assert meta["library"]["reach"] == "box" and cfg["env"]["library_reach"] == "box"
+    assert meta["checkpoint"] == {"iteration": 1, "selected_by": "schedule"} and cfg["select"] == "schedule"
     sched = tmp_path / "s.toml"
     sched.write_text("[[segment]]\nseconds = 0.5\ncommand = [0.1, 0, 0]\n[[segment]]\nseconds = 0.5\n"
                      "command = [0, 0, 0.3]\n")
@@ -189,6 +227,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
     assert [s["command"] for s in played["segments"]] == [[0.1, 0.0, 0.0], [0.0, 0.0, 0.3]]
+    _reads_the_library_reach(run)
     (run / "library.npz").unlink()
     code, _, err = cli(["play", run, "--seconds", "0.5", "--no-viewer"])
     assert code == 2 and "needs its gait library beside it" in err
@@ -200,9 +239,35 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
          "exceeds the library's vx range"),
         (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.4,0,0", "--out", tmp_path / "d", *tiny],
          "outside the command box"),
+        (["train", ref, "--reach", "grid", "--out", tmp_path / "e", *tiny], "--reach goes with --commands"),
+        (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.1,0,0", "--reach", "far", "--out",
+          tmp_path / "f", *tiny], "library_reach must be one of box, grid"),
     ):
         code, _, err = cli(argv)
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+
+
+def _reads_the_library_reach(run):
+    """The player follows the reach that policy.json records (absent: the box, as before --reach)."""
+    from gaitref.deploy.policy_file import read_policy_info
+    from gaitref.errors import PlayerError
+
+    path = run / "policy.json"
+    kept = path.read_text()
+    meta = json.loads(kept)
+    assert read_policy_info(path).library_reach == "box"
+    for reach in ("grid", None, "far"):
+        if reach is None:
+            meta["library"].pop("reach")
+        else:
+            meta["library"]["reach"] = reach
+        path.write_text(json.dumps(meta))
+        if reach == "far":
+            with pytest.raises(PlayerError, match="library 'reach' must be one of box, grid"):
+                read_policy_info(path)
+        else:
+            assert read_policy_info(path).library_reach == (reach or "box")
+    path.write_text(kept)
 
 
 def _splits_the_turn(run, tmp_path):

@@ -61,6 +61,17 @@ class LibraryError(GaitrefError):
     """A gait library cannot be built, read, or does not cover a command."""
 
 
+#: How far a library's references reach for a command (:meth:`GaitLibrary.reference_commands`).
+REACHES = ("box", "grid")
+_REACH_BISECTIONS = 12
+
+
+def check_reach(reach: str) -> None:
+    """A :class:`LibraryError` unless ``reach`` is one of :data:`REACHES`."""
+    if reach not in REACHES:
+        raise LibraryError(f"unknown reach {reach!r}: use {' or '.join(REACHES)}")
+
+
 @dataclass(frozen=True)
 class GaitCycle:
     """One steady gait cycle of ``F`` frames (see the module docstring for the frames).
@@ -222,39 +233,67 @@ class GaitLibrary:
     def _box(self) -> dict[str, tuple[float, float]] | None:
         return _largest_box(self.reachable, self.axes)
 
-    def reference_commands(self, commands: np.ndarray) -> np.ndarray:
-        """The commands whose cycles to imitate for ``(M, 3)`` commands: each clipped into the reachable
-        box, so a command beyond what IK reaches imitates the nearest casual reference on the box's edge
-        (AdaMimic trades imitation for the commanded velocity where they disagree)."""
+    def reference_commands(self, commands: np.ndarray, reach: str = "box") -> np.ndarray:
+        """The commands whose cycles to imitate for ``(M, 3)`` commands.
+
+        ``reach`` (:data:`REACHES`) says how far the library reaches:
+
+        - ``"box"``: each command is clipped into the reachable box (:meth:`reachable_box`), so a command
+          beyond it imitates the nearest casual reference on the box's edge;
+        - ``"grid"``: each command that :meth:`blend` can serve imitates its own cycle, and any other the
+          farthest command that it can serve on the segment from the box-clipped command to it. A library
+          whose grid reaches past the box along an axis (e.g. faster straight walks than faster turning
+          ones) serves those commands with its own references instead of the box edge's.
+
+        AdaMimic trades imitation for the commanded velocity where the command and its reference disagree.
+        """
+        check_reach(reach)
         box = self.reachable_box()
         if box is None:
             raise LibraryError("no grid point of the library is reachable")
         lo = np.array([box[a][0] for a in AXES])
         hi = np.array([box[a][1] for a in AXES])
-        return np.clip(np.asarray(commands, dtype=float), lo, hi)
-
-    def at(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> GaitCycle:
-        """The cycle for a command inside the grid: the neighbouring grid cycles blended at equal phase.
-
-        Raises LibraryError if the command is outside the grid or a neighbour is unreachable.
-        """
-        command = (float(vx), float(vy), float(wz))
-        blended = self.blend(np.array([command]))
-        return GaitCycle(command=command, contact=self.contact.copy(), **{k: v[0] for k, v in blended.items()})
-
-    def blend(self, commands: np.ndarray, names: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
-        """:meth:`at` for ``(M, 3)`` commands at once: name -> ``(M, F, ...)`` arrays of :data:`CYCLE_FIELDS`
-        (or of ``names``)."""
         commands = np.atleast_2d(np.asarray(commands, dtype=float))
-        lo_idx, frac = [], []
+        inside = np.clip(commands, lo, hi)
+        if reach == "box":
+            return inside
+        step = commands - inside
+        t_ok, t_bad = np.zeros(len(commands)), np.ones(len(commands))
+        done = self.blendable(commands)
+        t_ok[done] = 1.0
+        for _ in range(_REACH_BISECTIONS):  # the farthest servable point of each segment, to 1 / 2**12 of it
+            t = 0.5 * (t_ok + t_bad)
+            ok = self.blendable(inside + t[:, None] * step)
+            t_ok = np.where(~done & ok, t, t_ok)
+            t_bad = np.where(~done & ~ok, t, t_bad)
+        return inside + t_ok[:, None] * step
+
+    def blendable(self, commands: np.ndarray) -> np.ndarray:
+        """``(M,)`` True where :meth:`blend` serves the ``(M, 3)`` commands: inside the grid, and every grid point
+        that the command's blend weighs reachable."""
+        commands = np.atleast_2d(np.asarray(commands, dtype=float))
+        ok = ~np.any([out for _, out in self._outside_grid(commands)], axis=0)
+        lo, hi = (np.array([self.axes[a][i] for a in AXES]) for i in (0, -1))
+        safe = np.clip(np.where(ok[:, None], commands, lo), lo, hi)
+        for idx, w in self._corners(safe):
+            ok &= (w <= 1e-12) | self.reachable[idx]
+        return ok
+
+    def _outside_grid(self, commands: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        """Per axis, ``(M,)`` True where the ``(M, 3)`` commands leave the grid's range (or are not finite)."""
+        out = []
         for k, a in enumerate(AXES):
             vals, v = self.axes[a], commands[:, k]
             tol = 1e-9 * np.maximum(1.0, np.abs(v))
-            out = (v < vals[0] - tol) | (v > vals[-1] + tol) | ~np.isfinite(v)
-            if out.any():
-                bad = float(v[np.argmax(out)])
-                raise LibraryError(f"{a} = {bad:+g} {UNITS[a]} is outside the library's {a} range "
-                                   f"[{vals[0]:+g}, {vals[-1]:+g}]")
+            out.append((a, (v < vals[0] - tol) | (v > vals[-1] + tol) | ~np.isfinite(v)))
+        return out
+
+    def _corners(self, commands: np.ndarray) -> list[tuple[tuple[np.ndarray, ...], np.ndarray]]:
+        """The 8 corners of each command's grid cell, as (grid index per axis, multilinear weight) of ``(M,)``
+        arrays (commands inside the grid)."""
+        lo_idx, frac = [], []
+        for k, a in enumerate(AXES):
+            vals, v = self.axes[a], commands[:, k]
             if len(vals) == 1:
                 lo_idx.append(np.zeros(len(v), dtype=int))
                 frac.append(np.zeros(len(v)))
@@ -273,6 +312,27 @@ class GaitLibrary:
                 idx.append(lo_idx[k] + b)
                 w = w * (frac[k] if b else 1.0 - frac[k])
             corners.append((tuple(idx), w))
+        return corners
+
+    def at(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> GaitCycle:
+        """The cycle for a command inside the grid: the neighbouring grid cycles blended at equal phase.
+
+        Raises LibraryError if the command is outside the grid or a neighbour is unreachable.
+        """
+        command = (float(vx), float(vy), float(wz))
+        blended = self.blend(np.array([command]))
+        return GaitCycle(command=command, contact=self.contact.copy(), **{k: v[0] for k, v in blended.items()})
+
+    def blend(self, commands: np.ndarray, names: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+        """:meth:`at` for ``(M, 3)`` commands at once: name -> ``(M, F, ...)`` arrays of :data:`CYCLE_FIELDS`
+        (or of ``names``)."""
+        commands = np.atleast_2d(np.asarray(commands, dtype=float))
+        for k, (a, out) in enumerate(self._outside_grid(commands)):
+            if out.any():
+                vals, bad = self.axes[a], float(commands[np.argmax(out), k])
+                raise LibraryError(f"{a} = {bad:+g} {UNITS[a]} is outside the library's {a} range "
+                                   f"[{vals[0]:+g}, {vals[-1]:+g}]")
+        corners = self._corners(commands)
         for idx, w in corners:
             missing = (w > 1e-12) & ~self.reachable[idx]
             if missing.any():

@@ -94,7 +94,8 @@ class PolicyController:
         key = tuple(float(c) for c in command)
         if self.info.library is not None and key != self._command:
             lib = self.info.library
-            self._cycle, self._command = lib.at(*lib.reference_commands(np.array([key]))[0]).joint_pos, key
+            ref_command = lib.reference_commands(np.array([key]), reach=self.info.library_reach)[0]
+            self._cycle, self._command = lib.at(*ref_command).joint_pos, key
 
     def observation(self, sensors: Sensors, command: np.ndarray) -> np.ndarray:
         """The actor's observation ``(1, d)`` float32, in ``policy.json``'s order."""

@@ -131,6 +131,8 @@ class PolicyInfo:
     double_support: float = 0.2
     initial_state: dict[str, np.ndarray] | None = None
     library: Any = None
+    #: how a command beyond the library's reachable box finds its reference (``GaitLibrary.reference_commands``)
+    library_reach: str = "box"
     training_physics: PhysicsConfig = LEGACY_TRAINING_PHYSICS
     anchor_share: float = 1.0
     clock_rate_range: tuple[float, float] | None = None
@@ -143,7 +145,7 @@ class PolicyInfo:
         library blend); itself for a single-reference policy."""
         if self.library is None:
             return self
-        q, init = _library_cycle(self.library, command)
+        q, init = _library_cycle(self.library, command, self.library_reach)
         return replace(self, cycle_q=q, initial_state=init)
 
     @property
@@ -219,6 +221,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         raise PlayerError(f"{where}: observation term sizes do not match {nj} joints: {', '.join(wrong)}")
     target = _array(meta, "target", (3,), where)
     lib = init = None
+    reach = "box"
     if "library" in meta:  # a command-box policy: its reference comes from the library beside it
         from gaitref.authoring import library
 
@@ -232,7 +235,10 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
             raise PlayerError(f"{lib_path} is not the library this policy was trained on (content hash differs)")
         if lib.joint_names != tuple(names):
             raise PlayerError(f"{lib_path}: its joints are not the policy's")
-        cycle, init = _library_cycle(lib, target)
+        reach = meta["library"].get("reach", "box")  # absent: a policy from before --reach
+        if reach not in library.REACHES:
+            raise PlayerError(f"{where}: library 'reach' must be one of {', '.join(library.REACHES)}")
+        cycle, init = _library_cycle(lib, target, reach)
     else:
         cycle = _array(meta, "reference_cycle_joint_pos", (None, nj), where)
     if len(cycle) < 1:
@@ -264,7 +270,7 @@ def read_policy_info(path: str | Path) -> PolicyInfo:
         q_nominal=_array(meta, "q_nominal", (nj,), where), action_scale=float(scale), action_offset=offset,
         cycle_q=cycle, control_dt=1.0 / float(rate), actor_terms=terms,
         target=target, step_period_s=float(step_period), swing_height_m=float(swing),
-        imitated=imitated, initial_state=init, library=lib, training_physics=physics,
+        imitated=imitated, initial_state=init, library=lib, library_reach=reach, training_physics=physics,
         double_support=float(double_support), anchor_share=float(share) if offset == "adaptive" else 1.0,
         clock_rate_range=rates, clock_gain=gain, clock_kind=kind, clock_start_rate=start,
     )
@@ -290,12 +296,12 @@ def _clock(clock: Any, where: str) -> tuple[str, tuple[float, float] | None, flo
     return clock["kind"], (float(rates[0]), float(rates[1])), float(gain), float(start)
 
 
-def _library_cycle(lib: Any, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Joint positions ``(F, nj)`` and initial states of a library's cycle at ``command`` (velocities in
-    each frame's heading frame, as training's reference state initialisation)."""
+def _library_cycle(lib: Any, command: np.ndarray, reach: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Joint positions ``(F, nj)`` and initial states of a library's cycle at ``command`` under ``reach``
+    (velocities in each frame's heading frame, as training's reference state initialisation)."""
     from gaitref.authoring.library import in_heading_frame
 
-    c = lib.at(*lib.reference_commands(np.asarray(command, dtype=float)[None])[0])
+    c = lib.at(*lib.reference_commands(np.asarray(command, dtype=float)[None], reach=reach)[0])
     return c.joint_pos, {"base_height_m": c.base_pos[:, 2], "joint_vel": c.joint_vel,
                          "base_lin_vel": in_heading_frame(c.base_yaw, c.base_lin_vel),
                          "base_ang_vel": in_heading_frame(c.base_yaw, c.base_ang_vel)}

@@ -4,7 +4,8 @@
 commands (stand and step in place), and turns commands into the per-environment reference cycle
 that the environment imitates: the gait library's multilinear blend at equal phase
 (:meth:`gaitref.authoring.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
-reachable reference, :meth:`~gaitref.authoring.library.GaitLibrary.reference_commands`), with the base
+reachable reference, :meth:`~gaitref.authoring.library.GaitLibrary.reference_commands`: on the box's edge, or
+under ``reach="grid"`` as far toward it as the library's grid holds references), with the base
 velocities expressed in each frame's heading frame, as the reference state initialisation needs them.
 """
 
@@ -48,7 +49,7 @@ def parse_box(text: str) -> Box:
     return tuple(out.get(a, (0.0, 0.0)) for a in AXES)  # type: ignore[return-value]
 
 
-def check_box(box: Box, lib: GaitLibrary) -> str | None:
+def check_box(box: Box, lib: GaitLibrary, library_reach: str = "box") -> str | None:
     """A ConfigError unless ``box`` lies inside the library's grid; returns a note when part of it lies
     beyond the reachable box (those commands imitate the nearest reachable reference,
     :meth:`gaitref.authoring.library.GaitLibrary.reference_commands`), else None."""
@@ -65,8 +66,10 @@ def check_box(box: Box, lib: GaitLibrary) -> str | None:
               if lo < reach[a][0] - 1e-9 or hi > reach[a][1] + 1e-9]
     if not beyond:
         return None
+    where = ("the nearest reachable casual reference on the box's edge" if library_reach == "box" else
+             "the library's casual reference farthest toward them (--reach grid)")
     return (f"the command box leaves the library's reachable box ({format_box(reach)}) for {', '.join(beyond)}: "
-            "commands there imitate the nearest reachable casual reference on the box's edge")
+            f"commands there imitate {where}")
 
 
 @dataclass(frozen=True)
@@ -88,9 +91,9 @@ class ReferenceCycles:
 class CommandBox:
     """Command sampling in a box and the library's cycle for each command (see the module docstring)."""
 
-    def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float) -> None:
+    def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float, library_reach: str = "box") -> None:
         check_box(box, lib)
-        self.lib, self.box, self.zero_fraction = lib, box, zero_fraction
+        self.lib, self.box, self.zero_fraction, self.library_reach = lib, box, zero_fraction, library_reach
         self._lo = np.array([b[0] for b in box])
         self._hi = np.array([b[1] for b in box])
 
@@ -104,7 +107,7 @@ class CommandBox:
     def cycles(self, commands: np.ndarray) -> ReferenceCycles:
         """The reference cycle of each command (library blend), velocities in each frame's heading frame."""
         names = ("joint_pos", "joint_vel", "foot_pos", "base_pos", "base_yaw", "base_lin_vel", "base_ang_vel")
-        b = self.lib.blend(self.lib.reference_commands(commands), names=names)
+        b = self.lib.blend(self.lib.reference_commands(commands, reach=self.library_reach), names=names)
         return ReferenceCycles(
             joint_pos=b["joint_pos"], joint_vel=b["joint_vel"], foot_z=b["foot_pos"][..., 2],
             base_z=b["base_pos"][..., 2],

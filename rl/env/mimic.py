@@ -178,7 +178,8 @@ class MimicEnv(VecEnv):
             self._init_qpos, self._init_qvel = self._reference_states(start, stop)
         else:  # per-environment cycles of the commands (rl.env.commands)
             lib = self.library
-            self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction)
+            self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction,
+                                  library_reach=cfg.library_reach)
             self.fpc = lib.frames
             self.cycle_contact = lib.contact
             self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])

@@ -64,7 +64,9 @@ def policy_metadata(robot: Robot, ref: Reference | GaitLibrary, env: MimicEnv, c
         meta["anchor_share"] = float(env.anchor_share)
     if env.library is not None:  # the offsets depend on the command: the controller needs the library
         meta["library"] = {"content_hash": ref.meta.get("content_hash"),
-                           "commands": [list(b) for b in cfg.env.commands]}
+                           "commands": [list(b) for b in cfg.env.commands],
+                           # how a command beyond the reachable box finds its reference (GaitLibrary.reference_commands)
+                           "reach": cfg.env.library_reach}
         if cfg.env.action_offset == "reference":
             meta["action"] = ("joint target = the gait library's joint_pos blended at the command "
                               "(gaitref.authoring.library.GaitLibrary.at), frame i + action_scale * action [rad]")

@@ -46,6 +46,7 @@ from rl.runs.folder import (
     CURRICULUM_COLUMNS,
     TEXT_COLUMNS,
     checkpoints,
+    load_checkpoint,
     load_run_config,
     progress_columns,
     restore_latest,
@@ -420,7 +421,26 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         meta = {**meta, "anchor_share": float(env.anchor_share)}
     if env.steered_clock:  # the players start the clock where the evaluations did
         meta = {**meta, "clock": {**meta["clock"], "start_rate": choose_clock_start()}}
+    if cfg.select == "schedule":
+        meta = _load_selected(env, runner, run, meta, say)
     export_policy(runner, run, meta)
     return run
+
+
+def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], say: Callable[[str], None]
+                   ) -> dict[str, Any]:
+    """Load into ``runner`` the checkpoint :func:`rl.evaluation.selection.select_checkpoint` chooses, write
+    ``selection.json`` (every candidate's score, the seconds it took) and return ``meta`` saying which it is."""
+    from rl.evaluation.selection import select_checkpoint
+
+    t0 = time.perf_counter()
+    say("choosing the policy to export: the later checkpoints on the held-out schedule (--select schedule)")
+    sel = select_checkpoint(env.robot, env.library, run, on_candidate=lambda c: say(
+        f"  checkpoint {c.iteration}: score {c.score:.2f}, mean |err| vx {c.mean_abs_error[0]:.3f} m/s, "
+        f"wz {c.mean_abs_error[2]:.3f} rad/s, falls {c.falls}"))
+    load_checkpoint(sel.path, runner.alg, sel.iteration)
+    write_json_atomic(run / "selection.json", {**sel.to_dict(), "seconds": time.perf_counter() - t0})
+    say(f"exporting checkpoint {sel.iteration} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
+    return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": "schedule"}}
 
 

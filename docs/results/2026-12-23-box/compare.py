@@ -3,6 +3,8 @@
     python docs/results/2026-12-23-box/compare.py NAME=BOX.json [NAME=BOX.json ...]
     python docs/results/2026-12-23-box/compare.py --turn NAME=BOX_TURN.json [...]   # bench/box_turn.py's files
     python docs/results/2026-12-23-box/compare.py --lateral NAME=BOX.json [...]     # the map's sideways commands
+    python docs/results/2026-12-23-box/compare.py --rows NAME=BOX.json [...]        # the map's vx per commanded vx
+    python docs/results/2026-12-23-box/compare.py --ceiling NAME_vxVX.json [...]    # gaitref play --json files
 
 Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
 the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
@@ -13,7 +15,9 @@ whatever the side (a mirror-symmetric policy has none); its mean absolute value,
 (wz(c) - wz(mirror)) / 2 alone (what the gain would be without the asymmetry).
 An argument without `=` is a results folder: it stands for each of its run folders that holds a box.json, in name
 order (the main table: its 6.2 M and 8.6 M checkpoints' box_at250.json and box_at350.json where present, then
-box.json in bold; `--lateral` box.json; `--turn` box_turn.json).
+box.json in bold, after box_selected.json, `bench_box.py --select`'s map of the checkpoint the held-out schedule
+chooses, which is in bold instead where the run exported it (`gaitref train --select schedule`, selection.json);
+`--lateral` box.json; `--turn` box_turn.json; `--rows` box_selected.json where present, then box.json).
 `--lateral`: per run, the map's vy gain (mean achieved / commanded vy over its commands with |vy*| >= 0.1 where a
 robot stayed up) and the robots fallen at those commands against those fallen at vy* = 0.
 """
@@ -82,6 +86,42 @@ def lateral_table(args: list[str], *, min_vy: float = 0.1) -> None:
               f"| {falls[np.abs(cmd[:, 1]) < 1e-9].sum()} |")
 
 
+def rows_table(args: list[str], *, top: float = 0.5) -> None:
+    """The map's mean achieved vx per commanded vx (over its commands at each), and its misses at vx* = ``top``
+    (beyond the library's reachable box on the issue's box) and elsewhere."""
+    from rl.evaluation.box import within_bounds_mask
+
+    print(f"| run | achieved vx at vx* = -0.3 / -0.1 / +0.1 / +0.3 / +{top:g} (mean over the map's 15 commands each) "
+          f"| map commands missed at vx* = +{top:g} | missed elsewhere |")
+    print("|---|---|---|---|")
+    for arg in args:
+        name, _, path = arg.partition("=")
+        m = json.loads(Path(path).read_text())["map"]
+        c, a = np.array(m["commands"], float), np.array(m["achieved"], float)
+        ok = within_bounds_mask(MapReport(**m))
+        at_top = np.isclose(c[:, 0], top)
+        row = " / ".join(f"{np.nanmean(a[np.isclose(c[:, 0], v), 0]):+.3f}" for v in sorted(set(np.round(c[:, 0], 3))))
+        print(f"| {name} | {row} | {int((~ok & at_top).sum())} of {int(at_top.sum())} "
+              f"| {int((~ok & ~at_top).sum())} of {int((~at_top).sum())} |")
+
+
+def ceiling_table(paths: list[str]) -> None:
+    """The speed ceiling in `play`'s physics: `gaitref play RUN --command VX,0,0 --json NAME_vxVX.json` files
+    (``docs/results/2026-12-24-widebox/ceiling.sh``), their achieved vx, cadence, step and time at the envelope."""
+    import re
+
+    print("| run | vx* | achieved vx | steps/s (reference 3.33) | step length [m] | double support | at the envelope "
+          "| walks |")
+    print("|---|---|---|---|---|---|---|---|")
+    for f in paths:
+        n, vx = re.fullmatch(r"(.+)_vx([0-9.]+)\.json", Path(f).name).groups()
+        w = json.loads(Path(f).read_text())["walk"]
+        v, hz = w["achieved"][0], w["step_frequency_hz"]
+        print(f"| {n} | {vx} | {v:+.3f} | {hz:.2f} | {v / hz if hz else float('nan'):.3f} | "
+              f"{w['double_support_fraction']:.2f} | {w['envelope_fraction']:.2f} | "
+              f"{'yes' if w['walks'] else 'no: ' + '; '.join(w['failed_checks'])} |")
+
+
 def expand(args: list[str], table: str) -> list[str]:
     """``args`` with each results folder (an argument without ``=``) replaced by NAME=FILE for its run folders."""
     out = []
@@ -95,10 +135,23 @@ def expand(args: list[str], table: str) -> list[str]:
                 out.append(f"{n}={run / 'box_turn.json'}")
             elif table == "lateral":
                 out.append(f"{n}={run / 'box.json'}")
+            elif table == "rows":
+                out += [f"{n} selected={run / 'box_selected.json'}"] if (run / "box_selected.json").is_file() else []
+                out.append(f"{n}={run / 'box.json'}")
             else:
                 out += [f"{n} at {at}={run / f}" for at, f in (("6.2 M", "box_at250.json"), ("8.6 M", "box_at350.json"))
                         if (run / f).is_file()]
-                out.append(f"**{n}**={run / 'box.json'}")
+                exported = (run / "selection.json").is_file()  # trained with --select schedule: it exports that one
+                if (run / "box_selected.json").is_file():
+                    name = f"**{n} selected (exported)**" if exported else f"{n} selected"
+                    out.append(f"{name}={run / 'box_selected.json'}")
+                if exported and not (run / "box_selected.json").is_file():  # the selection chose the newest
+                    chosen = json.loads((run / "selection.json").read_text())["iteration"]
+                    newest = json.loads((run / "box.json").read_text())["curve"][-1]["iteration"]
+                    label = f"**{n} (exported; selected: the newest)**" if chosen == newest else f"{n} newest"
+                    out.append(f"{label}={run / 'box.json'}")
+                else:
+                    out.append(f"{n} newest={run / 'box.json'}" if exported else f"**{n}**={run / 'box.json'}")
     return out
 
 
@@ -109,6 +162,10 @@ def main() -> None:
         return turn_table(expand(sys.argv[2:], "turn"))
     if sys.argv[1] == "--lateral":
         return lateral_table(expand(sys.argv[2:], "lateral"))
+    if sys.argv[1] == "--rows":
+        return rows_table(expand(sys.argv[2:], "rows"))
+    if sys.argv[1] == "--ceiling":
+        return ceiling_table(sys.argv[2:])
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")
@@ -116,7 +173,9 @@ def main() -> None:
     for arg in expand(sys.argv[1:], "box"):
         name, _, path = arg.partition("=")
         d = json.loads(Path(path).read_text())
-        m, s, last = d["map"], d["schedule"], d["curve"][-1]
+        m, s = d["map"], d["schedule"]
+        # the mapped checkpoint: the newest, or the one --select chose (bench_box.py's mapped_iteration)
+        last = next((r for r in d["curve"] if r["iteration"] == d.get("mapped_iteration")), d["curve"][-1])
         g = map_gains(MapReport(**m), {k: tuple(v) for k, v in d["reachable_box"].items()})
         err = np.nanmean(np.array(m["abs_error"], float), axis=0)
         even, odd_gain = yaw_asymmetry(m)
