@@ -114,7 +114,7 @@ def ceiling_table(paths: list[str]) -> None:
           "| walks |")
     print("|---|---|---|---|---|---|---|---|")
     for f in paths:
-        n, vx = re.fullmatch(r"(.+)_vx([0-9.]+)\.json", Path(f).name).groups()
+        n, vx = re.fullmatch(r"(.+)_vx(-?[0-9.]+)\.json", Path(f).name).groups()
         w = json.loads(Path(f).read_text())["walk"]
         v, hz = w["achieved"][0], w["step_frequency_hz"]
         print(f"| {n} | {vx} | {v:+.3f} | {hz:.2f} | {v / hz if hz else float('nan'):.3f} | "

@@ -3,7 +3,7 @@
 # (their 6.2 M and 8.6 M checkpoints, the checkpoint the held-out schedule selects, the newest) beside the box_yaw
 # runs of ../2026-12-24-lateral/ and ../2026-12-24-widebox/ that they repeat with --reach grid; the map's sideways
 # commands; the map's achieved vx per commanded vx; the speed ceiling in `play`'s physics (ceiling/, from
-# ../2026-12-24-widebox/ceiling.sh); the selection of ../2026-12-24-{lateral,widebox}/'s runs after the fact
+# ../2026-12-24-widebox/ceiling.sh) and backward (backward/); the selection of ../2026-12-24-{lateral,widebox}/'s runs after the fact
 # (selected/, bench/bench_box.py --select); and redraws each run's three figures (bench/bench_box.py --redraw).
 source "$(dirname "$0")/../redraw_env.sh"
 LAT="$HERE/../2026-12-24-lateral"
@@ -23,6 +23,9 @@ echo; "$BIN/python" "$BOX/compare.py" --rows "wide_yaw=$LAT/wide_yaw/box.json" "
     "$HERE"
 if compgen -G "$HERE/ceiling/*.json" > /dev/null; then
     echo; "$BIN/python" "$BOX/compare.py" --ceiling "$HERE"/ceiling/*.json
+fi
+if compgen -G "$HERE/backward/*.json" > /dev/null; then
+    echo; "$BIN/python" "$BOX/compare.py" --ceiling "$HERE"/backward/*.json
 fi
 for j in "$HERE"/*/box.json; do
     echo; "$BIN/python" bench/bench_box.py --redraw "$j" --plot-dir "$(dirname "$j")"
