@@ -77,9 +77,7 @@ def main() -> None:
 
         print(f"command-box run {run}: choosing the checkpoint to map as gaitref train --select schedule does "
               "(rl.evaluation.selection, on the run's own box)")
-        selection = select_checkpoint(robot, lib, run, on_candidate=lambda c: print(
-            f"  checkpoint {c.iteration}: score {c.score:.2f}, mean |err| vx {c.mean_abs_error[0]:.3f} m/s, "
-            f"wz {c.mean_abs_error[2]:.3f} rad/s, falls {c.falls}"))
+        selection = select_checkpoint(robot, lib, run, on_candidate=lambda c: print(f"  {c.line()}"))
         map_at = next(i for i, (it, _) in enumerate(found) if it == selection.iteration)
         pick = sorted(set(pick) | {map_at})
         print(f"  chosen: checkpoint {selection.iteration}")

@@ -43,6 +43,11 @@ class CandidateScore:
     mean_abs_error: tuple[float, float, float]
     falls: int
 
+    def line(self) -> str:
+        """One line for the user (``gaitref train --select schedule`` and ``bench/bench_box.py --select``)."""
+        return (f"checkpoint {self.iteration}: score {self.score:.2f}, mean |err| vx {self.mean_abs_error[0]:.3f} "
+                f"m/s, wz {self.mean_abs_error[2]:.3f} rad/s, falls {self.falls}")
+
 
 @dataclass(frozen=True)
 class Selection:
@@ -79,15 +84,14 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
     from rl.evaluation.policy import evaluate_box
     from rl.runs.folder import checkpoints
 
-    scores, paths = [], {}
-    for it, path in candidate_checkpoints(checkpoints(Path(run)), later_fraction):
+    found = candidate_checkpoints(checkpoints(Path(run)), later_fraction)
+    scores = []
+    for it, path in found:
         rep, _ = evaluate_box(robot, lib, run, envs=envs, checkpoint=path)
         e = rep.mean_abs_error
-        c = CandidateScore(iteration=it, score=schedule_score(rep), mean_abs_error=(e[0], e[1], e[2]),
-                           falls=rep.falls)
-        scores.append(c)
-        paths[it] = path
+        scores.append(CandidateScore(iteration=it, score=schedule_score(rep), mean_abs_error=(e[0], e[1], e[2]),
+                                     falls=rep.falls))
         if on_candidate is not None:
-            on_candidate(c)
-    best = min(scores, key=lambda c: (c.score, -c.iteration))
-    return Selection(iteration=best.iteration, path=paths[best.iteration], candidates=tuple(scores))
+            on_candidate(scores[-1])
+    k = min(range(len(scores)), key=lambda i: (scores[i].score, -scores[i].iteration))
+    return Selection(iteration=scores[k].iteration, path=found[k][1], candidates=tuple(scores))

@@ -419,10 +419,10 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         save_checkpoint(state, done_it, run)
     if fade is not None:
         meta = {**meta, "anchor_share": float(env.anchor_share)}
+    if cfg.select == "schedule":  # first: the steered clock's start below is the exported checkpoint's critic's
+        meta = _load_selected(env, runner, run, meta, say)
     if env.steered_clock:  # the players start the clock where the evaluations did
         meta = {**meta, "clock": {**meta["clock"], "start_rate": choose_clock_start()}}
-    if cfg.select == "schedule":
-        meta = _load_selected(env, runner, run, meta, say)
     export_policy(runner, run, meta)
     return run
 
@@ -435,9 +435,7 @@ def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], 
 
     t0 = time.perf_counter()
     say("choosing the policy to export: the later checkpoints on the held-out schedule (--select schedule)")
-    sel = select_checkpoint(env.robot, env.library, run, on_candidate=lambda c: say(
-        f"  checkpoint {c.iteration}: score {c.score:.2f}, mean |err| vx {c.mean_abs_error[0]:.3f} m/s, "
-        f"wz {c.mean_abs_error[2]:.3f} rad/s, falls {c.falls}"))
+    sel = select_checkpoint(env.robot, env.library, run, on_candidate=lambda c: say(f"  {c.line()}"))
     load_checkpoint(sel.path, runner.alg, sel.iteration)
     write_json_atomic(run / "selection.json", {**sel.to_dict(), "seconds": time.perf_counter() - t0})
     say(f"exporting checkpoint {sel.iteration} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")

@@ -122,6 +122,20 @@ def ceiling_table(paths: list[str]) -> None:
               f"{'yes' if w['walks'] else 'no: ' + '; '.join(w['failed_checks'])} |")
 
 
+def _final_rows(run: Path) -> list[str]:
+    """NAME=FILE of a run folder's selected and newest maps, the exported policy's in bold: the newest, unless the
+    run was trained with --select schedule (selection.json), which exports the selected (box_selected.json, or
+    box.json where the selection chose the newest)."""
+    n, newest, selected = run.name, run / "box.json", run / "box_selected.json"
+    if not (run / "selection.json").is_file():
+        return ([f"{n} selected={selected}"] if selected.is_file() else []) + [f"**{n}**={newest}"]
+    if selected.is_file():
+        return [f"**{n} selected (exported)**={selected}", f"{n} newest={newest}"]
+    chosen = json.loads((run / "selection.json").read_text())["iteration"]
+    last = json.loads(newest.read_text())["curve"][-1]["iteration"]
+    return [f"**{n} (exported; selected: the newest)**={newest}" if chosen == last else f"{n} newest={newest}"]
+
+
 def expand(args: list[str], table: str) -> list[str]:
     """``args`` with each results folder (an argument without ``=``) replaced by NAME=FILE for its run folders."""
     out = []
@@ -141,17 +155,7 @@ def expand(args: list[str], table: str) -> list[str]:
             else:
                 out += [f"{n} at {at}={run / f}" for at, f in (("6.2 M", "box_at250.json"), ("8.6 M", "box_at350.json"))
                         if (run / f).is_file()]
-                exported = (run / "selection.json").is_file()  # trained with --select schedule: it exports that one
-                if (run / "box_selected.json").is_file():
-                    name = f"**{n} selected (exported)**" if exported else f"{n} selected"
-                    out.append(f"{name}={run / 'box_selected.json'}")
-                if exported and not (run / "box_selected.json").is_file():  # the selection chose the newest
-                    chosen = json.loads((run / "selection.json").read_text())["iteration"]
-                    newest = json.loads((run / "box.json").read_text())["curve"][-1]["iteration"]
-                    label = f"**{n} (exported; selected: the newest)**" if chosen == newest else f"{n} newest"
-                    out.append(f"{label}={run / 'box.json'}")
-                else:
-                    out.append(f"{n} newest={run / 'box.json'}" if exported else f"**{n}**={run / 'box.json'}")
+                out += _final_rows(run)
     return out
 
 
