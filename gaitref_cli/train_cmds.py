@@ -95,6 +95,17 @@ def train(
                                       "library's grid holds references, e.g. faster straight walks than faster "
                                       "turns: GaitLibrary.reference_commands). Default: box.")
     ] = None,
+    command_sampling: Annotated[
+        str | None, typer.Option(help="With --commands: how each robot's commands are drawn: 'uniform' in the box, "
+                                      "or 'focus' (more often in the parts of the box whose commands the policy "
+                                      "does not yet track: up to 1 + --command-focus times as often; "
+                                      "rl/env/command_focus.py). Default: uniform.")
+    ] = None,
+    command_focus: Annotated[
+        float | None, typer.Option(help="With --command-sampling focus: the extra weight of a part of the box the "
+                                        "policy never tracks, in [0, 10]. Default: 1 (drawn twice as often as a "
+                                        "part it always tracks).")
+    ] = None,
     select: Annotated[
         str | None, typer.Option(help="The policy the run exports: 'last' (its newest checkpoint) or, with "
                                       "--commands, 'schedule' (of its later half of checkpoints, the one that "
@@ -254,15 +265,20 @@ def train(
     else:
         dims = _parse_hidden(hidden) if hidden is not None else None
         _check_source(ref_path, commands)
-        if reach is not None and commands is None:
-            raise GaitrefError("--reach goes with --commands (a gait library's command box)")
+        for name, given in (("--reach", reach), ("--command-sampling", command_sampling),
+                            ("--command-focus", command_focus)):
+            if given is not None and commands is None:
+                raise GaitrefError(f"{name} goes with --commands (a gait library's command box)")
+        if command_focus is not None and command_sampling != "focus":
+            raise GaitrefError("--command-focus goes with --command-sampling focus")
         box = None
         if commands is not None:
             from rl.env.commands import parse_box
 
             box = parse_box(commands)
         cfg = build_config(preset, TrainOptions(
-            target=_parse_target(target), weighting=weights, commands=box, library_reach=reach, num_envs=envs,
+            target=_parse_target(target), weighting=weights, commands=box, library_reach=reach,
+            command_sampling=command_sampling, command_focus=command_focus, num_envs=envs,
             num_steps_per_env=steps, select=select,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,

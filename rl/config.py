@@ -25,6 +25,8 @@ from rl.rewards.terms import RewardConfig, paper_rewards
 #: How a run chooses the policy it exports (:mod:`rl.evaluation.selection`): its newest checkpoint, or (a command
 #: box) the later checkpoint that tracks the held-out default schedule best.
 SELECTIONS = ("last", "schedule")
+#: How a command box's commands are drawn (:mod:`rl.env.commands`, :mod:`rl.env.command_focus`).
+COMMAND_SAMPLINGS = ("uniform", "focus")
 
 #: Sane upper bounds of training settings (with the reason they exist: memory and time on one machine).
 MAX_ENVS = 65_536
@@ -102,6 +104,11 @@ class EnvConfig:
             (:meth:`gaitref.authoring.library.GaitLibrary.reference_commands`): ``"box"`` (every command beyond
             the library's reachable box imitates the box's edge) or ``"grid"`` (a command beyond the box that the
             library's grid still holds imitates its own reference).
+        command_sampling: with ``commands``: how commands are drawn (:data:`COMMAND_SAMPLINGS`): ``"uniform"`` in
+            the box, or ``"focus"``: leaning toward the box's cells whose commands the policy does not yet track,
+            by the running share of tracked commands in each (:mod:`rl.env.command_focus`).
+        command_focus: with ``command_sampling = "focus"``: the extra weight of a cell that never tracks (a cell
+            that never tracks is drawn 1 + this times as often as one that always does), in [0, 10].
         cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
             (a reference made for a slower walk re-made with quicker steps for a faster target,
             :mod:`rl.env.cadence`; single references only).
@@ -155,6 +162,8 @@ class EnvConfig:
     command_resample_s: float = 4.0
     zero_command_fraction: float = 0.1
     library_reach: str = "box"
+    command_sampling: str = "uniform"
+    command_focus: float = 1.0
     cadence: str = "reference"
     solver: str = "newton"
     target_curriculum: bool = False
@@ -242,7 +251,11 @@ class EnvConfig:
         _raise_first(
             number_problem("command_resample_s", self.command_resample_s, 0.0, 3600.0, lo_open=True, why="s"),
             number_problem("zero_command_fraction", self.zero_command_fraction, 0.0, 1.0),
+            number_problem("command_focus", self.command_focus, 0.0, 10.0),
         )
+        if self.command_sampling not in COMMAND_SAMPLINGS:
+            raise ConfigError(f"command_sampling must be one of {', '.join(COMMAND_SAMPLINGS)} "
+                              f"(got {self.command_sampling!r})")
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,8 @@ class TrainOptions:
     weighting: str | None = None
     commands: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
     library_reach: str | None = None
+    command_sampling: str | None = None
+    command_focus: float | None = None
     num_envs: int | None = None
     num_steps_per_env: int | None = None
     hidden: tuple[int, ...] | None = None
@@ -138,9 +140,9 @@ class TrainOptions:
 
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
-_ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "num_envs", "threads", "cadence", "action_offset",
-                "clock", "clock_rate_range", "clock_gain", "clock_starts", "target_curriculum",
-                "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
+_ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "command_sampling", "command_focus", "num_envs",
+                "threads", "cadence", "action_offset", "clock", "clock_rate_range", "clock_gain", "clock_starts",
+                "target_curriculum", "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds", "select")

@@ -223,6 +223,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     assert (run / "library.npz").is_file()  # the player needs it beside policy.json
     _evaluates_a_chosen_checkpoint(run, tmp_path)
     _splits_the_turn(run, tmp_path)
+    _finds_the_envelope(run, tmp_path)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -309,6 +310,33 @@ def _splits_the_turn(run, tmp_path):
     empty = subprocess.run([sys.executable, str(ROOT / "bench" / "box_turn.py"), str(tmp_path)],
                            capture_output=True, text=True)
     assert empty.returncode != 0 and "not a command-box run folder" in empty.stderr
+
+
+def _finds_the_envelope(run, tmp_path):
+    """bench/box_envelope.py: per command, each joint's share of time at its envelope is at most the share with
+    some servo there; the swings' foot travel from the touch-downs (a synthetic gait: 0.1 m per swing, 2 /s)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("box_envelope", ROOT / "bench" / "box_envelope.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    t = np.arange(200)
+    contact = np.stack([(t // 25) % 2 == 0, (t // 25) % 2 == 1], axis=1)  # 25 steps of 0.02 s per stance
+    foot_x = np.stack([0.1 * (t // 50), 0.1 * ((t + 25) // 50)], axis=1).astype(float)  # 0.1 m at each touch-down
+    rate, travel = mod._steps(contact, foot_x, 0.02)
+    assert rate == pytest.approx(7 / 4.0) and travel == pytest.approx(0.1)
+    out = tmp_path / "envelope.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_envelope.py"), str(run), "--commands",
+                        "0.1,0,0;-0.1,0,0", "--robots", "1", "--seconds", "0.6", "--settle", "0.1", "--json", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(out.read_text())["commands"]
+    assert [r["command"] for r in rows] == [[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0]]
+    for row in rows:
+        if row["falls"] == 0:
+            shares = row["envelope_share"].values()
+            assert all(0.0 <= s <= row["any_at_envelope"] + 1e-12 for s in shares) and row["any_at_envelope"] <= 1
+            assert set(row["range_rad"]) == set(row["reference_range_rad"])
 
 
 def _evaluates_a_chosen_checkpoint(run, tmp_path):

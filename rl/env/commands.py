@@ -1,7 +1,8 @@
 """Commands for training one policy on a box of (vx, vy, wz): sampling, and each command's reference cycle.
 
 :class:`CommandBox` draws a command per environment, uniformly in the box, with a share of zero
-commands (stand and step in place), and turns commands into the per-environment reference cycle
+commands (stand and step in place) (or, under ``sampling="focus"``, leaning toward the commands the policy does
+not yet track, :mod:`rl.env.command_focus`), and turns commands into the per-environment reference cycle
 that the environment imitates: the gait library's multilinear blend at equal phase
 (:meth:`gaitref.authoring.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
 reachable reference, :meth:`~gaitref.authoring.library.GaitLibrary.reference_commands`: on the box's edge, or
@@ -19,6 +20,7 @@ import numpy as np
 
 from gaitref.authoring.library import AXES, UNITS, GaitLibrary, format_box, in_heading_frame
 from gaitref.errors import ConfigError
+from rl.env.command_focus import TrackingFocus
 
 #: A command box: (lo, hi) per axis vx [m/s], vy [m/s], wz [rad/s].
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
@@ -91,15 +93,22 @@ class ReferenceCycles:
 class CommandBox:
     """Command sampling in a box and the library's cycle for each command (see the module docstring)."""
 
-    def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float, library_reach: str = "box") -> None:
+    def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float, library_reach: str = "box",
+                 sampling: str = "uniform", focus: float = 1.0) -> None:
         check_box(box, lib)
         self.lib, self.box, self.zero_fraction, self.library_reach = lib, box, zero_fraction, library_reach
         self._lo = np.array([b[0] for b in box])
         self._hi = np.array([b[1] for b in box])
+        #: Under ``sampling = "focus"``: the cells' tracking and the sampling by it (:mod:`rl.env.command_focus`).
+        self.focus = TrackingFocus(self._lo, self._hi, focus=focus) if sampling == "focus" else None
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``(n, 3)`` commands: uniform in the box; a ``zero_fraction`` share are (0, 0, 0) when the box holds it."""
-        c = self._lo + (self._hi - self._lo) * rng.random((n, 3))
+        """``(n, 3)`` commands: uniform in the box (under ``focus``, by its cells' tracking); a ``zero_fraction``
+        share are (0, 0, 0) when the box holds it."""
+        if self.focus is not None:
+            c = self.focus.sample(rng, n)
+        else:
+            c = self._lo + (self._hi - self._lo) * rng.random((n, 3))
         if np.all(self._lo <= 0) and np.all(self._hi >= 0):
             c[rng.random(n) < self.zero_fraction] = 0.0
         return c

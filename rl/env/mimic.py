@@ -48,6 +48,7 @@ from gaitref.simulation.timing import (
 )
 from rl.config import EnvConfig
 from rl.env.cadence import reference_for_target
+from rl.env.command_focus import SETTLE_S, segment_tracked
 from rl.env.commands import CommandBox
 from rl.env.cycle_mean import CycleMean
 from rl.env.randomization import Randomizer
@@ -179,7 +180,8 @@ class MimicEnv(VecEnv):
         else:  # per-environment cycles of the commands (rl.env.commands)
             lib = self.library
             self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction,
-                                  library_reach=cfg.library_reach)
+                                  library_reach=cfg.library_reach, sampling=cfg.command_sampling,
+                                  focus=cfg.command_focus)
             self.fpc = lib.frames
             self.cycle_contact = lib.contact
             self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])
@@ -194,6 +196,9 @@ class MimicEnv(VecEnv):
             self._cmd_steps = np.zeros(n, dtype=np.int64)
             self._resample_steps = max(1, int(round(cfg.command_resample_s / self.dt)))
             self._held = False
+            #: Per environment, its command segment's |vx error|, |wz error| sums and scored steps (the focus's).
+            self._segment_error, self._segment_steps = np.zeros((n, 2)), np.zeros(n, dtype=np.int64)
+            self._settle_steps = int(round(SETTLE_S / self.dt))
             self._scratch = mujoco.MjData(self.model)
         self._all = np.arange(cfg.num_envs)
         self.q_nominal = robot.q_nominal
@@ -294,9 +299,13 @@ class MimicEnv(VecEnv):
         self._cycle_velocity.push(_planar_velocity(s.v_base, s.w_base))
         done = fell | timeout
         if self.box is not None and not self._held:  # new commands for the environments whose time is up
+            if self.box.focus is not None:
+                self._score_segments(s, done, fell)
             self._cmd_steps += 1
             due = np.flatnonzero((self._cmd_steps >= self._resample_steps) & ~done)
             if len(due):
+                if self.box.focus is not None:
+                    self._end_segments(due, np.zeros(len(due), dtype=bool))
                 self.set_commands(due, self.box.sample(self.rng, len(due)))
         if done.any():
             ids = np.flatnonzero(done)
@@ -306,6 +315,26 @@ class MimicEnv(VecEnv):
         self._obs, self._obs_stale = self._observe(), False
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
+
+    def _score_segments(self, s: R.StepQuantities, done: np.ndarray, fell: np.ndarray) -> None:
+        """Add this step to each environment's command segment (after its settling) and end the segments of the
+        environments that are done (their reset draws the next command)."""
+        scored = self._cmd_steps >= self._settle_steps
+        err = np.abs(np.stack([s.v_base[:, 0] - self.commands[:, 0], s.w_base[:, 2] - self.commands[:, 2]], axis=1))
+        self._segment_error += err * scored[:, None]
+        self._segment_steps += scored
+        ids = np.flatnonzero(done)
+        if len(ids):
+            self._end_segments(ids, fell[ids])
+
+    def _end_segments(self, ids: np.ndarray, fell: np.ndarray) -> None:
+        """Score the command segments of environments ``ids`` (``fell``: ended by a fall) into the focus's cells;
+        a segment that ended by a time-out before any scored step is left out."""
+        keep = fell | (self._segment_steps[ids] > 0)
+        k = ids[keep]
+        self.box.focus.record(self.commands[k], segment_tracked(fell[keep], self._segment_error[k],
+                                                                self._segment_steps[k]))
+        self._segment_error[ids], self._segment_steps[ids] = 0.0, 0
 
     def reseed(self, seed: int) -> None:
         """Restart the random streams (initial phases, randomisation, noise, pushes) from ``seed``."""

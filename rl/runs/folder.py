@@ -77,6 +77,9 @@ CLOCK_COLUMNS = ("clock_rate",)
 #: Column of the steered clock: where the evaluation (and the exported policy) started it, the critic's choice
 #: (:func:`rl.env.clock_start.critic_start_rate`), in the rows of evaluated iterations.
 STEERED_COLUMNS = ("clock_start_rate",)
+#: Under command_sampling "focus": the mean over the box's cells of their running share of tracked commands
+#: (rl.env.command_focus; it restarts from 0 when a run is resumed).
+FOCUS_COLUMNS = ("command_mastery",)
 
 
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
@@ -89,7 +92,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     anchor = ANCHOR_COLUMNS if cfg.env.action_offset == "adaptive" else ()
     clock = CLOCK_COLUMNS if cfg.env.clock in ("learned", "steered") else ()
     clock += STEERED_COLUMNS if cfg.env.clock == "steered" else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + terms
+    focus = FOCUS_COLUMNS if cfg.env.commands is not None and cfg.env.command_sampling == "focus" else ()
+    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + focus + terms
 
 
 # -- checkpoints -------------------------------------------------------------------------------

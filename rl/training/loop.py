@@ -345,6 +345,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 progress = row["curriculum_progress"] = advanced
             if env.has_clock_action:
                 row["clock_rate"] = steps["clock_rate"]
+            if env.box is not None and env.box.focus is not None:  # rl.env.command_focus
+                row["command_mastery"] = env.box.focus.mastery
             if fade is not None:  # Eq. 6 moves the anchor (rl.env.anchor); the evaluation uses the same one
                 share = fade.advance(env.anchor_share, steps["encouraged"], steps["discouraged"], samples_per_it)
                 env.anchor_share = eval_env.anchor_share = share
