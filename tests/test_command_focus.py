@@ -57,10 +57,13 @@ def test_sampling_is_uniform_until_cells_differ_and_then_leans_to_the_untracked_
 
 
 def test_a_segment_tracks_within_both_bounds_without_a_fall_and_after_a_scored_step():
-    err = np.array([[0.07 * 10, 0.1 * 10], [0.09 * 10, 0.0], [0.0, 0.25 * 10], [0.0, 0.0], [0.0, 0.0]])
-    steps = np.array([10, 10, 10, 10, 0])
-    fell = np.array([False, False, False, True, False])
-    np.testing.assert_array_equal(F.segment_tracked(fell, err, steps), [True, False, False, False, False])
+    err = np.array([[0.07 * 10, 0.1 * 10], [0.09 * 10, 0.0], [0.0, 0.25 * 10], [0.0, 0.0], [0.0, 0.0],
+                    [-0.07 * 10, -0.19 * 10], [-0.09 * 10, 0.0]])  # sums of signed errors over the steps
+    steps = np.array([10, 10, 10, 10, 0, 10, 10])
+    fell = np.array([False, False, False, True, False, False, False])
+    np.testing.assert_array_equal(F.segment_tracked(fell, err, steps), [True, False, False, False, False, True, False])
+    sway = np.tile([0.3, -0.3], 10)  # a velocity swaying about the command through the gait cycle tracks it
+    assert F.segment_tracked(np.array([False]), np.array([[sway.sum(), 0.0]]), np.array([len(sway)]))[0]
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +106,7 @@ def test_a_segment_scores_its_mean_error_after_settling_and_held_commands_score_
     f = env.box.focus
     env.reset_envs(np.arange(4))
     ids = np.arange(4)
-    env._segment_error[:] = [[0.05 * 20, 0.1 * 20], [0.2 * 20, 0.0], [0.0, 0.0], [0.0, 0.0]]
+    env._segment_error[:] = [[-0.05 * 20, 0.1 * 20], [0.2 * 20, 0.0], [0.0, 0.0], [0.0, 0.0]]
     env._segment_steps[:] = [20, 20, 20, 0]
     cells = f.cell_of(env.commands)
     env._end_segments(ids, np.array([False, False, True, False]))

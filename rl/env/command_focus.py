@@ -6,7 +6,7 @@ already tracks it. On the issue's box (vx -0.3 to 0.5 m/s) the backward commands
 eighth of the draws, and the box runs' maps miss there while they hit almost everything between -0.1 and 0.3
 (``docs/results/2026-12-24-reach/``). Under ``focus`` the box is split into :data:`CELLS` equal cells (one along
 an axis the box fixes) and each command *segment* (the time an environment holds one command) is scored when it
-ends: it tracked when the robot did not fall and its mean |vx error| and |wz error| after :data:`SETTLE_S` are
+ends: it tracked when the robot did not fall and the errors of its mean vx and wz after :data:`SETTLE_S` are
 within :data:`VX_BOUND` and :data:`WZ_BOUND` (the map's bounds, :class:`rl.evaluation.box.TrackingCriterion`).
 Each cell keeps a running share of tracked segments ``s`` (an exponential mean with weight :data:`EMA` on the
 newest, 0 before its first), and a new command falls in cell ``c`` with probability
@@ -79,10 +79,11 @@ class TrackingFocus:
         return float(self.tracked.mean())
 
 
-def segment_tracked(fell: np.ndarray, abs_error_sum: np.ndarray, scored_steps: np.ndarray) -> np.ndarray:
-    """``(n,)`` whether each ended segment tracked: no fall, at least one scored step, and mean |vx error| and
-    |wz error| within the bounds; ``abs_error_sum`` ``(n, 2)`` the sums of |vx error| [m/s] and |wz error| [rad/s]
-    over its ``scored_steps`` ``(n,)``."""
+def segment_tracked(fell: np.ndarray, error_sum: np.ndarray, scored_steps: np.ndarray) -> np.ndarray:
+    """``(n,)`` whether each ended segment tracked: no fall, at least one scored step, and the |mean vx error| and
+    |mean wz error| within the bounds (the error of the segment's mean velocity, as the map scores a command: a
+    step's velocity sways about its mean through the gait cycle); ``error_sum`` ``(n, 2)`` the sums of the signed
+    vx error [m/s] and wz error [rad/s] over its ``scored_steps`` ``(n,)``."""
     steps = np.maximum(scored_steps, 1)[:, None]
-    mean = abs_error_sum / steps
+    mean = np.abs(error_sum / steps)
     return ~np.asarray(fell, dtype=bool) & (scored_steps > 0) & (mean[:, 0] <= VX_BOUND) & (mean[:, 1] <= WZ_BOUND)

@@ -196,7 +196,7 @@ class MimicEnv(VecEnv):
             self._cmd_steps = np.zeros(n, dtype=np.int64)
             self._resample_steps = max(1, int(round(cfg.command_resample_s / self.dt)))
             self._held = False
-            #: Per environment, its command segment's |vx error|, |wz error| sums and scored steps (the focus's).
+            #: Per environment, its command segment's sums of vx and wz errors and its scored steps (the focus's).
             self._segment_error, self._segment_steps = np.zeros((n, 2)), np.zeros(n, dtype=np.int64)
             self._settle_steps = int(round(SETTLE_S / self.dt))
             self._scratch = mujoco.MjData(self.model)
@@ -320,8 +320,8 @@ class MimicEnv(VecEnv):
         """Add this step to each environment's command segment (after its settling) and end the segments of the
         environments that are done (their reset draws the next command)."""
         scored = self._cmd_steps >= self._settle_steps
-        err = np.abs(np.stack([s.v_base[:, 0] - self.commands[:, 0], s.w_base[:, 2] - self.commands[:, 2]], axis=1))
-        self._segment_error += err * scored[:, None]
+        err = np.stack([s.v_base[:, 0] - self.commands[:, 0], s.w_base[:, 2] - self.commands[:, 2]], axis=1)
+        self._segment_error += err * scored[:, None]  # signed: the segment's mean velocity is scored, as the map's
         self._segment_steps += scored
         ids = np.flatnonzero(done)
         if len(ids):
