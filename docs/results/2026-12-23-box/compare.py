@@ -5,6 +5,7 @@
     python docs/results/2026-12-23-box/compare.py --lateral NAME=BOX.json [...]     # the map's sideways commands
     python docs/results/2026-12-23-box/compare.py --rows NAME=BOX.json [...]        # the map's vx per commanded vx
     python docs/results/2026-12-23-box/compare.py --ceiling NAME_vxVX.json [...]    # gaitref play --json files
+    python docs/results/2026-12-23-box/compare.py --envelope NAME=ENVELOPE.json [...]  # bench/box_envelope.py's files
 
 Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
 the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
@@ -122,6 +123,24 @@ def ceiling_table(paths: list[str]) -> None:
               f"{'yes' if w['walks'] else 'no: ' + '; '.join(w['failed_checks'])} |")
 
 
+def envelope_table(args: list[str], *, top: int = 3) -> None:
+    """`bench/box_envelope.py --json` files: per run and command, the achieved vx, touch-downs, swing travel, the
+    time some servo is at its envelope, and the ``top`` joints most often there."""
+    print("| run | command | achieved vx | touch-downs/s | swing travel [m] | some servo at the envelope "
+          f"| the {top} joints most at it |")
+    print("|---|---|---|---|---|---|---|")
+    for arg in args:
+        name, _, path = arg.partition("=")
+        for row in json.loads(Path(path).read_text())["commands"]:
+            c = ", ".join(f"{x:+.2f}" for x in row["command"])
+            if "vx" not in row:
+                print(f"| {name} | ({c}) | all fell | | | | |")
+                continue
+            most = sorted(row["envelope_share"].items(), key=lambda kv: -kv[1])[:top]
+            print(f"| {name} | ({c}) | {row['vx']:+.3f} | {row['touchdowns_hz']:.2f} | {row['swing_travel_m']:.3f} "
+                  f"| {row['any_at_envelope']:.0%} | {', '.join(f'{n} {v:.0%}' for n, v in most)} |")
+
+
 def _final_rows(run: Path) -> list[str]:
     """NAME=FILE of a run folder's selected and newest maps, the exported policy's in bold: the newest, unless the
     run was trained with --select schedule (selection.json), which exports the selected (box_selected.json, or
@@ -170,6 +189,8 @@ def main() -> None:
         return rows_table(expand(sys.argv[2:], "rows"))
     if sys.argv[1] == "--ceiling":
         return ceiling_table(sys.argv[2:])
+    if sys.argv[1] == "--envelope":
+        return envelope_table(sys.argv[2:])
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")
