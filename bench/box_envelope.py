@@ -22,18 +22,9 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from policy_args import box_run_library, held_commands
 
 DEFAULT_COMMANDS = "-0.4,0,0;-0.3,0,0;-0.2,0,0;0.3,0,0;0.5,0,0"
-
-
-def _commands(text: str) -> np.ndarray:
-    try:
-        c = np.array([[float(x) for x in part.split(",")] for part in text.split(";") if part.strip()])
-    except ValueError:
-        raise SystemExit(f"--commands: expected 'vx,vy,wz;vx,vy,wz;...' (got {text!r})") from None
-    if c.ndim != 2 or c.shape[1] != 3:
-        raise SystemExit(f"--commands: expected three numbers per command (got {text!r})")
-    return c
 
 
 def _steps(contact: np.ndarray, foot_x: np.ndarray, dt: float) -> tuple[float, float]:
@@ -64,16 +55,13 @@ def main() -> None:
     ap.add_argument("--settle", type=float, default=2.0, help="seconds left out at the start")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
-    commands = _commands(args.commands)
-    if not (args.run / "library.npz").is_file():
-        raise SystemExit(f"{args.run}: no library.npz: not a command-box run folder (gaitref train LIB --commands ...)")
+    commands = held_commands(args.commands)
+    lib, robot = box_run_library(args.run)
 
-    from gaitref.authoring.library import load_with_robot
     from gaitref.criterion import SATURATION
     from rl.evaluation.box import HeldCommands
     from rl.evaluation.policy import evaluation_env
 
-    lib, robot = load_with_robot(args.run / "library.npz")
     p, r = len(commands), args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, p * r, args.seconds, checkpoint=args.checkpoint)
     names = list(robot.joint_names)

@@ -1,6 +1,7 @@
 """The arguments and the loading the policy diagnostics share (``noise_gap.py``, ``clock_gait.py``): a run folder,
-its robot and reference, a checkpoint, the evaluation's robots and seconds, and a JSON output; and the command-box
-scripts' ``--commands`` (``bench_box.py``, ``box_falls.py``)."""
+its robot and reference, a checkpoint, the evaluation's robots and seconds, and a JSON output; the command-box
+scripts' ``--commands`` (``bench_box.py``, ``box_falls.py``); and the held-command scripts' list of commands and
+run folder (``box_turn.py``, ``box_envelope.py``)."""
 
 from __future__ import annotations
 
@@ -60,3 +61,27 @@ def box_option(ap: argparse.ArgumentParser, text: str | None, lib: Any) -> Any:
     except GaitrefError as e:
         ap.error(str(e))
     return box
+
+
+def held_commands(text: str) -> Any:
+    """``(P, 3)`` commands [m/s, m/s, rad/s] from ``"vx,vy,wz;vx,vy,wz;..."`` (``box_turn.py``,
+    ``box_envelope.py``); a bad one exits with a one-line message."""
+    import numpy as np
+
+    try:
+        c = np.array([[float(x) for x in part.split(",")] for part in text.split(";") if part.strip()])
+    except ValueError:
+        raise SystemExit(f"--commands: expected 'vx,vy,wz;vx,vy,wz;...' (got {text!r})") from None
+    if c.ndim != 2 or c.shape[1] != 3:
+        raise SystemExit(f"--commands: expected three numbers per command (got {text!r})")
+    return c
+
+
+def box_run_library(run: Path) -> tuple[Any, Any]:
+    """``(library, robot)`` of a command-box run folder (its ``library.npz``); another folder exits with a
+    one-line message."""
+    if not (run / "library.npz").is_file():
+        raise SystemExit(f"{run}: no library.npz: not a command-box run folder (gaitref train LIB --commands ...)")
+    from gaitref.authoring.library import load_with_robot
+
+    return load_with_robot(run / "library.npz")

@@ -312,14 +312,25 @@ def _splits_the_turn(run, tmp_path):
     assert empty.returncode != 0 and "not a command-box run folder" in empty.stderr
 
 
+def _bench_module(name: str):
+    """The module of ``bench/<name>.py``, imported as the scripts run (``bench/`` on the path for its helpers)."""
+    import importlib.util
+
+    bench = str(ROOT / "bench")
+    sys.path.insert(0, bench)
+    try:
+        spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(bench)
+    return mod
+
+
 def _finds_the_envelope(run, tmp_path):
     """bench/box_envelope.py: per command, each joint's share of time at its envelope is at most the share with
     some servo there; the swings' foot travel from the touch-downs (a synthetic gait: 0.1 m per swing, 2 /s)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("box_envelope", ROOT / "bench" / "box_envelope.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _bench_module("box_envelope")
     t = np.arange(200)
     contact = np.stack([(t // 25) % 2 == 0, (t // 25) % 2 == 1], axis=1)  # 25 steps of 0.02 s per stance
     foot_x = np.stack([0.1 * (t // 50), 0.1 * ((t + 25) // 50)], axis=1).astype(float)  # 0.1 m at each touch-down
@@ -371,13 +382,9 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
 def test_box_turn_reads_the_fine_yaw_kernel_through_the_sway():
     """bench/box_turn.py's fine-kernel reading: a steady yaw rate has no sway and the kernel collected equals the
     kernel at the mean; a sway about the commanded mean costs the collected kernel what the mean does not."""
-    import importlib.util
-
     from rl.rewards.terms import ANG_VEL_FINE_SIGMA2
 
-    spec = importlib.util.spec_from_file_location("box_turn", ROOT / "bench" / "box_turn.py")
-    box_turn = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(box_turn)
+    box_turn = _bench_module("box_turn")
     steady = box_turn._fine_yaw_reading(np.full((50, 2), 0.6), 0.8)
     assert steady["wz_sway"] == pytest.approx(0.0, abs=1e-12)
     assert steady["fine_wz_kernel"] == pytest.approx(steady["fine_wz_kernel_at_mean"])
