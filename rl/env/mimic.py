@@ -300,12 +300,15 @@ class MimicEnv(VecEnv):
         done = fell | timeout
         if self.box is not None and not self._held:  # new commands for the environments whose time is up
             if self.box.focus is not None:
-                self._score_segments(s, done, fell)
+                self._add_to_segments(s)
             self._cmd_steps += 1
-            due = np.flatnonzero((self._cmd_steps >= self._resample_steps) & ~done)
+            due = (self._cmd_steps >= self._resample_steps) & ~done
+            if self.box.focus is not None:  # a segment ends with a new command or with its episode
+                ended = np.flatnonzero(due | done)
+                if len(ended):
+                    self._end_segments(ended, fell[ended])
+            due = np.flatnonzero(due)
             if len(due):
-                if self.box.focus is not None:
-                    self._end_segments(due, np.zeros(len(due), dtype=bool))
                 self.set_commands(due, self.box.sample(self.rng, len(due)))
         if done.any():
             ids = np.flatnonzero(done)
@@ -316,16 +319,12 @@ class MimicEnv(VecEnv):
         extras = {"time_outs": torch.from_numpy(timeout)}
         return (self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras)
 
-    def _score_segments(self, s: R.StepQuantities, done: np.ndarray, fell: np.ndarray) -> None:
-        """Add this step to each environment's command segment (after its settling) and end the segments of the
-        environments that are done (their reset draws the next command)."""
+    def _add_to_segments(self, s: R.StepQuantities) -> None:
+        """Add this step to each environment's command segment, once the segment has settled."""
         scored = self._cmd_steps >= self._settle_steps
         err = np.stack([s.v_base[:, 0] - self.commands[:, 0], s.w_base[:, 2] - self.commands[:, 2]], axis=1)
         self._segment_error += err * scored[:, None]  # signed: the segment's mean velocity is scored, as the map's
         self._segment_steps += scored
-        ids = np.flatnonzero(done)
-        if len(ids):
-            self._end_segments(ids, fell[ids])
 
     def _end_segments(self, ids: np.ndarray, fell: np.ndarray) -> None:
         """Score the command segments of environments ``ids`` (``fell``: ended by a fall) into the focus's cells;
