@@ -64,6 +64,23 @@ def test_unreachable_points_are_reported_with_the_reachable_box(lib):
         lib.at(0.0, 0.0, 0.8)
 
 
+def test_the_cycles_peak_joint_speed_against_the_servo_limits_is_recorded(lib, mos, tmp_path):
+    """meta["servo_speed"]: the highest |joint speed| / speed limit over the reachable cycles, where, and how many
+    cycles exceed the limit (MOS's default shape asks its knees for more than the MX-64's no-load speed at 0.2 m/s)."""
+    speed = lib.meta["servo_speed"]
+    ratios = np.abs(lib.cycles["joint_vel"][lib.reachable]).max(axis=1) / mos.v_max  # (points, joints)
+    assert speed["ratio_max"] == pytest.approx(ratios.max())
+    assert speed["joint"] == mos.joint_names[int(np.argmax(ratios.max(axis=0)))]
+    assert speed["cycles_over_limit"] == int((ratios.max(axis=1) > 1).sum()) and speed["cycles_over_limit"] > 0
+    assert speed["joint"].endswith("knee_pitch") and speed["command"][0] in (-0.2, 0.2)
+    line = L.load(L.save(lib, tmp_path / "lib.npz")).summary()["peak speed"]
+    assert line.startswith(f"{speed['ratio_max'] * 100:.0f} % of the servo limit ({speed['joint']}")
+    assert f"{speed['cycles_over_limit']} of 18 reachable cycles" in line
+    older = L.GaitLibrary(lib.axes, lib.reachable, lib.cycles, lib.contact,
+                          {k: v for k, v in lib.meta.items() if k != "servo_speed"})
+    assert "peak speed" not in older.summary()  # a file written before the figure existed
+
+
 def test_the_interpolant_reproduces_grid_points_exactly(lib):
     for ix in range(2):
         for iy in range(3):

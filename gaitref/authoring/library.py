@@ -379,9 +379,17 @@ class GaitLibrary:
                      "foot lifts off",
             "gait shape": f"step period {g['step_period']:g} s, double support {g['double_support']:g}, swing "
                           f"{g['swing_height']:g} m, body {g['body_height']:g} m, feet {g['foot_spacing']:g} m apart",
+            **({"peak speed": _speed_line(self.meta["servo_speed"], int(self.reachable.sum()))}
+               if "servo_speed" in self.meta else {}),
             "build": f"{self.meta['build']['seconds']:.2f} s on {self.meta['build']['workers']} processes",
             "format": f"{LIBRARY_KIND} v{self.meta['format_version']}, gaitref {self.meta['gaitref_version']}",
         }
+
+
+def _speed_line(speed: dict[str, Any], reachable: int) -> str:
+    c = speed["command"]
+    return (f"{speed['ratio_max'] * 100:.0f} % of the servo limit ({speed['joint']} at ({c[0]:+g}, {c[1]:+g}, "
+            f"{c[2]:+g})); {speed['cycles_over_limit']} of {reachable} reachable cycles ask more than 100 %")
 
 
 def in_heading_frame(base_yaw: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -484,10 +492,24 @@ def build_library(robot: Robot, axes: dict[str, np.ndarray], *, gait: dict[str, 
                                                   "foot_spacing")},
         "frames_per_cycle": F,
         "unreachable": unreachable,
+        "servo_speed": _servo_speed(robot, cycles["joint_vel"], reachable, grid),
         "build": {"seconds": time.perf_counter() - t0, "workers": workers},
     }
     return GaitLibrary(axes={a: np.asarray(axes[a], dtype=float) for a in AXES}, reachable=reachable, cycles=cycles,
                        contact=first["contact"].copy(), meta=meta)
+
+
+def _servo_speed(robot: Robot, joint_vel: np.ndarray, reachable: np.ndarray,
+                 grid: list[tuple[int, tuple[float, float, float]]]) -> dict[str, Any]:
+    """How fast the reachable cycles ask the joints to turn against their speed limits (a servo's no-load speed,
+    where it has no torque left): the highest ratio, its joint and command, and the cycles asking more than 1."""
+    limit = np.where(np.isfinite(robot.v_max) & (robot.v_max > 0), robot.v_max, np.inf)
+    ratio = np.abs(joint_vel).max(axis=-2) / limit  # (nvx, nvy, nwz, nj)
+    ratio[~reachable] = 0.0
+    k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    flat = int(np.ravel_multi_index(k[:3], reachable.shape))
+    return {"ratio_max": float(ratio[k]), "joint": robot.joint_names[k[3]], "command": list(grid[flat][1]),
+            "cycles_over_limit": int((ratio.max(axis=-1) > 1.0).sum())}
 
 
 def _arrays(lib: GaitLibrary) -> dict[str, np.ndarray]:
