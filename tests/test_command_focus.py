@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -136,3 +138,39 @@ def test_config_and_cli_refuse_bad_sampling(tmp_path, cli, mos_ref_04):
                         (["--command-focus", "2"], "--command-focus goes with --commands")):
         code, _, err = cli(["train", ref, *argv, "--out", tmp_path / "x", "--iterations", "1", "--envs", "4"])
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_focus_state_round_trips_and_refuses_another_box():
+    f = F.TrackingFocus(np.array([-0.3, -0.1, -0.8]), np.array([0.5, 0.1, 0.8]), focus=1.0)
+    f.record(np.array([[0.45, 0.0, 0.0], [-0.25, 0.05, 0.7]]), np.array([True, False]))
+    g = F.TrackingFocus(f.lo, f.hi, focus=1.0)
+    g.load_state(f.state())
+    np.testing.assert_array_equal(g.tracked, f.tracked)
+    np.testing.assert_array_equal(g.segments, f.segments)
+    other = F.TrackingFocus(f.lo, f.hi, focus=1.0, cells=(4, 3, 5))
+    for bad, match in ((f.state(), "cells"), ({"cells": [8, 3, 5]}, "not a command-focus state"),
+                       ({**f.state(), "tracked": [2.0] * len(f.tracked)}, "outside")):
+        with pytest.raises(ValueError, match=match):
+            (other if match == "cells" else g).load_state(bad)
+
+
+def test_a_resumed_run_continues_the_focus_from_its_checkpoint(tmp_path, mos, lib):
+    """The checkpoints hold the focus's cell scores; --resume loads them instead of starting uniform again."""
+    from rl.config import PPOConfig, TrainConfig
+    from rl.runs.folder import read_checkpoint
+    from rl.training.loop import train
+
+    env = EnvConfig(num_envs=8, threads=1, commands=((-0.2, 0.4), (0.0, 0.0), (-0.5, 0.5)), target=(0.2, 0.0, 0.0),
+                    action_offset="reference", command_sampling="focus", command_resample_s=1.1,
+                    zero_command_fraction=0.0)
+    cfg = TrainConfig(env=env, iterations=2, save_interval=1, eval_envs=2, eval_seconds=0.2,  # 1.28 s of steps
+                      ppo=PPOConfig(num_steps_per_env=32, actor_hidden=(8,), critic_hidden=(8,)))
+    run = tmp_path / "run"
+    train(mos, lib, cfg, run, notify=lambda m: None)
+    saved = read_checkpoint(run / "checkpoints" / "model_1.pt")["command_focus"]
+    assert sum(saved["segments"]) > 0 and list(saved["cells"]) == [F.CELLS[0], 1, F.CELLS[2]]
+    said = []
+    train(mos, lib, replace(cfg, iterations=1), run, resume=True, notify=said.append)
+    assert any("focus continues" in m and f"over {sum(saved['segments'])} segments" in m for m in said), said
+    again = read_checkpoint(run / "checkpoints" / "model_2.pt")["command_focus"]
+    assert sum(again["segments"]) > sum(saved["segments"])

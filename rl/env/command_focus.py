@@ -73,6 +73,24 @@ class TrackingFocus:
         width = (self.hi - self.lo) / np.array(self.cells)
         return self.lo + (k + rng.random((n, 3))) * width
 
+    def state(self) -> dict[str, list[float] | list[int]]:
+        """The running shares and segment counts per cell, to store in a checkpoint (plain lists)."""
+        return {"cells": list(self.cells), "tracked": self.tracked.tolist(), "segments": self.segments.tolist()}
+
+    def load_state(self, state: dict) -> None:
+        """Continue from :meth:`state`'s dict; ValueError when it is for other cells or malformed."""
+        try:
+            cells = tuple(int(c) for c in state["cells"])
+            tracked = np.asarray(state["tracked"], dtype=float)
+            segments = np.asarray(state["segments"], dtype=np.int64)
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"not a command-focus state ({e.__class__.__name__})") from e
+        if cells != self.cells or tracked.shape != self.tracked.shape or segments.shape != self.segments.shape:
+            raise ValueError(f"a command-focus state for cells {cells}, not this box's {self.cells}")
+        if not (np.all(np.isfinite(tracked)) and np.all((tracked >= 0) & (tracked <= 1)) and np.all(segments >= 0)):
+            raise ValueError("a command-focus state with shares outside [0, 1] or negative counts")
+        self.tracked, self.segments = tracked.copy(), segments.copy()
+
     @property
     def mastery(self) -> float:
         """The mean over the cells of their running shares of tracked segments, in [0, 1]."""

@@ -49,6 +49,7 @@ from rl.runs.folder import (
     load_checkpoint,
     load_run_config,
     progress_columns,
+    read_checkpoint,
     restore_latest,
     run_physics,
     save_checkpoint,
@@ -150,6 +151,8 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
         for why in skipped:
             say(f"skipped {why}")
         say(f"resuming from {ckpt.name} (iteration {last})")
+        if env.box is not None and env.box.focus is not None:
+            _restore_focus(env.box.focus, ckpt, say)
         kept = truncate_progress(csv_path, last, progress_columns(cfg))
         try:
             prior_wall_s = float((kept or {}).get("wall_s") or 0.0)
@@ -196,6 +199,20 @@ def train(robot: Robot, ref: Reference | GaitLibrary, cfg: TrainConfig, run: Pat
 
                 library.save(ref, run / "library.npz")
         return _learn(env, eval_env, runner, cfg, run, start_it, meta, on_iteration, stop, say, curriculum)
+
+
+def _restore_focus(focus: Any, ckpt: Path, say: Callable[[str], None]) -> None:
+    """Continue ``--command-sampling focus``'s cell scores from checkpoint ``ckpt`` (or say why it starts anew)."""
+    saved = read_checkpoint(ckpt).get("command_focus")
+    try:
+        if saved is None:
+            raise ValueError("the checkpoint holds none")
+        focus.load_state(saved)
+    except ValueError as e:
+        say(f"--command-sampling focus starts uniform again: {e}")
+        return
+    say(f"--command-sampling focus continues: mastery {focus.mastery:.2f} over {int(focus.segments.sum())} "
+        f"segments")
 
 
 #: A run walks *stably* once this many consecutive periodic evaluations walk (the first of them confirmed at
@@ -386,6 +403,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 row.update(_eval_row(rep))
                 row["wall_s"] = time.perf_counter() - t_start
             state = copy.deepcopy(alg.save())
+            if env.box is not None and env.box.focus is not None:  # a resume continues the focus's cell scores
+                state["command_focus"] = env.box.focus.state()
             w.writerow(row)
             fcsv.flush()
             completed = (it, state)  # one assignment: an interrupt sees the old or the new pair, never a mix
