@@ -5,13 +5,13 @@ A walk that is slower than its command and spends much of its time at the servos
 Which servos, and whether the step or the rhythm gives way, tells what would help: a different posture or
 reference (a joint pinned at its limit), or training (servos with torque to spare).
 
-For each command (default: straight at vx* -0.4, -0.3, -0.2, +0.3, +0.5) the run's policy (newest checkpoint, or
-``--checkpoint``; deterministic, nominal physics, the run's solver) holds it for ``--seconds`` with ``--robots``
-robots from the reference state; after ``--settle`` s it prints the achieved vx, the touch-downs per second (both
-feet; a hop's second touch-down counts too) and each foot's travel over its swing along x (a stride: twice the
-step of a walk), the share of time each joint is at its envelope (|PD torque| >= 99.9 % of the stall torque, as
-:mod:`gaitref.criterion` counts it), and the range of each joint's motion against the library's cycle for the
-command. ``--json`` writes it. A short simulation: seconds.
+For each command (default: straight at vx* -0.4, -0.3, -0.2, +0.3, +0.5) the run's policy (newest checkpoint,
+``--checkpoint``, or ``--exported``: the one ``--select schedule`` chose; deterministic, nominal physics, the run's
+solver) holds it for ``--seconds`` with ``--robots`` robots from the reference state; after ``--settle`` s it prints
+the achieved vx, the touch-downs per second (both feet; a hop's second touch-down counts too) and each foot's travel
+over its swing along x (a stride: twice the step of a walk), the share of time each joint is at its envelope (|PD
+torque| >= 99.9 % of the stall torque, as :mod:`gaitref.criterion` counts it), and the range of each joint's motion
+against the library's cycle for the command. ``--json`` writes it. A short simulation: seconds.
 
     python bench/box_envelope.py runs/box --json box_envelope.json
 """
@@ -45,11 +45,28 @@ def _steps(contact: np.ndarray, foot_x: np.ndarray, dt: float) -> tuple[float, f
     return downs / seconds, (float(np.mean(lengths)) if lengths else float("nan"))
 
 
+def exported_checkpoint(run: Path) -> Path:
+    """The checkpoint a ``--select schedule`` run exported (its ``selection.json``); exits with a line otherwise."""
+    import json
+
+    try:
+        iteration = int(json.loads((run / "selection.json").read_text())["iteration"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule run"
+                         ) from None
+    path = run / "checkpoints" / f"model_{iteration}.pt"
+    if not path.is_file():
+        raise SystemExit(f"{run}: selection.json names checkpoint {iteration}, which is not in checkpoints/")
+    return path
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
     ap.add_argument("--commands", default=DEFAULT_COMMANDS, help="'vx,vy,wz;...' [m/s, m/s, rad/s]")
     ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
+    ap.add_argument("--exported", action="store_true",
+                    help="the checkpoint gaitref train --select schedule exported (the run's selection.json)")
     ap.add_argument("--robots", type=int, default=4, help="robots per command")
     ap.add_argument("--seconds", type=float, default=8.0)
     ap.add_argument("--settle", type=float, default=2.0, help="seconds left out at the start")
@@ -57,6 +74,8 @@ def main() -> None:
     args = ap.parse_args()
     commands = held_commands(args.commands)
     lib, robot = box_run_library(args.run)
+    if args.exported:
+        args.checkpoint = exported_checkpoint(args.run)
 
     from gaitref.criterion import SATURATION
     from rl.evaluation.box import HeldCommands

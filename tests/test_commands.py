@@ -348,6 +348,9 @@ def _finds_the_envelope(run, tmp_path):
             shares = row["envelope_share"].values()
             assert all(0.0 <= s <= row["any_at_envelope"] + 1e-12 for s in shares) and row["any_at_envelope"] <= 1
             assert set(row["range_rad"]) == set(row["reference_range_rad"])
+    assert mod.exported_checkpoint(run) == run / "checkpoints" / "model_1.pt"  # the run exported checkpoint 1
+    with pytest.raises(SystemExit, match="no readable selection.json"):
+        mod.exported_checkpoint(tmp_path)
 
 
 def _evaluates_a_chosen_checkpoint(run, tmp_path):
@@ -436,3 +439,35 @@ def test_map_gains_are_achieved_over_commanded_inside_the_reachable_box():
     assert g.within_bounds == 1 and g.points == 5
     assert g.falls_in_reachable_box == 4  # the fall at vx 0.5 is outside the box
     assert np.isnan(map_gains(rep, None).vx_gain) and map_gains(rep, None).falls_in_reachable_box == 0
+
+
+def test_cycle_demand_compares_a_cycle_with_the_servos(mos, lib, lib_file, tmp_path):
+    """bench/cycle_demand.py: the peak speed is the cycle's own over the no-load speed; the stance torque carries the
+    weight (the knees' grows as the body is lowered); a shallower, longer swing asks less speed of the knees."""
+    mod = _bench_module("cycle_demand")
+    d = mod.demand(lib, mos, (0.2, 0.0, 0.0))
+    k = list(mos.joint_names).index("left_knee_pitch")
+    cycle = lib.at(0.2)
+    knee = d["joints"]["left_knee_pitch"]
+    assert knee["speed_over_no_load"] == pytest.approx(np.abs(cycle.joint_vel[:, k]).max() / mos.v_max[k], abs=1e-3)
+    assert 0.2 < knee["stance_torque_over_stall"] < 1.0 and d["most_loaded"].endswith("knee_pitch")
+    tau = mod.stance_torque_nm(mos, cycle)
+    single = np.flatnonzero(cycle.contact.sum(axis=1) == 1)
+    assert len(single) and np.abs(tau[single]).max() > np.abs(tau[cycle.contact.all(axis=1)]).max() * 0.9
+    grid = L.parse_grid("vx=0.2")
+    shallow = L.build_library(mos, grid, gait={"swing_height": 0.025, "double_support": 0.1}, workers=1)
+    low = L.build_library(mos, grid, gait={"body_height": mos.spec.gait_defaults["body_height"] - 0.01}, workers=1)
+    assert mod.demand(shallow, mos, (0.2, 0, 0))["joints"]["left_knee_pitch"]["speed_over_no_load"] < \
+        0.8 * knee["speed_over_no_load"]
+    assert mod.demand(low, mos, (0.2, 0, 0))["joints"]["left_knee_pitch"]["stance_torque_over_stall"] > \
+        knee["stance_torque_over_stall"]
+    out = tmp_path / "demand.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), str(lib_file), "--commands",
+                        "0.2,0,0;0.6,0,0", "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "could not reach" in p.stdout  # vx 0.6 is out of the library's reach: a line, not a failure
+    (report,) = json.loads(out.read_text())
+    assert [r["command"] for r in report["commands"]] == [[0.2, 0.0, 0.0]]
+    bad = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), str(tmp_path / "none.npz")],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "Traceback" not in bad.stderr

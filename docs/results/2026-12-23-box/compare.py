@@ -6,6 +6,7 @@
     python docs/results/2026-12-23-box/compare.py --rows NAME=BOX.json [...]        # the map's vx per commanded vx
     python docs/results/2026-12-23-box/compare.py --ceiling NAME_vxVX.json [...]    # gaitref play --json files
     python docs/results/2026-12-23-box/compare.py --envelope NAME=ENVELOPE.json [...]  # bench/box_envelope.py's files
+    python docs/results/2026-12-23-box/compare.py --box vx=LO:HI,vy=LO:HI,wz=LO:HI NAME=BOX.json [...]
 
 Per run: the last checkpoint's samples and training minutes, issue 26's map figures (`rl.evaluation.box.map_gains`:
 the vx and yaw gains over the map's commands inside the library's reachable box with |command| >= 0.2, the commands
@@ -19,6 +20,8 @@ order (the main table: its 6.2 M and 8.6 M checkpoints' box_at250.json and box_a
 box.json in bold, after box_selected.json, `bench_box.py --select`'s map of the checkpoint the held-out schedule
 chooses, which is in bold instead where the run exported it (`gaitref train --select schedule`, selection.json);
 `--lateral` box.json; `--turn` box_turn.json; `--rows` box_selected.json where present, then box.json).
+`--box`: the main table with the gains and the falls "inside the reachable box" taken over this box for every file
+instead of each file's own library's reachable box (to set runs on libraries of different reach side by side).
 `--lateral`: per run, the map's vy gain (mean achieved / commanded vy over its commands with |vy*| >= 0.1 where a
 robot stayed up) and the robots fallen at those commands against those fallen at vy* = 0.
 """
@@ -178,6 +181,18 @@ def expand(args: list[str], table: str) -> list[str]:
     return out
 
 
+def parse_box_text(text: str) -> dict[str, tuple[float, float]]:
+    """``vx=-0.4:0.4,vy=-0.15:0.15,wz=-1:1`` -> {axis: (lo, hi)}; all three axes."""
+    box = {}
+    for part in text.split(","):
+        axis, _, span = part.partition("=")
+        lo, _, hi = span.partition(":")
+        box[axis.strip()] = (float(lo), float(hi))
+    if sorted(box) != ["vx", "vy", "wz"]:
+        raise SystemExit(f"--box {text!r}: give vx=LO:HI,vy=LO:HI,wz=LO:HI")
+    return box
+
+
 def main() -> None:
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
@@ -191,17 +206,21 @@ def main() -> None:
         return ceiling_table(sys.argv[2:])
     if sys.argv[1] == "--envelope":
         return envelope_table(sys.argv[2:])
+    args, box = sys.argv[1:], None
+    if args[0] == "--box":
+        box = parse_box_text(args[1])
+        args = args[2:]
     print("| run | samples | minutes | vx gain | yaw gain | within both bounds | commands with a fall | robots fallen "
           "inside the reachable box | map error vx / wz | schedule error vx / wz, falls | mean even yaw | odd-part yaw "
           "gain |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for arg in expand(sys.argv[1:], "box"):
+    for arg in expand(args, "box"):
         name, _, path = arg.partition("=")
         d = json.loads(Path(path).read_text())
         m, s = d["map"], d["schedule"]
         # the mapped checkpoint: the newest, or the one --select chose (bench_box.py's mapped_iteration)
         last = next((r for r in d["curve"] if r["iteration"] == d.get("mapped_iteration")), d["curve"][-1])
-        g = map_gains(MapReport(**m), {k: tuple(v) for k, v in d["reachable_box"].items()})
+        g = map_gains(MapReport(**m), box or {k: tuple(v) for k, v in d["reachable_box"].items()})
         err = np.nanmean(np.array(m["abs_error"], float), axis=0)
         even, odd_gain = yaw_asymmetry(m)
         falls = int(np.sum(np.array(m["falls"]) > 0))
