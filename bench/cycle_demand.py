@@ -10,7 +10,10 @@ takes the library's cycle (:meth:`GaitLibrary.at`) and prints, for the joint wit
   mapped to the joints through each sole's Jacobian (``J^T F``, the legs' own weight and every dynamic load left
   out: a lower bound on the load), at its peak over the cycle, / the stall torque (``tau_max``).
 
-Pinocchio kinematics only, no physics: a second per library. ``--json`` writes the figures.
+With ``--box``, also how many of the library's grid cycles inside that box exceed some joint's speed limit.
+
+Pinocchio kinematics only, no physics: a second per library. ``--json`` writes the figures, ``--redraw FILE``
+prints them again.
 
     python bench/cycle_demand.py runs/lib.npz runs/lib_low.npz --json demand.json
 """
@@ -64,46 +67,95 @@ def demand(lib, robot, command: tuple[float, float, float]) -> dict:
     return {"command": list(command), "joints": joints, "fastest": top_speed, "most_loaded": top_torque}
 
 
+def box_speeds(lib, robot, box: tuple[tuple[float, float], ...]) -> dict:
+    """Over the library's reachable grid cycles inside ``box`` ((lo, hi) per vx, vy, wz): how many there are, how
+    many ask some joint for more than its speed limit, and the median and highest peak ratio."""
+    ax = [lib.axes[a] for a in ("vx", "vy", "wz")]
+    inside = np.ones(lib.reachable.shape, dtype=bool)
+    for i, ((lo, hi), values) in enumerate(zip(box, ax, strict=True)):
+        shape = [1, 1, 1]
+        shape[i] = len(values)
+        inside &= ((values >= lo - 1e-9) & (values <= hi + 1e-9)).reshape(shape)
+    inside &= lib.reachable
+    index = [list(robot.joint_names).index(n) for n in lib.joint_names]
+    peak = (np.abs(lib.cycles["joint_vel"][inside]).max(axis=1) / robot.v_max[index]).max(axis=1)
+    return {"box": [list(b) for b in box], "cycles": int(inside.sum()), "over_limit": int((peak > 1.0).sum()),
+            "median_ratio": round(float(np.median(peak)), 3) if len(peak) else None,
+            "max_ratio": round(float(peak.max()), 3) if len(peak) else None}
+
+
+def print_report(report: list[dict]) -> None:
+    """The lines of :func:`main` for its ``--json`` report (one entry per library)."""
+    for entry in report:
+        print(f"{entry['library']}: " + ", ".join(f"{k} {v}" for k, v in entry["gait"].items()))
+        for d in entry["commands"]:
+            c = d["command"]
+            if "error" in d:
+                print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}): {d['error']}")
+                continue
+            j = d["joints"]
+            f, t = d["fastest"], d["most_loaded"]
+            knees = " / ".join(f"{j[n]['range_rad']:.2f} rad {j[n]['speed_over_no_load'] * 100:.0f} % "
+                               f"{j[n]['stance_torque_over_stall'] * 100:.0f} %" for n in j if "knee_pitch" in n)
+            print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}): fastest {f} {j[f]['speed_over_no_load'] * 100:.0f} % "
+                  f"of no-load; most loaded {t} {j[t]['stance_torque_over_stall'] * 100:.0f} % of stall"
+                  + (f"; knees (range, speed, torque) {knees}" if knees else ""))
+        b = entry.get("box_speeds")
+        if b:
+            print(f"  the {b['cycles']} reachable grid cycles inside the box {b['box']}: {b['over_limit']} ask some "
+                  f"joint for more than its speed limit; peak speed median {b['median_ratio'] * 100:.0f} %, "
+                  f"highest {b['max_ratio'] * 100:.0f} %")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("libraries", type=Path, nargs="+", help="gait library files (gaitref make --grid ...)")
+    ap.add_argument("libraries", type=Path, nargs="*", help="gait library files (gaitref make --grid ...)")
     ap.add_argument("--commands", default=DEFAULT_COMMANDS, help="'vx,vy,wz;...' [m/s, m/s, rad/s]")
-    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--box", default=None, help="also count the grid cycles inside this box that exceed a speed "
+                    "limit, e.g. 'vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8' (gaitref train --commands's form)")
+    ap.add_argument("--json", type=Path, default=None, help="write the figures here")
+    ap.add_argument("--redraw", type=Path, default=None, help="print the lines of an earlier --json file instead")
     args = ap.parse_args()
+    if args.redraw is not None:
+        try:
+            return print_report(json.loads(args.redraw.read_text()))
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise SystemExit(f"{args.redraw}: not a cycle_demand.py --json file ({e.__class__.__name__})") from None
+    if not args.libraries:
+        raise SystemExit("give one or more gait library files (or --redraw FILE)")
     from policy_args import held_commands
 
     from gaitref.authoring.library import load_with_robot
     from gaitref.errors import GaitrefError
 
     commands = held_commands(args.commands)
+    box = None
+    if args.box is not None:
+        from rl.env.commands import parse_box
+
+        try:
+            box = parse_box(args.box)
+        except GaitrefError as e:
+            raise SystemExit(f"--box: {str(e).removeprefix('--commands: ')}") from None
     report = []
     for path in args.libraries:
         try:
             lib, robot = load_with_robot(path)
         except GaitrefError as e:
             raise SystemExit(f"{path}: {e}") from None
-        shape = lib.meta["gait"] if "gait" in lib.meta else {}
-        print(f"{path}: " + ", ".join(f"{k} {v}" for k, v in shape.items()))
         rows = []
         for c in commands:
             try:
-                d = demand(lib, robot, tuple(c))
+                rows.append(demand(lib, robot, tuple(c)))
             except GaitrefError as e:
-                print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}): {e}")
-                continue
-            j = d["joints"]
-            f, t = d["fastest"], d["most_loaded"]
-            knee = [n for n in j if "knee_pitch" in n]
-            knees = " / ".join(f"{j[n]['range_rad']:.2f} rad {j[n]['speed_over_no_load'] * 100:.0f} % "
-                               f"{j[n]['stance_torque_over_stall'] * 100:.0f} %" for n in knee)
-            print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}): fastest {f} {j[f]['speed_over_no_load'] * 100:.0f} % "
-                  f"of no-load; most loaded {t} {j[t]['stance_torque_over_stall'] * 100:.0f} % of stall"
-                  + (f"; knees (range, speed, torque) {knees}" if knee else ""))
-            rows.append(d)
-        report.append({"library": str(path), "gait": shape, "commands": rows})
+                rows.append({"command": [float(x) for x in c], "error": " ".join(str(e).split())})
+        report.append({"library": path.name, "gait": lib.meta["gait"], "commands": rows,
+                       **({"box_speeds": box_speeds(lib, robot, box)} if box is not None else {})})
+    print_report(report)
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=1) + "\n")
+        from gaitref.atomic import write_json_atomic
+
+        write_json_atomic(args.json, report)
 
 
 if __name__ == "__main__":

@@ -463,11 +463,20 @@ def test_cycle_demand_compares_a_cycle_with_the_servos(mos, lib, lib_file, tmp_p
         knee["stance_torque_over_stall"]
     out = tmp_path / "demand.json"
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), str(lib_file), "--commands",
-                        "0.2,0,0;0.6,0,0", "--json", str(out)], capture_output=True, text=True)
+                        "0.2,0,0;0.6,0,0", "--box", "vx=-0.2:0.2", "--json", str(out)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "could not reach" in p.stdout  # vx 0.6 is out of the library's reach: a line, not a failure
     (report,) = json.loads(out.read_text())
-    assert [r["command"] for r in report["commands"]] == [[0.2, 0.0, 0.0]]
+    assert [r["command"] for r in report["commands"]] == [[0.2, 0.0, 0.0], [0.6, 0.0, 0.0]]
+    assert "error" in report["commands"][1] and report["gait"] == lib.meta["gait"]
+    speeds = report["box_speeds"]  # vx -0.2, 0 and 0.2 at vy = wz = 0: three grid cycles
+    ratio = [mod.demand(lib, mos, (v, 0, 0))["joints"] for v in (-0.2, 0.0, 0.2)]
+    peaks = [max(j["speed_over_no_load"] for j in r.values()) for r in ratio]
+    assert speeds["cycles"] == 3 and speeds["over_limit"] == sum(p > 1 for p in peaks)
+    assert speeds["max_ratio"] == pytest.approx(max(peaks), abs=2e-3)
+    again = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), "--redraw", str(out)],
+                           capture_output=True, text=True)
+    assert again.returncode == 0 and again.stdout == p.stdout
     bad = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), str(tmp_path / "none.npz")],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "Traceback" not in bad.stderr
