@@ -5,7 +5,8 @@ A position servo cannot turn faster than its no-load speed (where its back-EMF c
 left near it: a reference whose knee must swing at 1.5 x the no-load speed is one no policy can follow at its rhythm,
 whatever it learns. For each library and each command (default: straight at vx* -0.4, -0.3, 0, +0.3, +0.4, +0.5) this
 takes the library's cycle (:meth:`GaitLibrary.at`) and prints, for the joint with the highest ratio of each:
-- peak |joint speed| / no-load speed (the robot's ``v_max``: the servo model's V / kt);
+- peak |joint speed| / no-load speed (:func:`gaitref.authoring.library.peak_speed_ratio`; the robot's ``v_max``:
+  the servo model's V / kt);
 - the static stance torque: the weight ``m g`` carried by the feet in contact (shared equally in double support),
   mapped to the joints through each sole's Jacobian (``J^T F``, the legs' own weight and every dynamic load left
   out: a lower bound on the load), at its peak over the cycle, / the stall torque (``tau_max``).
@@ -54,11 +55,12 @@ def stance_torque_nm(robot, cycle) -> np.ndarray:
 def demand(lib, robot, command: tuple[float, float, float]) -> dict:
     """The servo demand of the library's cycle at ``command``: per joint, the range [rad], the peak speed over the
     no-load speed and the peak static stance torque over the stall torque."""
-    cycle = lib.at(*command)
+    from gaitref.authoring.library import peak_speed_ratio
+
+    cycle = lib.at(*command)  # the library's joints are the robot's (load_with_robot checks it)
     names = list(lib.joint_names)
-    index = [list(robot.joint_names).index(n) for n in names]
-    speed = np.abs(cycle.joint_vel).max(axis=0) / robot.v_max[index]
-    torque = np.abs(stance_torque_nm(robot, cycle)).max(axis=0)[index] / robot.tau_max[index]
+    speed = peak_speed_ratio(robot, cycle.joint_vel)
+    torque = np.abs(stance_torque_nm(robot, cycle)).max(axis=0) / robot.tau_max
     rng = cycle.joint_pos.max(axis=0) - cycle.joint_pos.min(axis=0)
     joints = {n: {"range_rad": round(float(rng[k]), 4), "speed_over_no_load": round(float(speed[k]), 3),
                   "stance_torque_over_stall": round(float(torque[k]), 3)} for k, n in enumerate(names)}
@@ -70,6 +72,8 @@ def demand(lib, robot, command: tuple[float, float, float]) -> dict:
 def box_speeds(lib, robot, box: tuple[tuple[float, float], ...]) -> dict:
     """Over the library's reachable grid cycles inside ``box`` ((lo, hi) per vx, vy, wz): how many there are, how
     many ask some joint for more than its speed limit, and the median and highest peak ratio."""
+    from gaitref.authoring.library import peak_speed_ratio
+
     ax = [lib.axes[a] for a in ("vx", "vy", "wz")]
     inside = np.ones(lib.reachable.shape, dtype=bool)
     for i, ((lo, hi), values) in enumerate(zip(box, ax, strict=True)):
@@ -77,8 +81,7 @@ def box_speeds(lib, robot, box: tuple[tuple[float, float], ...]) -> dict:
         shape[i] = len(values)
         inside &= ((values >= lo - 1e-9) & (values <= hi + 1e-9)).reshape(shape)
     inside &= lib.reachable
-    index = [list(robot.joint_names).index(n) for n in lib.joint_names]
-    peak = (np.abs(lib.cycles["joint_vel"][inside]).max(axis=1) / robot.v_max[index]).max(axis=1)
+    peak = peak_speed_ratio(robot, lib.cycles["joint_vel"][inside]).max(axis=1)
     return {"box": [list(b) for b in box], "cycles": int(inside.sum()), "over_limit": int((peak > 1.0).sum()),
             "median_ratio": round(float(np.median(peak)), 3) if len(peak) else None,
             "max_ratio": round(float(peak.max()), 3) if len(peak) else None}

@@ -499,12 +499,19 @@ def build_library(robot: Robot, axes: dict[str, np.ndarray], *, gait: dict[str, 
                        contact=first["contact"].copy(), meta=meta)
 
 
+def peak_speed_ratio(robot: Robot, joint_vel: np.ndarray) -> np.ndarray:
+    """``(..., nj)`` each joint's peak |speed| over a cycle's frames (``joint_vel`` ``(..., F, nj)`` [rad/s], the
+    robot's joint order) over its speed limit, for a servo its no-load speed, where it has no torque left (0 for a
+    joint without a finite limit)."""
+    limit = np.where(np.isfinite(robot.v_max) & (robot.v_max > 0), robot.v_max, np.inf)
+    return np.abs(joint_vel).max(axis=-2) / limit
+
+
 def _servo_speed(robot: Robot, joint_vel: np.ndarray, reachable: np.ndarray,
                  grid: list[tuple[int, tuple[float, float, float]]]) -> dict[str, Any]:
-    """How fast the reachable cycles ask the joints to turn against their speed limits (a servo's no-load speed,
-    where it has no torque left): the highest ratio, its joint and command, and the cycles asking more than 1."""
-    limit = np.where(np.isfinite(robot.v_max) & (robot.v_max > 0), robot.v_max, np.inf)
-    ratio = np.abs(joint_vel).max(axis=-2) / limit  # (nvx, nvy, nwz, nj)
+    """How fast the reachable cycles ask the joints to turn against their speed limits (:func:`peak_speed_ratio`):
+    the highest ratio, its joint and command, and the cycles asking more than 1."""
+    ratio = peak_speed_ratio(robot, joint_vel)  # (nvx, nvy, nwz, nj)
     ratio[~reachable] = 0.0
     k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
     flat = int(np.ravel_multi_index(k[:3], reachable.shape))
