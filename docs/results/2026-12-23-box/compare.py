@@ -182,15 +182,17 @@ def expand(args: list[str], table: str) -> list[str]:
 
 
 def parse_box_text(text: str) -> dict[str, tuple[float, float]]:
-    """``vx=-0.4:0.4,vy=-0.15:0.15,wz=-1:1`` -> {axis: (lo, hi)}; all three axes."""
-    box = {}
-    for part in text.split(","):
-        axis, _, span = part.partition("=")
-        lo, _, hi = span.partition(":")
-        box[axis.strip()] = (float(lo), float(hi))
-    if sorted(box) != ["vx", "vy", "wz"]:
+    """``vx=-0.4:0.4,vy=-0.15:0.15,wz=-1:1`` -> {axis: (lo, hi)} (``gaitref train --commands``'s parser); all
+    three axes."""
+    from gaitref.errors import GaitrefError
+    from rl.env.commands import parse_box
+
+    if sorted(part.partition("=")[0].strip() for part in text.split(",")) != ["vx", "vy", "wz"]:
         raise SystemExit(f"--box {text!r}: give vx=LO:HI,vy=LO:HI,wz=LO:HI")
-    return box
+    try:
+        return dict(zip(("vx", "vy", "wz"), parse_box(text), strict=True))
+    except GaitrefError as e:
+        raise SystemExit(f"--box {text!r}: {e}") from None
 
 
 def main() -> None:
