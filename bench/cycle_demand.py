@@ -71,20 +71,14 @@ def demand(lib, robot, command: tuple[float, float, float]) -> dict:
 
 def box_speeds(lib, robot, box: tuple[tuple[float, float], ...]) -> dict:
     """Over the library's reachable grid cycles inside ``box`` ((lo, hi) per vx, vy, wz): how many there are, how
-    many ask some joint for more than its speed limit, and the median and highest peak ratio."""
-    from gaitref.authoring.library import peak_speed_ratio
+    many ask some joint for more than its speed limit, and the median and highest peak ratio
+    (:func:`gaitref.authoring.library.box_speed_demand`)."""
+    from gaitref.authoring.library import box_speed_demand
 
-    ax = [lib.axes[a] for a in ("vx", "vy", "wz")]
-    inside = np.ones(lib.reachable.shape, dtype=bool)
-    for i, ((lo, hi), values) in enumerate(zip(box, ax, strict=True)):
-        shape = [1, 1, 1]
-        shape[i] = len(values)
-        inside &= ((values >= lo - 1e-9) & (values <= hi + 1e-9)).reshape(shape)
-    inside &= lib.reachable
-    peak = peak_speed_ratio(robot, lib.cycles["joint_vel"][inside]).max(axis=1)
-    return {"box": [list(b) for b in box], "cycles": int(inside.sum()), "over_limit": int((peak > 1.0).sum()),
-            "median_ratio": round(float(np.median(peak)), 3) if len(peak) else None,
-            "max_ratio": round(float(peak.max()), 3) if len(peak) else None}
+    d = box_speed_demand(lib, robot, tuple(tuple(b) for b in box))
+    return {"box": [list(b) for b in box], "cycles": d.cycles, "over_limit": d.over_limit,
+            "median_ratio": round(d.median_ratio, 3) if d.cycles else None,
+            "max_ratio": round(d.max_ratio, 3) if d.cycles else None}
 
 
 def print_report(report: list[dict]) -> None:

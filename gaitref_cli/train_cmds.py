@@ -304,11 +304,12 @@ def train(
 
     ref, r = library.load_with_robot(ref_path, robot)
     if isinstance(ref, library.GaitLibrary):
-        from rl.env.commands import check_box
+        from rl.env.commands import check_box, servo_speed_note
 
-        note = check_box(cfg.env.commands, ref, cfg.env.library_reach)
-        if note:
-            print(f"gaitref: note: {note}", file=sys.stderr)
+        for note in (check_box(cfg.env.commands, ref, cfg.env.library_reach),
+                     servo_speed_note(cfg.env.commands, ref, r)):
+            if note:
+                print(f"gaitref: note: {note}", file=sys.stderr)
     if resume is not None and saved.get("reference_hash") != ref.meta["content_hash"]:
         raise GaitrefError(f"{resume} was trained on another reference (content hash differs)")
     _run_training(r, ref, cfg, run, resume is not None, ref_path, minutes, until_walks)

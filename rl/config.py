@@ -240,6 +240,9 @@ class EnvConfig:
         if self.library_reach not in REACHES:
             raise ConfigError(f"library_reach must be one of {', '.join(REACHES)} (got {self.library_reach!r})")
         c = self.commands
+        if c is None and (self.library_reach != "box" or self.command_sampling != "uniform"):
+            raise ConfigError("library_reach and command_sampling go with a command box (commands; --commands): "
+                              "one reference has neither a grid to reach along nor commands to draw")
         if c is not None:
             if not (isinstance(c, tuple) and len(c) == 3 and all(
                     isinstance(b, tuple) and len(b) == 2 and all(is_number(x) for x in b) and b[0] <= b[1] for b in c)):

@@ -131,6 +131,9 @@ def test_config_and_cli_refuse_bad_sampling(tmp_path, cli, mos_ref_04):
         EnvConfig(commands=((0, 0.2), (0, 0), (0, 0)), target=(0.1, 0, 0), command_sampling="edges")
     with pytest.raises(ConfigError, match="command_focus"):
         EnvConfig(commands=((0, 0.2), (0, 0), (0, 0)), target=(0.1, 0, 0), command_focus=-1.0)
+    for kw in ({"command_sampling": "focus"}, {"library_reach": "grid"}):  # one reference: nothing to draw or reach
+        with pytest.raises(ConfigError, match="go with a command box"):
+            EnvConfig(target=(0.1, 0, 0), **kw)
     from gaitref.authoring import reference
 
     ref = reference.save(mos_ref_04, tmp_path / "ref.npz")

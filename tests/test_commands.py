@@ -182,7 +182,8 @@ def test_schedule_and_map_evaluations_report_every_segment_and_point(mos, lib):
     with pytest.raises(ValueError, match="equal groups"):
         HeldCommands(menv, policy, grid[:5], seconds=1.0)
     run = HeldCommands(menv, policy, grid, seconds=1.0)
-    assert list(run) == list(range(int(round(1.0 / menv.dt))))  # one yield per control step
+    modes = [torch.is_inference_mode_enabled() for _ in run]  # the caller's code between yields runs outside it
+    assert len(modes) == int(round(1.0 / menv.dt)) and not any(modes)  # one yield per control step
     assert (~run.alive).reshape(6, 2).sum(1).tolist() == m.falls  # the map's roll-out, again from the same start
 
 
@@ -331,11 +332,18 @@ def _finds_the_envelope(run, tmp_path):
     """bench/box_envelope.py: per command, each joint's share of time at its envelope is at most the share with
     some servo there; the swings' foot travel from the touch-downs (a synthetic gait: 0.1 m per swing, 2 /s)."""
     mod = _bench_module("box_envelope")
+    run_lib = L.load(run / "library.npz")
     t = np.arange(200)
     contact = np.stack([(t // 25) % 2 == 0, (t // 25) % 2 == 1], axis=1)  # 25 steps of 0.02 s per stance
     foot_x = np.stack([0.1 * (t // 50), 0.1 * ((t + 25) // 50)], axis=1).astype(float)  # 0.1 m at each touch-down
-    rate, travel = mod._steps(contact, foot_x, 0.02)
-    assert rate == pytest.approx(7 / 4.0) and travel == pytest.approx(0.1)
+    rate, travel, steps, step_travel = mod._steps(contact, foot_x, 0.02, 10)
+    assert rate == pytest.approx(7 / 4.0) and travel == step_travel == pytest.approx(0.1)
+    assert steps == pytest.approx(6 / 4.0)  # the right foot's first touch-down ends a swing begun before the window
+    contact[10, 0] = False  # a stance foot's one-step chatter: a touch-down, not a step
+    rate, travel, steps, step_travel = mod._steps(contact, foot_x, 0.02, 10)
+    assert rate == pytest.approx(8 / 4.0) and steps == pytest.approx(6 / 4.0) and step_travel == pytest.approx(0.1)
+    assert travel == pytest.approx(0.6 / 7)  # six swings of 0.1 m and the chatter's 0
+    assert mod._steps(contact, foot_x, 0.02, 30)[2] == 0.0  # no swing is that long
     out = tmp_path / "envelope.json"
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_envelope.py"), str(run), "--commands",
                         "0.1,0,0;-0.1,0,0", "--robots", "1", "--seconds", "0.6", "--settle", "0.1", "--json", str(out)],
@@ -348,6 +356,10 @@ def _finds_the_envelope(run, tmp_path):
             shares = row["envelope_share"].values()
             assert all(0.0 <= s <= row["any_at_envelope"] + 1e-12 for s in shares) and row["any_at_envelope"] <= 1
             assert set(row["range_rad"]) == set(row["reference_range_rad"])
+            # the library's cycle: one touch-down per foot per cycle, one stride of the commanded speed per cycle
+            cycle_s = run_lib.frames * run_lib.dt
+            assert row["reference_touchdowns_hz"] == pytest.approx(2 / cycle_s)
+            assert row["reference_swing_travel_m"] == pytest.approx(abs(row["command"][0]) * cycle_s, rel=0.02)
     assert mod.exported_checkpoint(run) == run / "checkpoints" / "model_1.pt"  # the run exported checkpoint 1
     with pytest.raises(SystemExit, match="no readable selection.json"):
         mod.exported_checkpoint(tmp_path)
@@ -480,3 +492,25 @@ def test_cycle_demand_compares_a_cycle_with_the_servos(mos, lib, lib_file, tmp_p
     bad = subprocess.run([sys.executable, str(ROOT / "bench" / "cycle_demand.py"), str(tmp_path / "none.npz")],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "Traceback" not in bad.stderr
+
+
+def test_train_notes_the_box_cycles_the_servos_cannot_follow(mos, lib):
+    """box_speed_demand counts the reachable grid cycles inside a box whose fastest joint exceeds its no-load speed;
+    servo_speed_note says so in one line, and says nothing when every cycle is within the limits."""
+    from types import SimpleNamespace
+
+    from rl.env.commands import servo_speed_note
+
+    d = L.box_speed_demand(lib, mos, BOX)
+    vx, vy, wz = (lib.axes[a] for a in L.AXES)
+    inside = [(i, j, k) for i in range(len(vx)) for j in range(len(vy)) for k in range(len(wz))
+              if abs(vx[i]) <= 0.2 + 1e-9 and abs(vy[j]) <= 0.1 + 1e-9 and abs(wz[k]) <= 0.5 + 1e-9
+              and lib.reachable[i, j, k]]
+    peaks = [float((np.abs(lib.cycles["joint_vel"][c]).max(axis=0) / mos.v_max).max()) for c in inside]
+    assert d.cycles == len(inside) == 27 and d.over_limit == sum(p > 1 for p in peaks) > 0
+    assert d.max_ratio == pytest.approx(max(peaks)) and d.median_ratio == pytest.approx(np.median(peaks))
+    note = servo_speed_note(BOX, lib, mos)
+    assert note.startswith(f"{d.over_limit} of the library's 27 reachable cycles") and "\n" not in note
+    assert servo_speed_note(BOX, lib, SimpleNamespace(v_max=mos.v_max * 10)) is None
+    empty = L.box_speed_demand(lib, mos, ((0.7, 0.8), (0, 0), (0, 0)))
+    assert empty.cycles == 0 and np.isnan(empty.max_ratio)

@@ -507,6 +507,40 @@ def peak_speed_ratio(robot: Robot, joint_vel: np.ndarray) -> np.ndarray:
     return np.abs(joint_vel).max(axis=-2) / limit
 
 
+@dataclass(frozen=True)
+class BoxSpeedDemand:
+    """What a library's reachable grid cycles inside a box of commands ask of the joints' speed limits
+    (:func:`peak_speed_ratio`, each cycle's highest joint).
+
+    Attributes:
+        cycles: reachable grid cycles inside the box.
+        over_limit: those asking some joint for more than its limit (a servo's no-load speed).
+        median_ratio, max_ratio: the median and highest cycle peak [-] (``nan`` when no cycle is inside).
+    """
+
+    cycles: int
+    over_limit: int
+    median_ratio: float
+    max_ratio: float
+
+
+def box_speed_demand(lib: GaitLibrary, robot: Robot,
+                     box: tuple[tuple[float, float], tuple[float, float], tuple[float, float]]) -> BoxSpeedDemand:
+    """:class:`BoxSpeedDemand` of ``lib``'s reachable grid cycles whose command lies inside ``box`` ((lo, hi) per
+    vx [m/s], vy [m/s], wz [rad/s]), for ``robot`` (the library's joint order)."""
+    inside = lib.reachable.copy()
+    for i, ((lo, hi), a) in enumerate(zip(box, AXES, strict=True)):
+        values = lib.axes[a]
+        shape = [1, 1, 1]
+        shape[i] = len(values)
+        inside &= ((values >= lo - 1e-9) & (values <= hi + 1e-9)).reshape(shape)
+    peak = peak_speed_ratio(robot, lib.cycles["joint_vel"][inside]).max(axis=-1)
+    if not len(peak):
+        return BoxSpeedDemand(0, 0, math.nan, math.nan)
+    return BoxSpeedDemand(cycles=int(inside.sum()), over_limit=int((peak > 1.0).sum()),
+                          median_ratio=float(np.median(peak)), max_ratio=float(peak.max()))
+
+
 def _servo_speed(robot: Robot, joint_vel: np.ndarray, reachable: np.ndarray,
                  grid: list[tuple[int, tuple[float, float, float]]]) -> dict[str, Any]:
     """How fast the reachable cycles ask the joints to turn against their speed limits (:func:`peak_speed_ratio`):

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitref.authoring.library import AXES, UNITS, GaitLibrary, format_box, in_heading_frame
+from gaitref.authoring.library import AXES, UNITS, GaitLibrary, box_speed_demand, format_box, in_heading_frame
 from gaitref.errors import ConfigError
+from gaitref.robot import Robot
 from rl.env.command_focus import TrackingFocus
 
 #: A command box: (lo, hi) per axis vx [m/s], vy [m/s], wz [rad/s].
@@ -73,6 +74,19 @@ def check_box(box: Box, lib: GaitLibrary, library_reach: str = "box") -> str | N
     return (f"the command box leaves the library's reachable box ({format_box(reach)}) for {', '.join(beyond)}: "
             f"commands there imitate {where}")
 
+
+
+def servo_speed_note(box: Box, lib: GaitLibrary, robot: Robot) -> str | None:
+    """A note when some of ``lib``'s reachable grid cycles inside ``box`` ask a joint for more than its speed
+    limit (a servo's no-load speed, where it has no torque left: :func:`gaitref.authoring.library.box_speed_demand`),
+    else None. Such a reference cannot be followed by the servos, whatever the policy learns."""
+    d = box_speed_demand(lib, robot, box)
+    if not d.over_limit:
+        return None
+    return (f"{d.over_limit} of the library's {d.cycles} reachable cycles inside the command box ask some joint for "
+            f"more than its speed limit (median {d.median_ratio:.0%}, highest {d.max_ratio:.0%}), where a servo "
+            "has no torque left; a lower swing, shorter double support or lower body asks less "
+            "(bench/cycle_demand.py, docs/parameterized.md)")
 
 @dataclass(frozen=True)
 class ReferenceCycles:

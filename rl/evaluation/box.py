@@ -168,8 +168,9 @@ class MapReport:
 class HeldCommands:
     """A deterministic roll-out that holds command ``p`` in robots ``p * r ... p * r + r - 1``
     (``r = env.num_envs / P``) for ``seconds``, from the reference state (``env.reseed(seed)``), the policy's
-    actions under ``torch.inference_mode``. Iterating runs it: after each control step ``k`` it yields ``k``; read
-    ``env.last_quantities`` and the like there. :attr:`alive` (num_envs,): the robots that have not fallen so far
+    actions under ``torch.inference_mode`` (only while stepping, not while the caller's code runs between yields).
+    Iterating runs it: after each control step ``k`` it yields ``k``; read ``env.last_quantities`` and the like
+    there. :attr:`alive` (num_envs,): the robots that have not fallen so far
     (a time-out is not a fall)."""
 
     def __init__(self, env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands: np.ndarray, *,
@@ -187,11 +188,11 @@ class HeldCommands:
         env.reset_envs(np.arange(env.num_envs))
         self.alive[:] = True
         obs = env.get_observations()
-        with torch.inference_mode():
-            for k in range(int(round(self.seconds / env.dt))):
+        for k in range(int(round(self.seconds / env.dt))):
+            with torch.inference_mode():  # not across the yield: the caller's code runs outside it
                 obs, _, done, extras = env.step(self.policy(obs))
-                self.alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
-                yield k
+            self.alive &= ~(done.numpy() & ~extras["time_outs"].numpy())
+            yield k
 
 
 def evaluate_map(env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands: np.ndarray, *, seconds: float = 6.0,

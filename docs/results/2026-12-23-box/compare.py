@@ -127,8 +127,9 @@ def ceiling_table(paths: list[str]) -> None:
 
 
 def envelope_table(args: list[str], *, top: int = 3) -> None:
-    """`bench/box_envelope.py --json` files: per run and command, the achieved vx, touch-downs, swing travel, the
-    time some servo is at its envelope, and the ``top`` joints most often there."""
+    """`bench/box_envelope.py --json` files: per run and command, the achieved vx, touch-downs, swing travel (and,
+    where the file holds them, the same over the steps alone, the library cycle's in brackets), the time some servo
+    is at its envelope, and the ``top`` joints most often there."""
     print("| run | command | achieved vx | touch-downs/s | swing travel [m] | some servo at the envelope "
           f"| the {top} joints most at it |")
     print("|---|---|---|---|---|---|---|")
@@ -140,7 +141,11 @@ def envelope_table(args: list[str], *, top: int = 3) -> None:
                 print(f"| {name} | ({c}) | all fell | | | | |")
                 continue
             most = sorted(row["envelope_share"].items(), key=lambda kv: -kv[1])[:top]
-            print(f"| {name} | ({c}) | {row['vx']:+.3f} | {row['touchdowns_hz']:.2f} | {row['swing_travel_m']:.3f} "
+            hz, travel = f"{row['touchdowns_hz']:.2f}", f"{row['swing_travel_m']:.3f}"
+            if "steps_hz" in row:  # files since 2026-12-24 evening: the steps alone, the library cycle's in brackets
+                hz += f"; steps {row['steps_hz']:.2f} ({row['reference_touchdowns_hz']:.2f})"
+                travel += f"; steps {row['step_travel_m']:.3f} ({row['reference_swing_travel_m']:.3f})"
+            print(f"| {name} | ({c}) | {row['vx']:+.3f} | {hz} | {travel} "
                   f"| {row['any_at_envelope']:.0%} | {', '.join(f'{n} {v:.0%}' for n, v in most)} |")
 
 
