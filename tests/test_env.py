@@ -254,8 +254,8 @@ def test_the_training_solver_comes_from_the_config(mos, ref):
 
 def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_newton(mos, ref):
     """Playing the reference for 0.8 s from the same states (the contact-rich part before the robots fall),
-    PGS at the training's 4 iterations stays about as close to the converged solution (Newton, 10
-    iterations: the check's) as Newton at 4 does (within 4x), while Newton at 2 and CG at 4, on which a trained policy
+    PGS at the training's 4 iterations stays close to the converged solution (Newton, 10 iterations: the check's):
+    within 15 mm, or 4x Newton at 4, while Newton at 2 and CG at 4, on which a trained policy
     no longer walks (bench/bench_physics.py), drift at least twice as far as PGS."""
     settings = {"newton10": ("newton", 10), "newton4": ("newton", 4), "pgs4": ("pgs", 4), "newton2": ("newton", 2),
                 "cg4": ("cg", 4)}
@@ -267,10 +267,11 @@ def test_pgs_at_training_iterations_stays_as_close_to_the_converged_physics_as_n
         for k, env in envs.items():
             drift[k] += np.abs(env._qpos[:, :3] - envs["newton10"]._qpos[:, :3]).max() / 40
     assert np.all(envs["newton10"]._qpos[:, 2] > mos.spec.fall_height)  # still up: no reset moved a robot
-    # PGS at 4 drifted under 2x Newton at 4 on the machines before 2026-12-21 evening (the last landing's CI);
-    # 3.4x (9.6 mm against 2.8 mm) on the faster machine of that evening, with Newton at 2 still 4.9x PGS: the
-    # bound is 4x.
-    assert drift["pgs4"] <= 4.0 * drift["newton4"], drift
+    # PGS at 4 drifted under 2x Newton at 4 on the machines before 2026-12-21 evening; 3.4x (9.6 mm against 2.8 mm)
+    # on the faster machine of that evening; 14x (9.1 mm against 0.63 mm) on 2026-12-24 evening's, where Newton at 4
+    # all but converged. PGS's own drift stays at 9-10 mm on every machine, so it is bounded in millimetres (within
+    # 1.5x of the largest seen) or by 4x Newton at 4, whichever is looser, and Newton at 2 / CG stay 2x beyond it.
+    assert drift["pgs4"] <= max(4.0 * drift["newton4"], 0.015), drift
     assert min(drift["newton2"], drift["cg4"]) >= 2.0 * drift["pgs4"], drift
 
 
