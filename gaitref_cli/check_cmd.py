@@ -86,12 +86,20 @@ def check(
         print(f"note: {note}")
     print_summary("reference run", _fmt_run(report.reference_run))
     print_summary("control run", _fmt_run(report.control_run))
-    if json_out is not None:
-        write_json_atomic(json_out, report.to_dict())
-        print(f"wrote {json_out}")
-    if plot is not None:
-        plotting.plot_check(ref, {"reference": tr, "control": ctrl}, r.spec.fall_height, plot)
-        print(f"wrote {plot}")
+    from contextlib import ExitStack
+
+    from gaitref.atomic import atomic_output
+
+    with ExitStack() as outputs:  # both files or neither: an interrupt while plotting leaves no JSON behind
+        json_tmp = outputs.enter_context(atomic_output(json_out)) if json_out is not None else None
+        plot_tmp = outputs.enter_context(atomic_output(plot)) if plot is not None else None
+        if json_tmp is not None:
+            write_json_atomic(json_tmp, report.to_dict())
+        if plot_tmp is not None:
+            plotting.plot_check(ref, {"reference": tr, "control": ctrl}, r.spec.fall_height, plot_tmp)
+    for written in (json_out, plot):
+        if written is not None:
+            print(f"wrote {written}")
     if recorder is not None:
         recorder.close()
         print(f"wrote {video} ({len(recorder.frames)} frames)")

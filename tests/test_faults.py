@@ -452,11 +452,19 @@ def test_ctrl_c_during_make_exits_130_and_keeps_the_old_file(tmp_path, ref_file)
 
 @pytest.mark.slow
 def test_ctrl_c_and_sigterm_during_check_leave_no_partial_output(tmp_path, ref_file):
-    """SIGINT or SIGTERM during a long check: exit 130, one line, no JSON or figure written."""
+    """SIGINT or SIGTERM during a long check: exit 130, one line, no JSON or figure written. The signal lands
+    halfway through the same check run uninterrupted first (2 s in all on 2026-12-24 evening's machine, where a
+    fixed 2.5 s came after its end)."""
+    whole = tmp_path.parent / f"{tmp_path.name}_whole"
+    whole.mkdir()
+    argv = ["check", ref_file, "--duration", "600"]
+    t0 = time.monotonic()
+    first = start_gaitref([*argv, "--json", whole / "c.json", "--plot", whole / "c.png"])
+    first.communicate(timeout=300)
+    half_s = max(0.6, 0.5 * (time.monotonic() - t0))
     for sig in (signal.SIGINT, signal.SIGTERM):
-        proc = start_gaitref(["check", ref_file, "--duration", "600", "--json", tmp_path / "c.json",
-                              "--plot", tmp_path / "c.png"])
-        time.sleep(2.5)
+        proc = start_gaitref([*argv, "--json", tmp_path / "c.json", "--plot", tmp_path / "c.png"])
+        time.sleep(half_s)
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         assert_one_line_error(proc.returncode, err, 130, match="interrupted")
