@@ -156,8 +156,7 @@ def main() -> None:
             print(f"  ({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) falls {row['falls']}: vx {row['vx']:+.3f} m/s, "
                   f"{row['touchdowns_hz']:.2f} touch-downs/s, swing travel {row['swing_travel_m']:.3f} m; steps "
                   f"{row['steps_hz']:.2f}/s ({ref_hz:.2f}), {row['step_travel_m']:.3f} m each ({ref_travel:.3f}); "
-                  f"base {row['base_height_m']:.3f} m "
-                  f"({ref_height:.3f}), some servo at the envelope "
+                  f"base {row['base_height_m']:.3f} m ({ref_height:.3f}), some servo at the envelope "
                   f"{row['any_at_envelope']:.0%}; most: " + ", ".join(f"{n} {v:.0%}" for n, v in top))
             for n, _ in top[:2]:
                 if n in row["range_rad"]:

@@ -455,20 +455,21 @@ def test_ctrl_c_and_sigterm_during_check_leave_no_partial_output(tmp_path, ref_f
     """SIGINT or SIGTERM during a long check: exit 130, one line, no JSON or figure written. The signal lands
     halfway through the same check run uninterrupted first (2 s in all on 2026-12-24 evening's machine, where a
     fixed 2.5 s came after its end)."""
-    whole = tmp_path.parent / f"{tmp_path.name}_whole"
+    whole, out = tmp_path / "whole", tmp_path / "out"
     whole.mkdir()
+    out.mkdir()
     argv = ["check", ref_file, "--duration", "600"]
     t0 = time.monotonic()
     first = start_gaitref([*argv, "--json", whole / "c.json", "--plot", whole / "c.png"])
     first.communicate(timeout=300)
     half_s = max(0.6, 0.5 * (time.monotonic() - t0))
     for sig in (signal.SIGINT, signal.SIGTERM):
-        proc = start_gaitref([*argv, "--json", tmp_path / "c.json", "--plot", tmp_path / "c.png"])
+        proc = start_gaitref([*argv, "--json", out / "c.json", "--plot", out / "c.png"])
         time.sleep(half_s)
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         assert_one_line_error(proc.returncode, err, 130, match="interrupted")
-        assert not list(tmp_path.iterdir())
+        assert not list(out.iterdir())
 
 
 @pytest.mark.slow

@@ -75,7 +75,6 @@ def check_box(box: Box, lib: GaitLibrary, library_reach: str = "box") -> str | N
             f"commands there imitate {where}")
 
 
-
 def servo_speed_note(box: Box, lib: GaitLibrary, robot: Robot) -> str | None:
     """A note when some of ``lib``'s reachable grid cycles inside ``box`` ask a joint for more than its speed
     limit (a servo's no-load speed, where it has no torque left: :func:`gaitref.authoring.library.box_speed_demand`),
@@ -87,6 +86,7 @@ def servo_speed_note(box: Box, lib: GaitLibrary, robot: Robot) -> str | None:
             f"more than its speed limit (median {d.median_ratio:.0%}, highest {d.max_ratio:.0%}), where a servo "
             "has no torque left; a lower swing, shorter double support or lower body asks less "
             "(bench/cycle_demand.py, docs/parameterized.md)")
+
 
 @dataclass(frozen=True)
 class ReferenceCycles:
