@@ -26,7 +26,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from policy_args import box_run_library, held_commands
+from policy_args import box_run_library, exported_checkpoint, held_commands
 
 DEFAULT_COMMANDS = "-0.4,0,0;-0.3,0,0;-0.2,0,0;0.3,0,0;0.5,0,0"
 
@@ -69,21 +69,6 @@ def reference_steps(lib, command: np.ndarray, reach: str = "box") -> tuple[float
     cycle_s = len(c) * lib.dt
     return 2.0 / cycle_s, float(abs(cycle.foot_pos[down, 0, 0] - cycle.foot_pos[0, 0, 0])), \
         float(cycle.base_pos[:, 2].mean()), down
-
-
-def exported_checkpoint(run: Path) -> Path:
-    """The checkpoint a ``--select schedule`` run exported (its ``selection.json``); exits with a line otherwise."""
-    import json
-
-    try:
-        iteration = int(json.loads((run / "selection.json").read_text())["iteration"])
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule run"
-                         ) from None
-    path = run / "checkpoints" / f"model_{iteration}.pt"
-    if not path.is_file():
-        raise SystemExit(f"{run}: selection.json names checkpoint {iteration}, which is not in checkpoints/")
-    return path
 
 
 def main() -> None:

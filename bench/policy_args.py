@@ -1,7 +1,8 @@
 """The arguments and the loading the policy diagnostics share (``noise_gap.py``, ``clock_gait.py``): a run folder,
 its robot and reference, a checkpoint, the evaluation's robots and seconds, and a JSON output; the command-box
-scripts' ``--commands`` (``bench_box.py``, ``box_falls.py``); and the held-command scripts' list of commands and
-run folder (``box_turn.py``, ``box_envelope.py``)."""
+scripts' ``--commands`` (``bench_box.py``, ``box_falls.py``); the held-command scripts' list of commands and
+run folder (``box_turn.py``, ``box_envelope.py``); and the checkpoint a ``--select schedule`` run exported
+(``box_envelope.py``, ``box_fall_rate.py``)."""
 
 from __future__ import annotations
 
@@ -85,3 +86,18 @@ def box_run_library(run: Path) -> tuple[Any, Any]:
     from gaitref.authoring.library import load_with_robot
 
     return load_with_robot(run / "library.npz")
+
+
+def exported_checkpoint(run: Path) -> Path:
+    """The checkpoint a ``--select schedule`` run exported (its ``selection.json``); exits with a line otherwise."""
+    import json
+
+    try:
+        iteration = int(json.loads((run / "selection.json").read_text())["iteration"])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule run"
+                         ) from None
+    path = run / "checkpoints" / f"model_{iteration}.pt"
+    if not path.is_file():
+        raise SystemExit(f"{run}: selection.json names checkpoint {iteration}, which is not in checkpoints/")
+    return path

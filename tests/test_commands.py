@@ -225,6 +225,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     _evaluates_a_chosen_checkpoint(run, tmp_path)
     _splits_the_turn(run, tmp_path)
     _finds_the_envelope(run, tmp_path)
+    _rates_the_falls(run, tmp_path)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -363,6 +364,37 @@ def _finds_the_envelope(run, tmp_path):
     assert mod.exported_checkpoint(run) == run / "checkpoints" / "model_1.pt"  # the run exported checkpoint 1
     with pytest.raises(SystemExit, match="no readable selection.json"):
         mod.exported_checkpoint(tmp_path)
+
+
+def _rates_the_falls(run, tmp_path):
+    """bench/box_fall_rate.py: its seed-0 draw is bench_box.py's map of the exported checkpoint (the same robots,
+    commands and falls), and its totals are the sums of its draws."""
+    from gaitref.authoring.library import load_with_robot
+    from gaitref.deploy.schedule import Segment
+    from rl.evaluation.box import map_gains
+    from rl.evaluation.policy import evaluate_box
+
+    out = tmp_path / "fall_rate.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(run), "--exported", "--seeds",
+                        "2", "--robots", "1", "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    rate = json.loads(out.read_text())
+    assert rate["checkpoint"] == "model_1.pt" and [d["seed"] for d in rate["draws"]] == [0, 1]
+    assert rate["robots_started"] == 2 * 75 and 0 <= rate["falls_in_reachable_box"] <= rate["robots_started"]
+    assert rate["falls_in_reachable_box"] == sum(d["falls_in_reachable_box"] for d in rate["draws"])
+    assert rate["draws_without_fall"] == sum(d["falls_in_reachable_box"] == 0 for d in rate["draws"])
+    lib, robot = load_with_robot(run / "library.npz")
+    exported = run / "checkpoints" / "model_1.pt"
+    _, grid = evaluate_box(robot, lib, run, [Segment(0.1, (0.1, 0.0, 0.0))], envs=1, checkpoint=exported,
+                           map_counts=(5, 3, 5), map_robots=1)
+    g = map_gains(grid, lib.reachable_box())
+    first = rate["draws"][0]
+    assert (first["within_bounds"], first["falls_in_reachable_box"]) == (g.within_bounds, g.falls_in_reachable_box)
+    assert sum(f for _, f in first["fallen_at"]) == sum(grid.falls)
+    for argv, match in ((["--seeds", "0"], "at least 1"), (["--exported", "--checkpoint", str(exported)], "not both")):
+        bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(run), *argv],
+                             capture_output=True, text=True)
+        assert bad.returncode != 0 and match in bad.stderr
 
 
 def _evaluates_a_chosen_checkpoint(run, tmp_path):

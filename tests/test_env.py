@@ -331,6 +331,32 @@ def test_foot_twist_is_the_yaw_rate_of_a_sole_on_the_floor_at_both_ends_of_the_s
     np.testing.assert_allclose(env.quantities().foot_twist[on], 0.01 / env.dt, rtol=1e-6)
 
 
+def test_legs_touching_is_the_physics_own_count_of_the_legs_contacts(mos, ref):
+    """The scene's legs_contact sensor counts what legs_overlap_now_m reads from the contact list: nothing with the
+    legs rolled apart, contacts with them rolled across each other; the environment reads it per robot, in the
+    batch, into the step's quantities."""
+    import mujoco
+
+    from gaitref.simulation.scene import legs_overlap_now_m
+
+    env = make(mos, ref, n=2, seed=0, rewards=RewardConfig(regularization={"legs_touch": -1.0}))
+    model, data, idx = env.model, mujoco.MjData(env.model), env.index
+    q0 = mos.standing_configuration()
+    rolls = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ("left_hip_roll", "right_hip_roll")]
+    seen = {}
+    for roll in (0.2, -0.5):  # + apart, - across (the left leg's roll mirrored)
+        data.qpos[:] = q0
+        for j, sign in zip(rolls, (1.0, -1.0), strict=True):
+            data.qpos[model.jnt_qposadr[j]] = sign * roll
+        mujoco.mj_forward(model, data)
+        seen[roll] = (bool(idx.legs_touching(data.sensordata)), legs_overlap_now_m(model, data) > 0.0)
+    assert seen == {0.2: (False, False), -0.5: (True, True)}
+    env.step(torch.zeros(2, mos.nj))
+    q = env.quantities()
+    assert q.legs_touching.shape == (2,) and q.legs_touching.dtype == bool
+    np.testing.assert_array_equal(q.legs_touching, env._sensordata[:, idx.legs_contact_sensor] > 0)
+
+
 def test_a_foot_put_down_after_a_short_air_phase_is_a_hop_and_a_reset_forgets_the_air_phase(mos, ref):
     """The hops term's flags: a foot on the floor now after 2 control steps in the air (shorter than a step by
     the criterion) is a hop, after a swing of a step's length it is not; a new episode starts with no air time."""

@@ -184,6 +184,14 @@ def test_feet_twist_sums_the_soles_floor_yaw_rates():
     np.testing.assert_allclose(group(cfg, "regularization", s), [-0.15 * DT, 0.0])
 
 
+def test_legs_touch_costs_its_scale_per_second_of_the_legs_touching():
+    """legs_touch is 1 while the legs touch, 0 apart, per second of the step (scale * value * dt)."""
+    s = quantities(legs_touching=np.array([True, False]))
+    np.testing.assert_array_equal(R.legs_touch(s), [1.0, 0.0])
+    cfg = R.RewardConfig(regularization={"legs_touch": -2.0})
+    np.testing.assert_allclose(group(cfg, "regularization", s), [-2.0 * DT, 0.0])
+
+
 def test_hops_count_each_hopping_touch_down_once_not_per_second():
     """An event term: a foot put down after a hop costs its scale (no dt), two at once twice."""
     s = quantities(hops=np.array([[True, True], [False, False]]))

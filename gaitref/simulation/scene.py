@@ -178,6 +178,7 @@ def build_spec(robot: Robot, physics: PhysicsConfig | None = None) -> mujoco.MjS
     spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1],
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
     _add_foot_touch_sensors(spec, robot)
+    _add_legs_contact_sensor(spec, robot)
     height = float(robot.standing_configuration()[2])
     base.add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                     pos=[0.0, -2.6 * height, 0.35 * height], xyaxes=[1, 0, 0, 0, 0.15, 1])
@@ -206,6 +207,25 @@ def _add_foot_touch_sensors(spec: mujoco.MjSpec, robot: Robot) -> None:
                           size=(half + _TOUCH_MARGIN).tolist(), rgba=[0, 0, 0, 0], group=4)
             spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
                             objname=name)
+
+
+#: Name of the sensor that counts the contacts between the two legs.
+LEGS_CONTACT_SENSOR = "legs_contact"
+
+
+def _add_legs_contact_sensor(spec: mujoco.MjSpec, robot: Robot) -> None:
+    """A MuJoCo contact sensor ``legs_contact`` (``data="found"``): the number of contacts between the subtrees of
+    the two legs' root bodies, the contacts :func:`legs_overlap_now_m` reads, computed by the physics itself
+    (also in a batch of simulations, where the contact list is not read back). Added after every other sensor, so
+    the addresses of those do not move."""
+    left = _leg_root_body(spec, robot.spec.left_leg[0]).name
+    right = _leg_root_body(spec, robot.spec.right_leg[0]).name
+    sensor = spec.add_sensor(name=LEGS_CONTACT_SENSOR, type=mujoco.mjtSensor.mjSENS_CONTACT,
+                             objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=left,
+                             reftype=mujoco.mjtObj.mjOBJ_XBODY, refname=right)
+    # intprm: the data fields (a bit per mjtConDataField: just "found"), the reduction (1: by distance), how many
+    # contacts to report (1: "found" still counts them all)
+    sensor.intprm[:3] = [1 << int(mujoco.mjtConDataField.mjCONDATA_FOUND), 1, 1]
 
 
 def scene_xml(robot: Robot, physics: PhysicsConfig | None = None) -> str:
@@ -254,6 +274,20 @@ class SceneIndex:
         self.floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._model = model
         self._robot = robot
+
+    @cached_property
+    def legs_contact_sensor(self) -> int:
+        """``sensordata`` address of the legs' contact count (:data:`LEGS_CONTACT_SENSOR`), -1 without it."""
+        i = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_SENSOR, LEGS_CONTACT_SENSOR)
+        return int(self._model.sensor_adr[i]) if i >= 0 else -1
+
+    def legs_touching(self, sensordata: np.ndarray) -> np.ndarray:
+        """``(...)`` bool: the two legs touch each other, from ``sensordata`` ``(..., nsensordata)``
+        (all False in a model without the sensor)."""
+        adr = self.legs_contact_sensor
+        if adr < 0:
+            return np.zeros(sensordata.shape[:-1], dtype=bool)
+        return sensordata[..., adr] > 0.0
 
     @cached_property
     def touch_sensors(self) -> tuple[np.ndarray, np.ndarray]:

@@ -580,7 +580,7 @@ class MimicEnv(VecEnv):
             last_action=self.last_action, height=qpos[:, 2].copy(), fall_height=self.robot.spec.fall_height,
             qd=qd, foot_z=self.foot_heights(), foot_z_ref=foot_z_ref,
             contact=contact, contact_ref=self.cycle_contact[ref_idx], foot_xy=foot_xy, foot_slip=slip,
-            foot_yaw=foot_yaw, foot_twist=twist, hops=hop,
+            foot_yaw=foot_yaw, foot_twist=twist, hops=hop, legs_touching=idx.legs_touching(self._sensordata),
             servo_load=self.robot.motor_torque(self._force[:, idx.actuator], qd) / self.robot.continuous_torque,
         )
 

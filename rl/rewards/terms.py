@@ -48,6 +48,8 @@ class StepQuantities:
             steps early in an episode), base frame (N, 3) [m/s, m/s, rad/s] (:mod:`rl.env.cycle_mean`).
         hops: feet that touched down in this step after an air phase the walking criterion calls a hop, shorter
             than half the reference's swing time (N, 2) bool (:func:`gaitref.simulation.contacts.hops_now`).
+        legs_touching: the two legs touch each other (MuJoCo's contacts between a left-leg and a right-leg geom,
+            the scene's ``legs_contact`` sensor) (N,) bool.
         servo_load: each servo's motor torque over its continuous torque (N, nj) [-]
             (:meth:`gaitref.robot.Robot.motor_torque`, :attr:`gaitref.robot.Robot.continuous_torque`).
     """
@@ -76,6 +78,7 @@ class StepQuantities:
     foot_twist: np.ndarray | None = None
     velocity_cycle_mean: np.ndarray | None = None
     hops: np.ndarray | None = None
+    legs_touching: np.ndarray | None = None
 
 
 def rbf(x: np.ndarray, y: np.ndarray, sigma2: float) -> np.ndarray:
@@ -210,6 +213,12 @@ def feet_twist(s: StepQuantities) -> np.ndarray:
     return s.foot_twist.sum(axis=1)
 
 
+def legs_touch(s: StepQuantities) -> np.ndarray:
+    """1 while the two legs touch each other, else 0 [-]: a swing foot that brushes or hooks the stance leg (on
+    the command box, every robot ``bench/box_falls.py`` saw fall had its legs touching in its last second)."""
+    return s.legs_touching.astype(float)
+
+
 def hops(s: StepQuantities) -> np.ndarray:
     """Feet that touched down in this step after a hop [count]: a stance foot lifted and put down again sooner
     than half the reference's swing time (what the walking criterion's hop check counts); an event term."""
@@ -230,7 +239,8 @@ TERMS: dict[str, Term] = {
     "lin_vel_coarse": lin_vel_coarse, "lin_vel_cycle": lin_vel_cycle, "ang_vel_cycle": ang_vel_cycle,
     "torque": torque, "servo_heat": servo_heat,
     "joint_acc": joint_acc, "lin_vel_z": lin_vel_z, "ang_vel_xy": ang_vel_xy,
-    "action_rate": action_rate, "feet_slip": feet_slip, "feet_twist": feet_twist, "hops": hops, "fell": fell,
+    "action_rate": action_rate, "feet_slip": feet_slip, "feet_twist": feet_twist, "legs_touch": legs_touch,
+    "hops": hops, "fell": fell,
 }
 #: Terms counted once per event, not per second: their reward is scale * value (no dt).
 EVENT_TERMS = frozenset({"fell", "hops"})

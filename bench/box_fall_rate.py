@@ -1,0 +1,82 @@
+"""How often a command-box policy falls on bench/bench_box.py's map, over several draws of the start states.
+
+``bench_box.py`` maps a policy once: 4 robots at each of the 75 commands of its box's 5 x 3 x 5 grid, from the
+reference state at phases drawn with seed 0 (:class:`rl.evaluation.box.HeldCommands`). Issue 26's "no fall inside the
+reachable box" is judged on that one draw of 300 robots, where a policy that falls once in a few hundred starts
+reads 0, 1 or 2 by chance. This script maps the same policy (``--exported``: the checkpoint ``gaitref train
+--select schedule`` exported; ``--checkpoint``: one of the run's; default: the newest) with ``--seeds`` draws and
+prints, per draw, the commands within both bounds, the vx and yaw gains, the robots fallen inside the library's
+reachable box and the commands where any fell, then the falls over all draws: the fall rate per start.
+Deterministic policy, nominal physics, as ``bench_box.py``; seed 0 is ``bench_box.py``'s own map. About 8 s per
+draw here.
+
+    python bench/box_fall_rate.py runs/box --exported --seeds 8 --json fall_rate.json
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from policy_args import box_run_library, exported_checkpoint
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
+    ap.add_argument("--seeds", type=int, default=8, help="draws of the start states: seeds 0 .. N-1 (0: bench_box's)")
+    ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
+    ap.add_argument("--exported", action="store_true",
+                    help="the checkpoint gaitref train --select schedule exported (the run's selection.json)")
+    ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+    if args.seeds < 1 or args.robots < 1:
+        ap.error("--seeds and --robots must be at least 1")
+    if args.exported and args.checkpoint is not None:
+        ap.error("give --exported or --checkpoint, not both")
+    lib, robot = box_run_library(args.run)
+    checkpoint = exported_checkpoint(args.run) if args.exported else args.checkpoint
+
+    import numpy as np
+
+    from gaitref.atomic import write_json_atomic
+    from rl.config import TrainConfig
+    from rl.evaluation.box import command_grid, evaluate_map, map_gains
+    from rl.evaluation.policy import evaluation_env
+    from rl.runs.folder import load_run_config
+
+    box = TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    commands = command_grid(box, (5, 3, 5))
+    reach = lib.reachable_box()
+    env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * args.robots, 6.0, checkpoint)
+    which = checkpoint.name if checkpoint is not None else "the newest checkpoint"
+    print(f"{args.run} ({which}): the 5 x 3 x 5 map, {args.robots} robots per command, {args.seeds} draws of the "
+          f"start states; falls counted inside the library's reachable box {reach}")
+    rows = []
+    for seed in range(args.seeds):
+        rep = evaluate_map(env, policy, commands, seed=seed)
+        g = map_gains(rep, reach)
+        fallen = [(np.round(commands[i], 2).tolist(), int(f)) for i, f in enumerate(rep.falls) if f]
+        rows.append({"seed": seed, "within_bounds": g.within_bounds, "vx_gain": g.vx_gain, "wz_gain": g.wz_gain,
+                     "falls_in_reachable_box": g.falls_in_reachable_box, "fallen_at": fallen})
+        where = ", ".join(f"({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) x{f}" for c, f in fallen) or "-"
+        print(f"  seed {seed}: {g.within_bounds:2d} of {g.points} within both bounds, gains vx {g.vx_gain:.3f} "
+              f"wz {g.wz_gain:.3f}, robots fallen inside the reachable box {g.falls_in_reachable_box}; fallen at: "
+              f"{where}", flush=True)
+    robots = len(commands) * args.robots * args.seeds
+    falls = sum(r["falls_in_reachable_box"] for r in rows)
+    clean = sum(r["falls_in_reachable_box"] == 0 for r in rows)
+    within = [r["within_bounds"] for r in rows]
+    print(f"over {args.seeds} draws: {falls} robots fallen inside the reachable box of {robots} started "
+          f"({falls / robots:.2%} of the starts); {clean} of {args.seeds} draws without a fall there; within both "
+          f"bounds {min(within)}-{max(within)} (mean {np.mean(within):.1f}); gains vx "
+          f"{np.mean([r['vx_gain'] for r in rows]):.3f}, wz {np.mean([r['wz_gain'] for r in rows]):.3f} (means)")
+    if args.json is not None:
+        write_json_atomic(args.json, {"run": str(args.run), "checkpoint": which, "robots_per_command": args.robots,
+                                      "reachable_box": reach, "draws": rows, "robots_started": robots,
+                                      "falls_in_reachable_box": falls, "draws_without_fall": clean})
+
+
+if __name__ == "__main__":
+    main()
