@@ -379,14 +379,15 @@ def _rates_the_falls(run, tmp_path):
                         "2", "--robots", "1", "--json", str(out)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     rate = json.loads(out.read_text())
-    assert rate["checkpoint"] == "model_1.pt" and [d["seed"] for d in rate["draws"]] == [0, 1]
-    assert rate["robots_started"] == 2 * 75 and 0 <= rate["falls_in_reachable_box"] <= rate["robots_started"]
-    assert rate["falls_in_reachable_box"] == sum(d["falls_in_reachable_box"] for d in rate["draws"])
-    assert rate["draws_without_fall"] == sum(d["falls_in_reachable_box"] == 0 for d in rate["draws"])
     lib, robot = load_with_robot(run / "library.npz")
     exported = run / "checkpoints" / "model_1.pt"
     _, grid = evaluate_box(robot, lib, run, [Segment(0.1, (0.1, 0.0, 0.0))], envs=1, checkpoint=exported,
                            map_counts=(5, 3, 5), map_robots=1)
+    assert rate["checkpoint"] == "model_1.pt" and [d["seed"] for d in rate["draws"]] == [0, 1]
+    assert rate["robots_started"] == 2 * len(grid.commands)  # the box fixes vy: 5 x 1 x 5 commands, 1 robot each
+    assert 0 <= rate["falls_in_reachable_box"] <= rate["robots_started"]
+    assert rate["falls_in_reachable_box"] == sum(d["falls_in_reachable_box"] for d in rate["draws"])
+    assert rate["draws_without_fall"] == sum(d["falls_in_reachable_box"] == 0 for d in rate["draws"])
     g = map_gains(grid, lib.reachable_box())
     first = rate["draws"][0]
     assert (first["within_bounds"], first["falls_in_reachable_box"]) == (g.within_bounds, g.falls_in_reachable_box)

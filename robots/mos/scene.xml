@@ -151,5 +151,6 @@
     <accelerometer site="imu" name="accelerometer"/>
     <touch site="left_touch_0" name="left_touch_0"/>
     <touch site="right_touch_0" name="right_touch_0"/>
+    <contact subtree1="left_hip_roll_link" subtree2="right_hip_roll_link" reduce="mindist" name="legs_contact"/>
   </sensor>
 </mujoco>
