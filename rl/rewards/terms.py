@@ -215,7 +215,8 @@ def feet_twist(s: StepQuantities) -> np.ndarray:
 
 def legs_touch(s: StepQuantities) -> np.ndarray:
     """1 while the two legs touch each other, else 0 [-]: a swing foot that brushes or hooks the stance leg (on
-    the command box, every robot ``bench/box_falls.py`` saw fall had its legs touching in its last second)."""
+    the command box, 22 of the 24 robots ``bench/box_falls.py`` saw fall had their legs touching in their last
+    second; penalised at -1.0 the robots fell more often, ``docs/results/2026-12-24-corners/``)."""
     return s.legs_touching.astype(float)
 
 
