@@ -10,10 +10,11 @@ and it runs up to ``--points`` of the run's checkpoints (spread over training) t
 robots, deterministically, and prints per checkpoint: iteration, samples, training wall time [min],
 time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clearance, and whether it tracks
 by the issue's criterion (rl.evaluation.box.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
-rad/s, no falls, the reference's rhythm). The last checkpoint (with ``--select``: the one ``gaitref train --select
-schedule`` exports) is also evaluated over a 5 x 3 x 5 grid of the box (where in the box it fails). With
-``--plot-dir`` it writes the tracking curve, that checkpoint's schedule figure and its map. ``--commands`` puts
-the schedule and the map on another box than the run's (a run trained on a wider box, judged on the issue's).
+rad/s, no falls, the reference's rhythm). The last checkpoint (with ``--select [schedule|box]``: the one ``gaitref
+train --select schedule`` or ``box`` exports) is also evaluated over a 5 x 3 x 5 grid of the box (where in the
+box it fails). With ``--plot-dir`` it writes the tracking curve, that checkpoint's schedule figure and its map.
+``--commands`` puts the schedule and the map on another box than the run's (a run trained on a wider box, judged
+on the issue's).
 
     python bench/bench_box.py box --plot-dir docs --json box.json
     python bench/bench_box.py wider --commands "vx=-0.3:0.5,vy=-0.15:0.15,wz=-0.8:0.8" --json wider.json
@@ -39,9 +40,9 @@ def main() -> None:
                     "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
     add_box_option(ap)
-    ap.add_argument("--select", action="store_true", help="map the checkpoint that gaitref train --select schedule "
-                    "exports (the later checkpoint that tracks the run's own default schedule best: "
-                    "rl/evaluation/selection.py) instead of the newest, and print every candidate's score")
+    ap.add_argument("--select", nargs="?", const="schedule", default=None, choices=("schedule", "box"),
+                    help="map the checkpoint that gaitref train --select schedule (the default here) or --select box "
+                    "chooses (rl/evaluation/selection.py) instead of the newest, and print every candidate's score")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
@@ -72,12 +73,13 @@ def main() -> None:
     pick = sorted({round(i) for i in np.linspace(0 if args.points > 1 else len(found) - 1, len(found) - 1,
                                                   min(args.points, len(found)))})
     map_at, selection = len(found) - 1, None
-    if args.select:
+    if args.select is not None:
         from rl.evaluation.selection import select_checkpoint
 
-        print(f"command-box run {run}: choosing the checkpoint to map as gaitref train --select schedule does "
+        print(f"command-box run {run}: choosing the checkpoint to map as gaitref train --select {args.select} does "
               "(rl.evaluation.selection, on the run's own box)")
-        selection = select_checkpoint(robot, lib, run, on_candidate=lambda c: print(f"  {c.line()}"))
+        selection = select_checkpoint(robot, lib, run, mode=args.select,
+                                      on_candidate=lambda c: print(f"  {c.line()}", flush=True))
         map_at = next(i for i, (it, _) in enumerate(found) if it == selection.iteration)
         pick = sorted(set(pick) | {map_at})
         print(f"  chosen: checkpoint {selection.iteration}")

@@ -4,9 +4,10 @@
 reference state at phases drawn with seed 0 (:class:`rl.evaluation.box.HeldCommands`). Issue 26's "no fall inside the
 reachable box" is judged on that one draw of 300 robots, where a policy that falls once in a few hundred starts
 reads 0, 1 or 2 by chance. This script maps the same policy (``--exported``: the checkpoint ``gaitref train
---select schedule`` exported; ``--checkpoint``: one of the run's; default: the newest) with ``--seeds`` draws and
-prints, per draw, the commands within both bounds, the vx and yaw gains, the robots fallen inside the library's
-reachable box and the commands where any fell, then the falls over all draws: the fall rate per start.
+--select schedule`` or ``box`` exported; ``--checkpoint``: one of the run's; default: the newest) with ``--seeds``
+draws (on another box with ``--commands``) and prints, per draw, the commands within both bounds, the vx and yaw
+gains, the robots fallen inside the library's reachable box and the commands where any fell, then the falls over
+all draws: the fall rate per start.
 Deterministic policy, nominal physics, as ``bench_box.py``; seed 0 is ``bench_box.py``'s own map. About 8 s per
 draw here.
 
@@ -18,7 +19,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from policy_args import box_run_library, exported_checkpoint
+from policy_args import add_box_option, box_option, box_run_library, exported_checkpoint
 
 
 def main() -> None:
@@ -27,9 +28,10 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=8, help="draws of the start states: seeds 0 .. N-1 (0: bench_box's)")
     ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
     ap.add_argument("--exported", action="store_true",
-                    help="the checkpoint gaitref train --select schedule exported (the run's selection.json)")
+                    help="the checkpoint gaitref train --select schedule or box exported (the run's selection.json)")
     ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
     ap.add_argument("--json", type=Path, default=None)
+    add_box_option(ap)
     args = ap.parse_args()
     if args.seeds < 1 or args.robots < 1:
         ap.error("--seeds and --robots must be at least 1")
@@ -37,6 +39,7 @@ def main() -> None:
         ap.error("give --exported or --checkpoint, not both")
     lib, robot = box_run_library(args.run)
     checkpoint = exported_checkpoint(args.run) if args.exported else args.checkpoint
+    given = box_option(ap, args.commands, lib)
 
     import numpy as np
 
@@ -46,12 +49,13 @@ def main() -> None:
     from rl.evaluation.policy import evaluation_env
     from rl.runs.folder import load_run_config
 
-    box = TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    box = given or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
     commands = command_grid(box, (5, 3, 5))
     reach = lib.reachable_box()
     env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * args.robots, 6.0, checkpoint)
     which = checkpoint.name if checkpoint is not None else "the newest checkpoint"
-    print(f"{args.run} ({which}): the 5 x 3 x 5 map, {args.robots} robots per command, {args.seeds} draws of the "
+    on = f" of the box {args.commands}" if given is not None else ""
+    print(f"{args.run} ({which}): the 5 x 3 x 5 map{on}, {args.robots} robots per command, {args.seeds} draws of the "
           f"start states; falls counted inside the library's reachable box {reach}")
     rows = []
     for seed in range(args.seeds):
@@ -73,7 +77,8 @@ def main() -> None:
           f"bounds {min(within)}-{max(within)} (mean {np.mean(within):.1f}); gains vx "
           f"{np.mean([r['vx_gain'] for r in rows]):.3f}, wz {np.mean([r['wz_gain'] for r in rows]):.3f} (means)")
     if args.json is not None:
-        write_json_atomic(args.json, {"run": str(args.run), "checkpoint": which, "robots_per_command": args.robots,
+        write_json_atomic(args.json, {"run": str(args.run), "checkpoint": which, "box": args.commands,
+                                      "robots_per_command": args.robots,
                                       "reachable_box": reach, "draws": rows, "robots_started": robots,
                                       "falls_in_reachable_box": falls, "draws_without_fall": clean})
 

@@ -89,14 +89,15 @@ def box_run_library(run: Path) -> tuple[Any, Any]:
 
 
 def exported_checkpoint(run: Path) -> Path:
-    """The checkpoint a ``--select schedule`` run exported (its ``selection.json``); exits with a line otherwise."""
+    """The checkpoint a ``--select schedule`` or ``box`` run exported (its ``selection.json``); exits with a line
+    otherwise."""
     import json
 
     try:
         iteration = int(json.loads((run / "selection.json").read_text())["iteration"])
     except (OSError, ValueError, KeyError, TypeError) as e:
-        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule run"
-                         ) from None
+        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule or "
+                         "box run") from None
     path = run / "checkpoints" / f"model_{iteration}.pt"
     if not path.is_file():
         raise SystemExit(f"{run}: selection.json names checkpoint {iteration}, which is not in checkpoints/")

@@ -110,8 +110,10 @@ def train(
         str | None, typer.Option(help="The policy the run exports: 'last' (its newest checkpoint) or, with "
                                       "--commands, 'schedule' (of its later half of checkpoints, the one that "
                                       "tracks the run's default 60 s command schedule best, a set of commands held "
-                                      "out from bench_box's map; selection.json: rl/evaluation/selection.py). "
-                                      "Default: last.")
+                                      "out from bench_box's map) or 'box' (of those, the one with the fewest falls "
+                                      "on that schedule and from 800 starts at random commands across the box, "
+                                      "then the best tracking over both; about 30 s per checkpoint). "
+                                      "selection.json: rl/evaluation/selection.py. Default: last.")
     ] = None,
     weights: Annotated[
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")

@@ -23,8 +23,9 @@ from rl.env.randomization import RandomizationConfig
 from rl.rewards.terms import RewardConfig, paper_rewards
 
 #: How a run chooses the policy it exports (:mod:`rl.evaluation.selection`): its newest checkpoint, or (a command
-#: box) the later checkpoint that tracks the held-out default schedule best.
-SELECTIONS = ("last", "schedule")
+#: box) the later checkpoint that tracks the held-out default schedule best, or the one that falls least from starts
+#: drawn across the box and then tracks best.
+SELECTIONS = ("last", "schedule", "box")
 #: How a command box's commands are drawn (:mod:`rl.env.commands`, :mod:`rl.env.command_focus`).
 COMMAND_SAMPLINGS = ("uniform", "focus")
 
@@ -328,8 +329,9 @@ class TrainConfig:
     """A training run.
 
     ``select``: the policy the run exports (:data:`SELECTIONS`): ``"last"`` (its newest checkpoint) or, for a
-    command box, ``"schedule"`` (its later checkpoint that tracks the held-out default schedule best,
-    :mod:`rl.evaluation.selection`).
+    command box, ``"schedule"`` (its later checkpoint that tracks the held-out default schedule best) or ``"box"``
+    (the later checkpoint with the fewest falls on that schedule and from 800 starts drawn across the box, then the
+    best tracking over both: :mod:`rl.evaluation.selection`).
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -348,8 +350,9 @@ class TrainConfig:
             raise ConfigError("env and ppo must be EnvConfig and PPOConfig")
         if self.select not in SELECTIONS:
             raise ConfigError(f"select must be one of {', '.join(SELECTIONS)} (got {self.select!r})")
-        if self.select == "schedule" and self.env.commands is None:
-            raise ConfigError("--select schedule chooses among a command-box run's checkpoints: it needs --commands")
+        if self.select != "last" and self.env.commands is None:
+            raise ConfigError(f"--select {self.select} chooses among a command-box run's checkpoints: it needs "
+                              "--commands")
         if not isinstance(self.preset, str):
             raise ConfigError(f"preset must be a name (got {self.preset!r})")
         _raise_first(

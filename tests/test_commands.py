@@ -226,6 +226,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     _splits_the_turn(run, tmp_path)
     _finds_the_envelope(run, tmp_path)
     _rates_the_falls(run, tmp_path)
+    _selects_by_the_box(run)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -248,6 +249,23 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     ):
         code, _, err = cli(argv)
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
+
+
+def _selects_by_the_box(run):
+    """--select box's starts probe on a real run: every candidate is scored on the probe's starts, the same each
+    time (deterministic), and its selection records the probe."""
+    from gaitref.authoring.library import load_with_robot
+    from rl.evaluation.selection import StartsProbe, select_checkpoint
+
+    lib, robot = load_with_robot(run / "library.npz")
+    probe = StartsProbe(commands=3, robots_per_command=2, draws=2, seconds=0.5)
+    sel = select_checkpoint(robot, lib, run, mode="box", probe=probe)
+    again = select_checkpoint(robot, lib, run, mode="box", probe=probe)
+    assert [c.iteration for c in sel.candidates] == [1] and sel.iteration == 1 and sel.mode == "box"
+    starts = sel.candidates[0].starts
+    assert starts is not None and starts.starts == 12 and 0 <= starts.falls <= 12
+    assert starts == again.candidates[0].starts
+    assert sel.to_dict()["probe"]["robots_per_command"] == 2
 
 
 def _reads_the_library_reach(run):
@@ -392,7 +410,14 @@ def _rates_the_falls(run, tmp_path):
     first = rate["draws"][0]
     assert (first["within_bounds"], first["falls_in_reachable_box"]) == (g.within_bounds, g.falls_in_reachable_box)
     assert sum(f for _, f in first["fallen_at"]) == sum(grid.falls)
-    for argv, match in ((["--seeds", "0"], "at least 1"), (["--exported", "--checkpoint", str(exported)], "not both")):
+    other = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(run), "--seeds", "1",
+                            "--robots", "1", "--commands", "vx=-0.1:0.1", "--json", str(out)],
+                           capture_output=True, text=True)
+    assert other.returncode == 0, other.stderr
+    on_other = json.loads(out.read_text())  # another box: its own 5 x 1 x 1 map
+    assert on_other["robots_started"] == 5 and on_other["box"] == "vx=-0.1:0.1"
+    for argv, match in ((["--seeds", "0"], "at least 1"), (["--exported", "--checkpoint", str(exported)], "not both"),
+                        (["--commands", "vx=0:0.9"], "exceeds the library's vx range")):
         bad = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(run), *argv],
                              capture_output=True, text=True)
         assert bad.returncode != 0 and match in bad.stderr

@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from gaitref.errors import ConfigError, GaitrefError
 from rl.config import EnvConfig, TrainConfig
 from rl.evaluation import selection as S
-from rl.evaluation.box import ScheduleReport, TrackingCriterion
+from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion
 
 
 def report(vx: float, wz: float, falls: int = 0) -> ScheduleReport:
@@ -56,10 +57,101 @@ def test_the_best_scoring_later_checkpoint_is_chosen_ties_to_the_newer(monkeypat
     assert d["checkpoint"] == "model_300.pt" and d["candidates"][0]["score"] is None  # JSON has no inf
 
 
-def test_select_schedule_needs_a_command_box():
+def test_select_schedule_and_box_need_a_command_box():
     box = EnvConfig(commands=((0.0, 0.2), (0.0, 0.0), (0.0, 0.0)), target=(0.1, 0.0, 0.0))
-    assert TrainConfig(env=box, select="schedule").select == "schedule"
-    with pytest.raises(ConfigError, match="needs --commands"):
-        TrainConfig(select="schedule")
-    with pytest.raises(ConfigError, match="select must be one of last, schedule"):
+    for mode in ("schedule", "box"):
+        assert TrainConfig(env=box, select=mode).select == mode
+        with pytest.raises(ConfigError, match=f"--select {mode} chooses .* needs --commands"):
+            TrainConfig(select=mode)
+    with pytest.raises(ConfigError, match="select must be one of last, schedule, box"):
         TrainConfig(env=box, select="best")
+    with pytest.raises(GaitrefError, match="by 'schedule' or 'box'"):
+        S.select_checkpoint(None, None, Path("."), mode="last")
+
+
+def test_probe_commands_are_drawn_inside_the_box_and_the_reachable_box_by_their_seed():
+    box = ((-0.3, 0.5), (-0.15, 0.15), (-0.8, 0.8))
+    reach = {"vx": (-0.4, 0.4), "vy": (-0.2, 0.2), "wz": (-0.6, 1.0)}
+    probe = S.StartsProbe(commands=500)
+    c = S.probe_commands(box, reach, probe)
+    assert c.shape == (500, 3) and probe.starts == 500 * 4 * 2
+    lo, hi = np.array([-0.3, -0.15, -0.6]), np.array([0.4, 0.15, 0.8])  # the two boxes' overlap
+    assert np.all(c >= lo) and np.all(c <= hi)
+    on_edge = np.isclose(c, lo) | np.isclose(c, hi)
+    assert np.all(np.abs(on_edge.mean(0) - probe.edge_share) < 0.07)  # half of each axis on a bound
+    assert np.all(np.abs(np.isclose(c, hi).mean(0) - probe.edge_share / 2) < 0.06)  # either bound alike
+    inner = c[~on_edge[:, 0], 0]
+    assert abs(inner.mean() - lo[0] / 2 - hi[0] / 2) < 0.04 and inner.min() < lo[0] + 0.05  # the rest spread over it
+    assert 30 < np.all(on_edge, axis=1).sum() < 95  # about one in eight a corner
+    assert not np.any(np.isclose(S.probe_commands(box, reach, S.StartsProbe(commands=200, edge_share=0.0)), lo))
+    assert np.array_equal(c, S.probe_commands(box, reach, probe))
+    assert not np.allclose(c, S.probe_commands(box, reach, S.StartsProbe(commands=500, seed=7)))
+    assert np.all(S.probe_commands(box, None, probe) <= np.array([0.5, 0.15, 0.8]))
+    fixed = S.probe_commands(((0.0, 0.2), (0.0, 0.0), (0.0, 0.0)), None, probe)
+    assert np.all(fixed[:, 1:] == 0.0)  # a fixed axis stays fixed
+    with pytest.raises(GaitrefError, match="do not overlap"):
+        S.probe_commands(box, {**reach, "vx": (0.6, 0.8)}, probe)
+    with pytest.raises(GaitrefError, match="at least one command"):
+        S.StartsProbe(draws=0)
+    with pytest.raises(GaitrefError, match="edge_share is a probability"):
+        S.StartsProbe(edge_share=1.5)
+
+
+def map_report(errors: list[tuple[float, float]], falls: list[int], robots: int = 4) -> MapReport:
+    err = [[vx, 0.0, wz] for vx, wz in errors]
+    return MapReport(commands=[[0.0, 0.0, 0.0]] * len(err), achieved=err, abs_error=err, falls=falls,
+                     robots_per_point=robots, seconds=6.0)
+
+
+def test_starts_result_counts_every_draws_falls_and_averages_the_tracked_commands():
+    crit = TrackingCriterion()
+    a = map_report([(crit.vx_error, 0.0), (0.0, crit.wz_error)], [0, 1])
+    b = map_report([(float("nan"), float("nan")), (2 * crit.vx_error, crit.wz_error)], [4, 0])
+    r = S.starts_result([a, b])
+    assert (r.falls, r.starts) == (5, 16)
+    assert r.tracking_error == pytest.approx((1 + 1 + 3) / 3)  # the command whose robots all fell has no error
+    assert math.isinf(S.starts_result([map_report([(float("nan"), float("nan"))], [4])]).tracking_error)
+
+
+def test_with_starts_the_fewest_falls_rank_first_then_the_tracking_then_the_newer():
+    def cand(it, falls, err, start_falls, start_err):
+        return S.CandidateScore(iteration=it, score=0.0, mean_abs_error=(err, 0.0, 0.0), falls=falls,
+                                starts=S.StartsResult(falls=start_falls, starts=800, tracking_error=start_err))
+
+    cs = [cand(100, 0, 0.0, 3, 0.1), cand(200, 1, 0.0, 1, 0.1), cand(300, 0, 0.08, 1, 0.5),
+          cand(400, 0, 0.04, 1, 1.2), cand(500, 0, 0.08, 1, 0.5)]
+    assert [c.iteration for c in sorted(cs, key=S.rank_key)] == [500, 300, 400, 200, 100]
+    assert "starts across the box: 1 of 800 fell, tracking error 0.50" in cs[2].line()
+    plain = S.CandidateScore(iteration=1, score=0.3, mean_abs_error=(0.0, 0.0, 0.0), falls=0)
+    assert S.rank_key(plain) == (0.3, -1) and "starts" not in plain.line()
+
+
+def test_by_the_box_the_checkpoint_that_falls_least_across_it_is_chosen(monkeypatch, tmp_path):
+    import rl.evaluation.policy as P
+    import rl.runs.folder as F
+
+    # iteration: schedule (vx err, wz err, falls), starts (falls, tracking error)
+    table = {0: ((0.0, 0.0, 0), (0, 0.0)), 300: ((0.01, 0.02, 0), (6, 0.3)), 400: ((0.03, 0.1, 0), (1, 0.9)),
+             500: ((0.02, 0.05, 0), (1, 0.6)), 600: ((0.0, 0.0, 1), (1, 0.1))}
+    found = [(it, tmp_path / f"model_{it}.pt") for it in sorted(table, reverse=True)]
+    monkeypatch.setattr(F, "checkpoints", lambda run: found)
+    monkeypatch.setattr(P, "evaluate_box", lambda robot, lib, run, envs, checkpoint: (
+        report(*table[int(checkpoint.stem.split("_")[1])][0]), None))
+    probes = []
+
+    def starts(robot, lib, run, probe):
+        probes.append(probe)
+        return lambda path: S.StartsResult(*table[int(path.stem.split("_")[1])][1][:1], 800,
+                                           table[int(path.stem.split("_")[1])][1][1])
+
+    monkeypatch.setattr(S, "_starts_evaluator", starts)
+    by_schedule = S.select_checkpoint(None, None, tmp_path)
+    assert by_schedule.iteration == 300 and by_schedule.mode == "schedule" and not probes  # no starts probed
+    assert all(c.starts is None for c in by_schedule.candidates) and "probe" not in by_schedule.to_dict()
+    sel = S.select_checkpoint(None, None, tmp_path, mode="box", probe=S.StartsProbe(commands=10))
+    # of the later half (300-600), 300 tracks the schedule best but fell 6 times across the box; 600 fell on the
+    # schedule and once across it; 400 and 500 fell once each: 500 tracks better (0.25 + 0.25 + 0.6 against
+    # 0.375 + 0.5 + 0.9)
+    assert sel.iteration == 500 and probes == [S.StartsProbe(commands=10)]
+    d = sel.to_dict()
+    assert d["mode"] == "box" and d["probe"]["commands"] == 10 and d["candidates"][0]["starts"]["falls"] == 6

@@ -1,5 +1,6 @@
 """Which checkpoint a command-box run hands over: the one that tracks a held-out schedule best
-(``TrainConfig.select = "schedule"``, ``gaitref train --select schedule``).
+(``TrainConfig.select = "schedule"``, ``gaitref train --select schedule``), or the one that falls least from starts
+drawn across the box and then tracks best (``"box"``).
 
 A command-box run's tracking peaks before its end and then drifts (issue 26, ``docs/results/2026-12-24-widebox/``:
 a map of 59 of 75 commands within the bounds at 8.6 M samples, 44 at the run's end 13.7 M). Its newest
@@ -8,6 +9,18 @@ run's default 60 s schedule (:func:`rl.evaluation.box.default_schedule`: ten com
 16 robots) and picks the best by :func:`schedule_score`. The schedule is held out from the map
 (:func:`rl.evaluation.box.command_grid`) that the box's targets are judged on: on the issue's box none of the
 schedule's ten commands is one of the map's 75, so a choice by the schedule is not a choice by the figure reported.
+
+The schedule's 16 robots all start on one command and rarely fall, while the box's "no fall" is judged over 300
+starts at 75 commands, where a policy falling once in a few hundred starts reads 0-2 by chance (issue 26,
+``docs/results/2026-12-24-corners/``: over 2400 starts, ada_s1's checkpoint 850 fell at 0.04 % of them and its
+exported 937 at 1.08 %, both with no schedule fall). ``"box"`` adds :class:`StartsProbe`: robots held at commands
+drawn across the box (and the library's reachable box), from start states of their own seeds, scored by
+:func:`rank_key`: fewest robots fallen (schedule and starts), then the least tracking error over both. Each axis of
+a probe command is on one of the box's bounds with probability ``edge_share`` (either bound alike), else uniform
+between them: the falls are on the box's faces (ada_s1's 26 at |vy| = 0.15 or |wz| = 0.8), which commands drawn
+uniformly seldom reach (checkpoint 937: none of 800 such starts fell). About one probe command in eight is a corner
+of the box (a command of the map too); the rest lie off the map's grid, and the probe's seeds (1000 on) are not
+those of ``bench/box_fall_rate.py`` (0 .. N-1), so the map and the fall rate stay held out.
 """
 
 from __future__ import annotations
@@ -17,9 +30,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
-from rl.evaluation.box import ScheduleReport, TrackingCriterion
+from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion
 
 _CRITERION = TrackingCriterion()
 #: The share of training (by iteration) whose checkpoints :func:`select_checkpoint` considers: its later half.
@@ -34,19 +49,103 @@ def schedule_score(rep: ScheduleReport, criterion: TrackingCriterion = _CRITERIO
     return rep.mean_abs_error[0] / criterion.vx_error + rep.mean_abs_error[2] / criterion.wz_error
 
 
+def tracking_error(mean_abs_error: Any, criterion: TrackingCriterion = _CRITERION) -> float:
+    """|vx error| / the vx bound + |wz error| / the wz bound (``mean_abs_error``: (vx, vy, wz) [m/s, rad/s])."""
+    return float(mean_abs_error[0] / criterion.vx_error + mean_abs_error[2] / criterion.wz_error)
+
+
+@dataclass(frozen=True)
+class StartsProbe:
+    """``--select box``'s starts: ``commands`` commands drawn inside the run's box and the library's reachable box
+    (seed ``seed``; each axis on a bound with probability ``edge_share``, else uniform: :func:`probe_commands`),
+    ``robots_per_command`` robots each, held ``seconds`` [s] from the reference state
+    at phases drawn with seeds ``seed``, ``seed + 1``, ... (``draws`` of them). 100 x 4 x 2 = 800 starts, about
+    20 s per checkpoint on this project's 2-core machine."""
+
+    commands: int = 100
+    robots_per_command: int = 4
+    draws: int = 2
+    seconds: float = 6.0
+    seed: int = 1000
+    edge_share: float = 0.5
+
+    def __post_init__(self) -> None:
+        if min(self.commands, self.robots_per_command, self.draws) < 1 or not self.seconds > 0:
+            raise GaitrefError(f"a starts probe needs at least one command, robot and draw and seconds > 0: {self}")
+        if not 0.0 <= self.edge_share <= 1.0:
+            raise GaitrefError(f"a starts probe's edge_share is a probability in [0, 1] (got {self.edge_share})")
+
+    @property
+    def starts(self) -> int:
+        return self.commands * self.robots_per_command * self.draws
+
+
+def probe_commands(box: tuple[tuple[float, float], ...], reachable_box: dict[str, tuple[float, float]] | None,
+                   probe: StartsProbe) -> np.ndarray:
+    """``(probe.commands, 3)`` commands (vx [m/s], vy [m/s], wz [rad/s]) drawn inside ``box`` (per axis (lo, hi))
+    intersected with ``reachable_box`` (``GaitLibrary.reachable_box()``, ``None``: the box alone): each axis on its
+    lower or upper bound with probability ``probe.edge_share / 2`` each, else uniform between them."""
+    lo, hi = np.array([b[0] for b in box], dtype=float), np.array([b[1] for b in box], dtype=float)
+    if reachable_box is not None:
+        lo = np.maximum(lo, [reachable_box[a][0] for a in ("vx", "vy", "wz")])
+        hi = np.minimum(hi, [reachable_box[a][1] for a in ("vx", "vy", "wz")])
+    if np.any(hi < lo):
+        raise GaitrefError(f"the box {box} and the library's reachable box {reachable_box} do not overlap")
+    rng = np.random.default_rng(probe.seed)
+    u = rng.uniform(0.0, 1.0, size=(probe.commands, 3))
+    edge = rng.uniform(0.0, 1.0, size=(probe.commands, 3)) < probe.edge_share
+    u[edge] = rng.integers(0, 2, size=int(edge.sum()))
+    return lo + u * (hi - lo)
+
+
+@dataclass(frozen=True)
+class StartsResult:
+    """A checkpoint on :class:`StartsProbe`: robots fallen of ``starts``, and the mean over the probe's commands
+    (of those with a robot left up) of :func:`tracking_error` of their achieved velocity."""
+
+    falls: int
+    starts: int
+    tracking_error: float
+
+
+def starts_result(reports: list[MapReport], criterion: TrackingCriterion = _CRITERION) -> StartsResult:
+    """The :class:`StartsResult` of a probe's maps (one per draw)."""
+    falls = sum(int(np.sum(r.falls)) for r in reports)
+    starts = sum(len(r.falls) * r.robots_per_point for r in reports)
+    err = np.concatenate([np.array(r.abs_error, dtype=float) for r in reports])
+    ok = np.isfinite(err[:, 0]) & np.isfinite(err[:, 2])
+    track = float(np.mean(err[ok, 0] / criterion.vx_error + err[ok, 2] / criterion.wz_error)) if ok.any() else math.inf
+    return StartsResult(falls=falls, starts=starts, tracking_error=track)
+
+
 @dataclass(frozen=True)
 class CandidateScore:
-    """One checkpoint's result on the schedule: iteration, :func:`schedule_score`, mean |error| (vx, vy, wz), falls."""
+    """One checkpoint's result: iteration, :func:`schedule_score`, the schedule's mean |error| (vx, vy, wz) and
+    falls and, with ``--select box``, its :class:`StartsResult` (``starts``)."""
 
     iteration: int
     score: float
     mean_abs_error: tuple[float, float, float]
     falls: int
+    starts: StartsResult | None = None
 
     def line(self) -> str:
-        """One line for the user (``gaitref train --select schedule`` and ``bench/bench_box.py --select``)."""
-        return (f"checkpoint {self.iteration}: score {self.score:.2f}, mean |err| vx {self.mean_abs_error[0]:.3f} "
+        """One line for the user (``gaitref train --select`` and ``bench/bench_box.py --select``)."""
+        line = (f"checkpoint {self.iteration}: score {self.score:.2f}, mean |err| vx {self.mean_abs_error[0]:.3f} "
                 f"m/s, wz {self.mean_abs_error[2]:.3f} rad/s, falls {self.falls}")
+        if self.starts is not None:
+            line += (f"; starts across the box: {self.starts.falls} of {self.starts.starts} fell, tracking error "
+                     f"{self.starts.tracking_error:.2f}")
+        return line
+
+
+def rank_key(c: CandidateScore) -> tuple[float, ...]:
+    """Sort key of a candidate, lowest best. Without a starts probe: (:func:`schedule_score`, -iteration).
+    With one: (robots fallen on the schedule and the starts, the schedule's :func:`tracking_error` + the starts',
+    -iteration): the fewest falls, then the best tracking, then the newer."""
+    if c.starts is None:
+        return (c.score, -c.iteration)
+    return (c.falls + c.starts.falls, tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration)
 
 
 @dataclass(frozen=True)
@@ -56,13 +155,21 @@ class Selection:
     iteration: int
     path: Path
     candidates: tuple[CandidateScore, ...] = field(default_factory=tuple)
+    mode: str = "schedule"
+    probe: StartsProbe | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"iteration": self.iteration, "checkpoint": self.path.name, "criterion": asdict(_CRITERION),
-                "score": "mean |vx err| / vx_error + mean |wz err| / wz_error over the run's default schedule; "
-                         "inf with a fall",
-                "candidates": [{**asdict(c), "score": c.score if math.isfinite(c.score) else None}
-                               for c in self.candidates]}
+        d = {"iteration": self.iteration, "checkpoint": self.path.name, "mode": self.mode,
+             "criterion": asdict(_CRITERION),
+             "score": "mean |vx err| / vx_error + mean |wz err| / wz_error over the run's default schedule; "
+                      "inf with a fall",
+             "candidates": [{**asdict(c), "score": c.score if math.isfinite(c.score) else None}
+                            for c in self.candidates]}
+        if self.probe is not None:
+            d["probe"] = asdict(self.probe)
+            d["rank"] = ("fewest robots fallen on the schedule and the starts, then the least schedule + starts "
+                         "tracking error (each |vx err| / vx_error + |wz err| / wz_error), then the newer")
+        return d
 
 
 def candidate_checkpoints(found: list[tuple[int, Path]], later_fraction: float = LATER_FRACTION
@@ -76,22 +183,47 @@ def candidate_checkpoints(found: list[tuple[int, Path]], later_fraction: float =
 
 
 def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
-                      later_fraction: float = LATER_FRACTION,
-                      on_candidate: Any = None) -> Selection:
-    """The checkpoint of command-box run ``run`` (its gait library ``lib``) with the lowest
-    :func:`schedule_score` on the run's default schedule, among its later checkpoints
-    (:func:`candidate_checkpoints`); ties go to the newer. ``on_candidate(CandidateScore)`` hears each result."""
+                      later_fraction: float = LATER_FRACTION, mode: str = "schedule",
+                      probe: StartsProbe | None = None, on_candidate: Any = None) -> Selection:
+    """The checkpoint of command-box run ``run`` (its gait library ``lib``) that :func:`rank_key` ranks first among
+    its later checkpoints (:func:`candidate_checkpoints`): ``mode`` ``"schedule"``, the lowest :func:`schedule_score`
+    on the run's default schedule; ``"box"``, also :class:`StartsProbe` ``probe`` (default: its defaults) across the
+    run's box. Ties go to the newer. ``on_candidate(CandidateScore)`` hears each result."""
     from rl.evaluation.policy import evaluate_box
     from rl.runs.folder import checkpoints
 
+    if mode not in ("schedule", "box"):
+        raise GaitrefError(f"a selection is by 'schedule' or 'box' (got {mode!r})")
+    probe = (probe or StartsProbe()) if mode == "box" else None
     found = candidate_checkpoints(checkpoints(Path(run)), later_fraction)
+    on_starts = _starts_evaluator(robot, lib, run, probe) if probe is not None else None
     scores = []
     for it, path in found:
         rep, _ = evaluate_box(robot, lib, run, envs=envs, checkpoint=path)
         e = rep.mean_abs_error
         scores.append(CandidateScore(iteration=it, score=schedule_score(rep), mean_abs_error=(e[0], e[1], e[2]),
-                                     falls=rep.falls))
+                                     falls=rep.falls, starts=on_starts(path) if on_starts is not None else None))
         if on_candidate is not None:
             on_candidate(scores[-1])
-    k = min(range(len(scores)), key=lambda i: (scores[i].score, -scores[i].iteration))
-    return Selection(iteration=scores[k].iteration, path=found[k][1], candidates=tuple(scores))
+    k = min(range(len(scores)), key=lambda i: rank_key(scores[i]))
+    return Selection(iteration=scores[k].iteration, path=found[k][1], candidates=tuple(scores), mode=mode,
+                     probe=probe)
+
+
+def _starts_evaluator(robot: Robot, lib: Any, run: Path, probe: StartsProbe) -> Any:
+    """A function of a checkpoint's path giving its :class:`StartsResult` on ``probe`` (one environment for all)."""
+    from rl.config import TrainConfig
+    from rl.evaluation.box import evaluate_map
+    from rl.evaluation.policy import evaluation_env, load_policy
+    from rl.runs.folder import load_run_config
+
+    box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
+    commands = probe_commands(box, lib.reachable_box(), probe)
+    env, _, cfg = evaluation_env(robot, lib, run, len(commands) * probe.robots_per_command, probe.seconds)
+
+    def evaluate(path: Path) -> StartsResult:
+        policy = load_policy(run, env, cfg, path)
+        return starts_result([evaluate_map(env, policy, commands, seconds=probe.seconds, seed=probe.seed + d)
+                              for d in range(probe.draws)])
+
+    return evaluate

@@ -440,26 +440,28 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
         save_checkpoint(state, done_it, run)
     if fade is not None:
         meta = {**meta, "anchor_share": float(env.anchor_share)}
-    if cfg.select == "schedule":  # first: the steered clock's start below is the exported checkpoint's critic's
-        meta = _load_selected(env, runner, run, meta, say)
+    if cfg.select != "last":  # first: the steered clock's start below is the exported checkpoint's critic's
+        meta = _load_selected(env, runner, run, meta, say, cfg.select)
     if env.steered_clock:  # the players start the clock where the evaluations did
         meta = {**meta, "clock": {**meta["clock"], "start_rate": choose_clock_start()}}
     export_policy(runner, run, meta)
     return run
 
 
-def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], say: Callable[[str], None]
-                   ) -> dict[str, Any]:
+def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], say: Callable[[str], None],
+                   mode: str) -> dict[str, Any]:
     """Load into ``runner`` the checkpoint :func:`rl.evaluation.selection.select_checkpoint` chooses, write
     ``selection.json`` (every candidate's score, the seconds it took) and return ``meta`` saying which it is."""
     from rl.evaluation.selection import select_checkpoint
 
     t0 = time.perf_counter()
-    say("choosing the policy to export: the later checkpoints on the held-out schedule (--select schedule)")
-    sel = select_checkpoint(env.robot, env.library, run, on_candidate=lambda c: say(f"  {c.line()}"))
+    what = ("the held-out schedule" if mode == "schedule" else
+            "the held-out schedule and starts drawn across the box")
+    say(f"choosing the policy to export: the later checkpoints on {what} (--select {mode})")
+    sel = select_checkpoint(env.robot, env.library, run, mode=mode, on_candidate=lambda c: say(f"  {c.line()}"))
     load_checkpoint(sel.path, runner.alg, sel.iteration)
     write_json_atomic(run / "selection.json", {**sel.to_dict(), "seconds": time.perf_counter() - t0})
     say(f"exporting checkpoint {sel.iteration} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
-    return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": "schedule"}}
+    return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": mode}}
 
 
