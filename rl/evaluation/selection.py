@@ -17,10 +17,11 @@ exported 937 at 1.08 %, both with no schedule fall). ``"box"`` adds :class:`Star
 drawn across the box (and the library's reachable box), from start states of their own seeds, scored by
 :func:`rank_key`: fewest robots fallen (schedule and starts), then the least tracking error over both. Each axis of
 a probe command is on one of the box's bounds with probability ``edge_share`` (either bound alike), else uniform
-between them: the falls are on the box's faces (ada_s1's 26 at |vy| = 0.15 or |wz| = 0.8), which commands drawn
-uniformly seldom reach (checkpoint 937: none of 800 such starts fell). About one probe command in eight is a corner
-of the box (a command of the map too); the rest lie off the map's grid, and the probe's seeds (1000 on) are not
-those of ``bench/box_fall_rate.py`` (0 .. N-1), so the map and the fall rate stay held out.
+between them: the falls are on the box's faces (25 of ada_s1's 26 at |vy| = 0.15, the other at vx = -0.3),
+which commands drawn uniformly seldom reach (checkpoint 937: none of 800 such starts fell). About one probe
+command in eight is a corner of the box (a command of the map too); the rest lie off the map's grid, and the
+probe's seeds (1000 on) are not those of ``bench/box_fall_rate.py`` (0 .. N-1), so the map and the fall rate stay
+held out.
 """
 
 from __future__ import annotations
