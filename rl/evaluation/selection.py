@@ -61,7 +61,7 @@ class StartsProbe:
     (seed ``seed``; each axis on a bound with probability ``edge_share``, else uniform: :func:`probe_commands`),
     ``robots_per_command`` robots each, held ``seconds`` [s] from the reference state
     at phases drawn with seeds ``seed``, ``seed + 1``, ... (``draws`` of them). 100 x 4 x 2 = 800 starts, about
-    20 s per checkpoint on this project's 2-core machine."""
+    20 s per checkpoint on this project's 2-core machine (27 s with the schedule)."""
 
     commands: int = 100
     robots_per_command: int = 4
