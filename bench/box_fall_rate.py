@@ -44,12 +44,11 @@ def main() -> None:
     import numpy as np
 
     from gaitref.atomic import write_json_atomic
-    from rl.config import TrainConfig
     from rl.evaluation.box import command_grid, evaluate_map, map_gains
     from rl.evaluation.policy import evaluation_env
-    from rl.runs.folder import load_run_config
+    from rl.runs.folder import run_command_box
 
-    box = given or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    box = given or run_command_box(args.run)
     commands = command_grid(box, (5, 3, 5))
     reach = lib.reachable_box()
     env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * args.robots, 6.0, checkpoint)

@@ -38,13 +38,12 @@ def main() -> None:
     from gaitref.authoring.library import load_with_robot
     from gaitref.rotations import yaw_of_quat_wxyz
     from gaitref.simulation.scene import legs_overlap_now_m
-    from rl.config import TrainConfig
     from rl.evaluation.box import HeldCommands, command_grid
     from rl.evaluation.policy import evaluation_env
-    from rl.runs.folder import load_run_config
+    from rl.runs.folder import run_command_box
 
     lib, robot = load_with_robot(args.run / "library.npz")
-    box = box_option(ap, args.commands, lib) or TrainConfig.from_dict(load_run_config(args.run)["train"]).env.commands
+    box = box_option(ap, args.commands, lib) or run_command_box(args.run)
     commands = command_grid(box, (5, 3, 5))
     r = args.robots
     env, policy, _ = evaluation_env(robot, lib, args.run, len(commands) * r, args.seconds)

@@ -141,8 +141,11 @@ def test_by_the_box_the_checkpoint_that_falls_least_across_it_is_chosen(monkeypa
 
     def starts(robot, lib, run, probe):
         probes.append(probe)
-        return lambda path: S.StartsResult(*table[int(path.stem.split("_")[1])][1][:1], 800,
-                                           table[int(path.stem.split("_")[1])][1][1])
+        def result(path):
+            falls, error = table[int(path.stem.split("_")[1])][1]
+            return S.StartsResult(falls=falls, starts=800, tracking_error=error)
+
+        return result
 
     monkeypatch.setattr(S, "_starts_evaluator", starts)
     by_schedule = S.select_checkpoint(None, None, tmp_path)

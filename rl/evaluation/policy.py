@@ -19,7 +19,7 @@ from rl.config import EnvConfig, TrainConfig
 from rl.env.mimic import MimicEnv
 from rl.env.randomization import RandomizationConfig
 from rl.evaluation.rollout import WalkReport, evaluate_walking
-from rl.runs.folder import load_checkpoint, load_run_config, restore_latest, run_physics
+from rl.runs.folder import load_checkpoint, load_run_config, restore_latest, run_command_box, run_physics
 from rl.training.runner import make_runner
 
 #: Longest evaluation [s].
@@ -105,7 +105,7 @@ def evaluate_box(robot: Robot, lib: Any, run: Path, schedule: list | None = None
     exploration noise as training collects (``torch``'s global generator: seed it for a repeatable draw)."""
     from rl.evaluation.box import command_grid, default_schedule, evaluate_map, evaluate_schedule
 
-    trained = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
+    trained = run_command_box(run)
     if trained is None:
         raise GaitrefError(f"{run} was trained on one reference, not a command box: use gaitref eval without "
                            "--schedule / --map (or gaitref play --schedule)")

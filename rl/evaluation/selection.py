@@ -42,17 +42,17 @@ _CRITERION = TrackingCriterion()
 LATER_FRACTION = 0.5
 
 
+def tracking_error(mean_abs_error: Any, criterion: TrackingCriterion = _CRITERION) -> float:
+    """|vx error| / the vx bound + |wz error| / the wz bound (``mean_abs_error``: (vx, vy, wz) [m/s, rad/s])."""
+    return float(mean_abs_error[0] / criterion.vx_error + mean_abs_error[2] / criterion.wz_error)
+
+
 def schedule_score(rep: ScheduleReport, criterion: TrackingCriterion = _CRITERION) -> float:
     """The schedule's mean |vx error| and |wz error| in units of the criterion's bounds, summed (lower is better;
     1 + 1 is a policy at both bounds); ``inf`` when a robot fell."""
     if rep.falls:
         return math.inf
-    return rep.mean_abs_error[0] / criterion.vx_error + rep.mean_abs_error[2] / criterion.wz_error
-
-
-def tracking_error(mean_abs_error: Any, criterion: TrackingCriterion = _CRITERION) -> float:
-    """|vx error| / the vx bound + |wz error| / the wz bound (``mean_abs_error``: (vx, vy, wz) [m/s, rad/s])."""
-    return float(mean_abs_error[0] / criterion.vx_error + mean_abs_error[2] / criterion.wz_error)
+    return tracking_error(rep.mean_abs_error, criterion)
 
 
 @dataclass(frozen=True)
@@ -115,7 +115,7 @@ def starts_result(reports: list[MapReport], criterion: TrackingCriterion = _CRIT
     starts = sum(len(r.falls) * r.robots_per_point for r in reports)
     err = np.concatenate([np.array(r.abs_error, dtype=float) for r in reports])
     ok = np.isfinite(err[:, 0]) & np.isfinite(err[:, 2])
-    track = float(np.mean(err[ok, 0] / criterion.vx_error + err[ok, 2] / criterion.wz_error)) if ok.any() else math.inf
+    track = float(np.mean([tracking_error(e, criterion) for e in err[ok]])) if ok.any() else math.inf
     return StartsResult(falls=falls, starts=starts, tracking_error=track)
 
 
@@ -190,10 +190,11 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
     its later checkpoints (:func:`candidate_checkpoints`): ``mode`` ``"schedule"``, the lowest :func:`schedule_score`
     on the run's default schedule; ``"box"``, also :class:`StartsProbe` ``probe`` (default: its defaults) across the
     run's box. Ties go to the newer. ``on_candidate(CandidateScore)`` hears each result."""
+    from rl.config import SELECTIONS
     from rl.evaluation.policy import evaluate_box
     from rl.runs.folder import checkpoints
 
-    if mode not in ("schedule", "box"):
+    if mode not in SELECTIONS or mode == "last":
         raise GaitrefError(f"a selection is by 'schedule' or 'box' (got {mode!r})")
     probe = (probe or StartsProbe()) if mode == "box" else None
     found = candidate_checkpoints(checkpoints(Path(run)), later_fraction)
@@ -213,13 +214,11 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
 
 def _starts_evaluator(robot: Robot, lib: Any, run: Path, probe: StartsProbe) -> Any:
     """A function of a checkpoint's path giving its :class:`StartsResult` on ``probe`` (one environment for all)."""
-    from rl.config import TrainConfig
     from rl.evaluation.box import evaluate_map
     from rl.evaluation.policy import evaluation_env, load_policy
-    from rl.runs.folder import load_run_config
+    from rl.runs.folder import run_command_box
 
-    box = TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
-    commands = probe_commands(box, lib.reachable_box(), probe)
+    commands = probe_commands(run_command_box(run), lib.reachable_box(), probe)
     env, _, cfg = evaluation_env(robot, lib, run, len(commands) * probe.robots_per_command, probe.seconds)
 
     def evaluate(path: Path) -> StartsResult:

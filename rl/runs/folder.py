@@ -205,6 +205,12 @@ def load_run_config(run: Path) -> dict[str, Any]:
     return d
 
 
+def run_command_box(run: Path) -> tuple[tuple[float, float], ...] | None:
+    """The command box ``run`` trained on (per axis (lo, hi), vx [m/s], vy [m/s], wz [rad/s]), or None for a run
+    on one reference (:func:`load_run_config`'s checks apply)."""
+    return TrainConfig.from_dict(load_run_config(Path(run))["train"]).env.commands
+
+
 def trained_anchor_share(progress_csv: Path, default: float) -> float:
     """The adaptive anchor's reference share after the newest iteration in ``progress_csv`` (``default`` when it
     has none)."""
