@@ -10,11 +10,12 @@ W="$HERE/../2026-12-24-weight"
     "selbox_s2 (box_yaw) exported 750=$S/selbox_s2/box_fall_rate.json" \
     "speed_s1 (box_speed) exported 450=$HERE/speed_s1/box_fall_rate.json" \
     "fall10_s1 (box_fall10) exported=$HERE/fall10_s1/box_fall_rate.json" \
-    "fall10_s2 (box_fall10) exported=$HERE/fall10_s2/box_fall_rate.json"
-echo; "$BIN/python" "$W/by_samples.py" "$W/ada_s1" "$S/selbox_s2" "$HERE/speed_s1" "$HERE/fall10_s1" "$HERE/fall10_s2"
+    "fall10_s2 (box_fall10) exported=$HERE/fall10_s2/box_fall_rate.json" \
+    "fall10_s3 (box_fall10, unseen seed) exported=$HERE/fall10_s3/box_fall_rate.json"
+echo; "$BIN/python" "$W/by_samples.py" "$W/ada_s1" "$S/selbox_s2" "$HERE/speed_s1" "$HERE/fall10_s1" "$HERE/fall10_s2" "$HERE/fall10_s3"
 echo; "$BIN/python" "$HERE/by_command.py" "ada_s1 newest=$W/ada_s1/box.json" "selbox_s2 newest=$S/selbox_s2/box.json" \
     "speed_s1 newest=$HERE/speed_s1/box.json" "fall10_s1 newest=$HERE/fall10_s1/box.json" \
-    "fall10_s2 newest=$HERE/fall10_s2/box.json"
-for r in speed_s1 fall10_s1 fall10_s2; do
+    "fall10_s2 newest=$HERE/fall10_s2/box.json" "fall10_s3 newest=$HERE/fall10_s3/box.json"
+for r in speed_s1 fall10_s1 fall10_s2 fall10_s3; do
     echo; "$BIN/python" bench/bench_box.py --redraw "$HERE/$r/box.json" --plot-dir "$HERE/$r"
 done
