@@ -241,7 +241,10 @@ def train(
     rewards: Annotated[
         Path | None, typer.Option(help="TOML file of reward scales, tables [imitation], [performance], "
                                        "[regularization], [other] of term = scale (rl/rewards/terms.py); each table "
-                                       "given replaces the preset's group.")
+                                       "given replaces the preset's group. A table [ramp] of \"group.term\" = "
+                                       "[final, start, end] moves an r^R or r^O scale linearly to its final value "
+                                       "between two sample counts, e.g. \"other.fell\" = [-50.0, 10000000, "
+                                       "14000000].")
     ] = None,
     out: Annotated[
         Path | None, typer.Option(help="Run folder to create. Default: runs/<ref>_<weights>_<target>.")

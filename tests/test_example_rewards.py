@@ -1,5 +1,5 @@
 """Every reward file under examples/ is one `gaitref train --rewards` accepts: known groups and terms, and
-r^I / r^P within Eq. 4's bounds (the checks RewardConfig makes when it is built)."""
+r^I / r^P within Eq. 4's bounds, ramps on terms they set (the checks RewardConfig makes when it is built)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from rl.rewards.terms import GROUPS, TERMS, default_rewards
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 REWARD_FILES = sorted(p for p in EXAMPLES.glob("*.toml")
-                      if set(read_toml(p, GaitrefError, "example")) <= set(GROUPS))
+                      if set(read_toml(p, GaitrefError, "example")) <= {*GROUPS, "ramp"})
 
 
 def test_there_are_reward_examples() -> None:
@@ -26,5 +26,8 @@ def test_reward_example_builds(path: Path) -> None:
     groups = read_toml(path, GaitrefError, "rewards file")
     cfg = default_rewards().with_groups(groups)
     for group, scales in groups.items():
+        if group == "ramp":  # "group.term" = [final, start, end], checked when the config is built
+            assert set(cfg.ramp) == set(scales)
+            continue
         assert set(scales) <= set(TERMS), f"{path.name}: unknown terms in [{group}]"
         assert getattr(cfg, group) == scales

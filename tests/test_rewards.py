@@ -216,3 +216,42 @@ def test_a_sway_that_averages_out_costs_the_cycle_terms_nothing_where_a_drift_co
     cfg = R.RewardConfig(performance={"lin_vel": 0.375, "lin_vel_cycle": 0.375, "ang_vel": 0.125,
                                     "ang_vel_cycle": 0.125})
     assert sum(R.group_terms(cfg.performance, swaying).values())[0] <= R.r_star(0.02) + 1e-12
+
+
+def test_a_ramp_moves_its_term_linearly_between_its_sample_counts_and_only_it():
+    """Up to the ramp's start the group's scale, from its end the final one, linear between; the other scales and
+    groups stay, and the config at any sample count has no ramp left."""
+    cfg = R.default_rewards().with_groups({"ramp": {"other.fell": [-10.0, 100, 300]}})
+    assert R.RewardConfig(other={"fell": -50.0}, ramp={"other.fell": (-10.0, 100, 300)}).ramp == cfg.ramp
+    for samples, want in ((0, -50.0), (100, -50.0), (200, -30.0), (250, -20.0), (300, -10.0), (10**9, -10.0)):
+        at = cfg.at_samples(samples)
+        assert at.other["fell"] == pytest.approx(want)
+        assert at.other["contact"] == cfg.other["contact"] and at.regularization == cfg.regularization
+        assert at.imitation == cfg.imitation and at.performance == cfg.performance and at.ramp == {}
+    assert cfg.other["fell"] == -50.0  # the config itself is not moved
+
+
+def test_a_ramped_config_round_trips_and_a_plain_one_writes_no_ramp():
+    cfg = R.default_rewards().with_groups({"ramp": {"other.fell": [-10.0, 0, 5], "regularization.torque": [0, 1, 2]}})
+    d = cfg.to_dict()
+    assert d["ramp"] == {"other.fell": [-10.0, 0, 5], "regularization.torque": [0.0, 1, 2]}
+    assert R.RewardConfig.from_dict(d) == cfg
+    assert "ramp" not in R.default_rewards().to_dict()
+
+
+@pytest.mark.parametrize("ramp, match", [
+    ({"performance.lin_vel": [0.5, 0, 10]}, "regularization\\] or \\[other\\]"),  # r^P stays fixed (Eq. 4)
+    ({"imitation.joint_pos": [0.0, 0, 10]}, "group.term"),
+    ({"other.hops": [-1.0, 0, 10]}, "group.term"),  # not a term of [other] here
+    ({"fell": [-1.0, 0, 10]}, "group.term"),
+    ({"other.fell": [-1.0, 10, 10]}, "start < end"),
+    ({"other.fell": [-1.0, -1, 10]}, "start < end"),
+    ({"other.fell": [float("inf"), 0, 10]}, "finite"),
+    ({"other.fell": [True, 0, 10]}, "finite"),
+    ({"other.fell": [-1.0, 0.5, 10]}, "sample"),
+    ({"other.fell": [-1.0, 10]}, "final scale, start, end"),
+    ({"other.fell": -1.0}, "final scale, start, end"),
+])
+def test_bad_ramps_are_refused_with_what_they_must_be(ramp, match):
+    with pytest.raises(ConfigError, match=match):
+        R.default_rewards().with_groups({"ramp": ramp})

@@ -10,7 +10,7 @@ import onnx
 import pytest
 import torch
 
-from gaitref.authoring import reference
+from gaitref.authoring import gait, reference
 from gaitref.errors import Interrupted, TrainingError
 from rl.config import EnvConfig, PPOConfig, TrainConfig
 from rl.training.loop import train
@@ -196,3 +196,29 @@ def test_desired_kl_sets_the_ppo_kl_target_over_the_preset():
     assert base.ppo.desired_kl == 0.03 and cfg.ppo.desired_kl == 0.05
     assert cfg.ppo.entropy_coef == base.ppo.entropy_coef
 
+
+def test_a_reward_ramp_moves_the_training_envs_scale_with_the_samples_trained(tmp_path, mos, monkeypatch):
+    """Every step of iteration k is taken at the ramp's scale after k iterations' samples (the update that follows
+    iteration k moves it), and the run's saved config keeps the ramp."""
+    from rl.env.mimic import MimicEnv
+    from rl.rewards.terms import default_rewards
+    from rl.runs.folder import load_run_config
+
+    seen: list[float] = []
+    step = MimicEnv.step
+
+    def recording_step(self, actions):  # noqa: ANN001, ANN202
+        if self.num_envs == 8:  # the training envs, not the evaluation's
+            seen.append(self.rewards.other["fell"])
+        return step(self, actions)
+
+    monkeypatch.setattr(MimicEnv, "step", recording_step)
+    ref = reference.make_reference(mos, gait.GaitParams.for_robot(mos.spec.gait_defaults, vx=0.4, cycles=3))
+    per_it = 8 * 4
+    rewards = default_rewards().with_groups({"ramp": {"other.fell": [-10.0, per_it, 3 * per_it]}})
+    cfg = TrainConfig(env=EnvConfig(num_envs=8, threads=1, rewards=rewards),
+                      ppo=PPOConfig(num_steps_per_env=4, actor_hidden=(8,), critic_hidden=(8,)), iterations=4,
+                      save_interval=2, eval_interval=4, eval_envs=2, eval_seconds=0.2)
+    run = train(mos, ref, cfg, tmp_path / "run")
+    assert seen == pytest.approx([-50.0] * 8 + [-30.0] * 4 + [-10.0] * 4)
+    assert TrainConfig.from_dict(load_run_config(run)["train"]).env.rewards == rewards

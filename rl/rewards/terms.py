@@ -249,6 +249,34 @@ EVENT_TERMS = frozenset({"fell", "hops"})
 BOUNDED_TERMS = frozenset({"joint_pos", "foot_height", "contact", "lin_vel", "ang_vel", "lin_vel_fine",
                            "ang_vel_fine", "lin_vel_coarse", "lin_vel_cycle", "ang_vel_cycle"})
 GROUPS = ("imitation", "performance", "regularization", "other")
+#: The groups whose scales a ramp may move during training: r^I and r^P stay fixed, so Eq. 4's bound holds throughout.
+RAMP_GROUPS = ("regularization", "other")
+#: A ramp: (final scale, start, end [samples]).
+Ramp = tuple[float, int, int]
+
+
+def _parse_ramp(key: Any, value: Any, groups: dict[str, dict[str, float]]) -> Ramp:
+    """``value`` of the ramp ``key`` ("group.term") checked against ``groups``' scales, as a :data:`Ramp`."""
+    group, _, name = key.partition(".") if isinstance(key, str) else ("", "", "")
+    if group not in RAMP_GROUPS or name not in groups[group]:
+        raise ConfigError(f"rewards.ramp: {key!r} must name a term of [regularization] or [other] as group.term, "
+                          f"e.g. \"other.fell\" (r^I and r^P stay fixed, Eq. 4)")
+    ok = isinstance(value, list | tuple) and len(value) == 3
+    final, start, end = value if ok else (None, None, None)
+    ok = (ok and not isinstance(final, bool) and isinstance(final, int | float) and math.isfinite(final)
+          and all(isinstance(v, int) and not isinstance(v, bool) for v in (start, end)) and 0 <= start < end)
+    if not ok:
+        raise ConfigError(f"rewards.ramp.{key} must be [final scale, start, end]: a finite number and two sample "
+                          f"counts with 0 <= start < end (got {value!r})")
+    return float(final), start, end
+
+
+def ramped_scale(scale: float, ramp: Ramp, samples: int) -> float:
+    """The scale of a ramped term after ``samples`` samples: ``scale`` up to the ramp's start, its final scale
+    from its end on, linear in the samples between."""
+    final, start, end = ramp
+    f = min(max((samples - start) / (end - start), 0.0), 1.0)
+    return scale + f * (final - scale)
 
 
 def _paper_regularization() -> dict[str, float]:
@@ -261,12 +289,17 @@ class RewardConfig:
 
     r^I and r^P may use only terms bounded in [0, 1] with non-negative scales summing to at most
     1, so that 0 <= r^I, r^P <= R* = 1 dt (Eq. 4), as AdaMimic's Eq. 6 requires.
+
+    ``ramp`` moves scales of r^R and r^O during training: ``"group.term" -> (final scale, start, end)`` [samples];
+    the term's scale goes linearly from its group's value to the final one between start and end
+    (:meth:`at_samples`; a rewards file's table ``[ramp]``, e.g. ``"other.fell" = [-50.0, 10_000_000, 14_000_000]``).
     """
 
     imitation: dict[str, float] = field(default_factory=lambda: {"joint_pos": 1.0})
     performance: dict[str, float] = field(default_factory=lambda: {"lin_vel": 0.75, "ang_vel": 0.25})
     regularization: dict[str, float] = field(default_factory=_paper_regularization)
     other: dict[str, float] = field(default_factory=lambda: {"fell": -50.0})
+    ramp: dict[str, Ramp] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for group in GROUPS:
@@ -286,9 +319,25 @@ class RewardConfig:
             if bad or sum(scales.values()) > 1.0 + 1e-9:
                 raise ConfigError(f"rewards.{group}: terms must be among {sorted(BOUNDED_TERMS)} with scales >= 0 "
                                   f"summing to at most 1, so that 0 <= r <= R* (Eq. 4) (got {scales})")
+        if not isinstance(self.ramp, dict):
+            raise ConfigError(f"rewards.ramp must be a table of \"group.term\" = [final, start, end] "
+                              f"(got {self.ramp!r})")
+        groups = {g: getattr(self, g) for g in RAMP_GROUPS}
+        object.__setattr__(self, "ramp", {k: _parse_ramp(k, v, groups) for k, v in self.ramp.items()})
 
-    def to_dict(self) -> dict[str, dict[str, float]]:
-        return {g: dict(getattr(self, g)) for g in GROUPS}
+    def at_samples(self, samples: int) -> RewardConfig:
+        """The scales after ``samples`` samples of training: every ramped term at :func:`ramped_scale`, no ramps."""
+        moved = {g: dict(getattr(self, g)) for g in RAMP_GROUPS}
+        for key, ramp in self.ramp.items():
+            group, _, name = key.partition(".")
+            moved[group][name] = ramped_scale(moved[group][name], ramp, samples)
+        return replace(self, ramp={}, **moved)
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {g: dict(getattr(self, g)) for g in GROUPS}
+        if self.ramp:
+            d["ramp"] = {k: list(v) for k, v in self.ramp.items()}
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RewardConfig:
@@ -296,9 +345,10 @@ class RewardConfig:
         return cls().with_groups(d)
 
     def with_groups(self, d: dict[str, Any]) -> RewardConfig:
-        """This config with the groups named in ``d`` replaced whole (a ``--rewards`` file); the others kept."""
-        if not isinstance(d, dict) or set(d) - set(GROUPS):
-            raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} (got {d!r})")
+        """This config with the groups named in ``d`` replaced whole (a ``--rewards`` file; its ``ramp`` too); the
+        others kept."""
+        if not isinstance(d, dict) or set(d) - {*GROUPS, "ramp"}:
+            raise ConfigError(f"rewards must be a table with the groups {', '.join(GROUPS)} and ramp (got {d!r})")
         return replace(self, **{g: dict(v) if isinstance(v, dict) else v for g, v in d.items()})
 
 

@@ -287,6 +287,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     fade = AnchorFade(cfg.env.anchor_fade_samples) if cfg.env.action_offset == "adaptive" else None
     if cur is not None:
         env.hold_commands(cur.command(progress))
+    if cfg.env.rewards.ramp:  # a resumed run goes on from its samples' scales
+        env.rewards = cfg.env.rewards.at_samples(prior_samples)
     obs = env.get_observations()
     _check_finite(obs, torch.zeros(env.num_envs), env, start_it, -1)
     alg.train_mode()
@@ -327,6 +329,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
             samples_done = prior_samples + (it - start_it + 1) * samples_per_it
             cap_noise_std(actor, noise_ceiling(samples_done, cfg.ppo.init_noise_std, cfg.ppo.final_noise_std,
                                                cfg.ppo.noise_decay_samples))
+            if cfg.env.rewards.ramp:
+                env.rewards = cfg.env.rewards.at_samples(samples_done)
             learn = time.perf_counter() - t1
             for name, val in losses.items():
                 if not math.isfinite(float(val)):
