@@ -81,4 +81,3 @@ def test_a_training_run_keeps_the_std_under_the_ceiling_and_its_config_round_tri
     assert float(std.max()) == pytest.approx(0.1, abs=1e-6) and float(std.min()) > 0.0
     loaded = TrainConfig.from_dict(load_run_config(run)["train"])
     assert loaded.ppo.final_noise_std == 0.1 and loaded.ppo.noise_decay_samples == (0, 2 * per_it)
-
