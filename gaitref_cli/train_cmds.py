@@ -126,6 +126,10 @@ def train(
     envs: Annotated[int | None, typer.Option(help="Parallel simulations. Default: the preset's.")] = None,
     steps: Annotated[int | None, typer.Option(help="Environment steps per PPO iteration. Default: the preset's.")
                      ] = None,
+    episode_seconds: Annotated[
+        float | None, typer.Option(help="Longest training episode [s] (legged_gym's episode_length_s); shorter "
+                                        "episodes start more often from the reference's state. Default: 20.")
+    ] = None,
     iterations: Annotated[int, typer.Option(help="PPO iterations (at most; see --minutes, --until-walks).")] = 300,
     minutes: Annotated[
         float | None, typer.Option(help="Stop after this many minutes of wall time (all sessions of the run).")
@@ -283,7 +287,7 @@ def train(
             box = parse_box(commands)
         cfg = build_config(preset, TrainOptions(
             target=_parse_target(target), weighting=weights, commands=box, library_reach=reach,
-            command_sampling=command_sampling, command_focus=command_focus, num_envs=envs,
+            command_sampling=command_sampling, command_focus=command_focus, num_envs=envs, episode_s=episode_seconds,
             num_steps_per_env=steps, select=select,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,

@@ -212,7 +212,7 @@ class EnvConfig:
         parse_weighting(self.weighting)
         _raise_first(
             _int_problem("--envs (num_envs)", self.num_envs, 1, MAX_ENVS, "memory"),
-            number_problem("episode_s", self.episode_s, 0.0, 3600.0, lo_open=True, why="s"),
+            number_problem("--episode-seconds (episode_s)", self.episode_s, 0.0, 3600.0, lo_open=True, why="s"),
             *(number_problem(f"--target {n}", v, -MAX_COMMAND, MAX_COMMAND, why="m/s, m/s, rad/s")
               for n, v in zip(("vx", "vy", "wz"), target, strict=True)),
             number_problem("action_scale", self.action_scale, 0.0, 10.0, lo_open=True, why="rad"),

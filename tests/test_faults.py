@@ -253,6 +253,7 @@ def test_absurd_command_reports_the_true_reachable_range(mos):
     (["train", "{ref}", "--noise-final", "0.05", "--noise-decay", "4e6", "--out", "{tmp}/run"], "--noise-decay"),
     (["train", "{ref}", "--noise-final", "0.05", "--noise-decay", "4e6,1e6", "--out", "{tmp}/run"], "start < end"),
     (["train", "{ref}", "--envs", "10000000", "--out", "{tmp}/run"], "--envs"),
+    (["train", "{ref}", "--episode-seconds", "0", "--out", "{tmp}/run"], "--episode-seconds"),
     (["train", "{ref}", "--out", "{tmp}/afile"], "is not empty"),
 ])
 def test_bad_options_fail_before_any_work(run_gaitref, tmp_path, ref_file, args, match):

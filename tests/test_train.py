@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import replace
 
 import numpy as np
 import onnx
@@ -195,6 +196,16 @@ def test_desired_kl_sets_the_ppo_kl_target_over_the_preset():
     base, cfg = build_config("default"), build_config("default", TrainOptions(desired_kl=0.05))
     assert base.ppo.desired_kl == 0.03 and cfg.ppo.desired_kl == 0.05
     assert cfg.ppo.entropy_coef == base.ppo.entropy_coef
+
+
+def test_episode_seconds_sets_the_training_episode_and_nothing_else():
+    """--episode-seconds (TrainOptions.episode_s) sets EnvConfig.episode_s (the time-out, tests/test_env.py);
+    the rest of the preset stays."""
+    from rl.presets import TrainOptions, build_config
+
+    base, cfg = build_config("default"), build_config("default", TrainOptions(episode_s=8.0))
+    assert base.env.episode_s == 20.0 and cfg.env.episode_s == 8.0
+    assert replace(cfg, env=replace(cfg.env, episode_s=20.0)) == base
 
 
 def test_a_reward_ramp_moves_the_training_envs_scale_with_the_samples_trained(tmp_path, mos, monkeypatch):

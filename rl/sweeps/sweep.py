@@ -82,7 +82,7 @@ TASK_KEYS = ("reference", "target", "weightings", "seeds", "minutes", "train")
 TRAIN_KEYS = ("desired_kl", "final_noise_std", "noise_decay_samples", "entropy_coef", "num_learning_epochs",
               "num_mini_batches", "symmetry", "bf16", "cadence", "action_offset", "clock", "clock_rate_range",
               "clock_gain", "clock_starts", "target_curriculum", "target_curriculum_lead",
-              "target_curriculum_max_falls", "rewards")
+              "target_curriculum_max_falls", "episode_s", "rewards")
 _PAIRS = ("noise_decay_samples", "clock_rate_range")  # given as TOML lists, TrainOptions takes tuples
 EXTRA_KEYS = ("task", "weighting", "seeds")
 BEST_DM = "best-dm"
