@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from gaitref.errors import ConfigError
+from gaitref.validate import is_number
 
 
 @dataclass(frozen=True)
@@ -261,13 +262,11 @@ def _parse_ramp(key: Any, value: Any, groups: dict[str, dict[str, float]]) -> Ra
     if group not in RAMP_GROUPS or name not in groups[group]:
         raise ConfigError(f"rewards.ramp: {key!r} must name a term of [regularization] or [other] as group.term, "
                           f"e.g. \"other.fell\" (r^I and r^P stay fixed, Eq. 4)")
-    ok = isinstance(value, list | tuple) and len(value) == 3
-    final, start, end = value if ok else (None, None, None)
-    ok = (ok and not isinstance(final, bool) and isinstance(final, int | float) and math.isfinite(final)
-          and all(isinstance(v, int) and not isinstance(v, bool) for v in (start, end)) and 0 <= start < end)
-    if not ok:
+    if not (isinstance(value, list | tuple) and len(value) == 3 and is_number(value[0]) and math.isfinite(value[0])
+            and all(is_number(v) and isinstance(v, int) for v in value[1:]) and 0 <= value[1] < value[2]):
         raise ConfigError(f"rewards.ramp.{key} must be [final scale, start, end]: a finite number and two sample "
                           f"counts with 0 <= start < end (got {value!r})")
+    final, start, end = value
     return float(final), start, end
 
 
@@ -309,7 +308,7 @@ class RewardConfig:
             for name, scale in scales.items():
                 if name not in TERMS:
                     raise ConfigError(f"rewards.{group}: unknown term {name!r} (terms: {', '.join(TERMS)})")
-                if isinstance(scale, bool) or not isinstance(scale, int | float) or not math.isfinite(scale):
+                if not is_number(scale) or not math.isfinite(scale):
                     raise ConfigError(f"rewards.{group}.{name} must be a finite number (got {scale!r})")
         for group in ("imitation", "performance"):
             scales = getattr(self, group)
