@@ -106,6 +106,11 @@ def train(
                                         "policy never tracks, in [0, 10]. Default: 1 (drawn twice as often as a "
                                         "part it always tracks).")
     ] = None,
+    command_edges: Annotated[
+        float | None, typer.Option(help="With --commands: per axis, the share of the drawn commands put on the box's "
+                                        "bound nearest the drawn value, in [0, 1] (its faces, edges and corners, "
+                                        "which a map of the box scores and uniform draws all but miss). Default: 0.")
+    ] = None,
     select: Annotated[
         str | None, typer.Option(help="The policy the run exports: 'last' (its newest checkpoint) or, with "
                                       "--commands, 'schedule' (of its later half of checkpoints, the one that "
@@ -275,7 +280,7 @@ def train(
         dims = _parse_hidden(hidden) if hidden is not None else None
         _check_source(ref_path, commands)
         for name, given in (("--reach", reach), ("--command-sampling", command_sampling),
-                            ("--command-focus", command_focus)):
+                            ("--command-focus", command_focus), ("--command-edges", command_edges)):
             if given is not None and commands is None:
                 raise GaitrefError(f"{name} goes with --commands (a gait library's command box)")
         if command_focus is not None and command_sampling != "focus":
@@ -287,7 +292,8 @@ def train(
             box = parse_box(commands)
         cfg = build_config(preset, TrainOptions(
             target=_parse_target(target), weighting=weights, commands=box, library_reach=reach,
-            command_sampling=command_sampling, command_focus=command_focus, num_envs=envs, episode_s=episode_seconds,
+            command_sampling=command_sampling, command_focus=command_focus, command_edges=command_edges,
+            num_envs=envs, episode_s=episode_seconds,
             num_steps_per_env=steps, select=select,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,

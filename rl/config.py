@@ -110,6 +110,9 @@ class EnvConfig:
             by the running share of tracked commands in each (:mod:`rl.env.command_focus`).
         command_focus: with ``command_sampling = "focus"``: the extra weight of a cell that never tracks (a cell
             that never tracks is drawn 1 + this times as often as one that always does), in [0, 10].
+        command_edges: with ``commands``: per axis, the share of drawn commands put on the box's bound of that axis
+            nearest the drawn value, in [0, 1] (:meth:`rl.env.commands.CommandBox.sample`). 0 (every preset): the
+            bounds are as rare as any other value, while a map of the box (:mod:`rl.evaluation.box`) scores them.
         cadence: the rhythm imitated: ``"reference"`` (the reference's own, the paper) or ``"target"``
             (a reference made for a slower walk re-made with quicker steps for a faster target,
             :mod:`rl.env.cadence`; single references only).
@@ -165,6 +168,7 @@ class EnvConfig:
     library_reach: str = "box"
     command_sampling: str = "uniform"
     command_focus: float = 1.0
+    command_edges: float = 0.0
     cadence: str = "reference"
     solver: str = "newton"
     target_curriculum: bool = False
@@ -241,9 +245,10 @@ class EnvConfig:
         if self.library_reach not in REACHES:
             raise ConfigError(f"library_reach must be one of {', '.join(REACHES)} (got {self.library_reach!r})")
         c = self.commands
-        if c is None and (self.library_reach != "box" or self.command_sampling != "uniform"):
-            raise ConfigError("library_reach and command_sampling go with a command box (commands; --commands): "
-                              "one reference has neither a grid to reach along nor commands to draw")
+        if c is None and (self.library_reach != "box" or self.command_sampling != "uniform"
+                          or self.command_edges != 0.0):
+            raise ConfigError("library_reach, command_sampling and command_edges go with a command box (commands; "
+                              "--commands): one reference has neither a grid to reach along nor commands to draw")
         if c is not None:
             if not (isinstance(c, tuple) and len(c) == 3 and all(
                     isinstance(b, tuple) and len(b) == 2 and all(is_number(x) for x in b) and b[0] <= b[1] for b in c)):
@@ -256,6 +261,7 @@ class EnvConfig:
             number_problem("command_resample_s", self.command_resample_s, 0.0, 3600.0, lo_open=True, why="s"),
             number_problem("zero_command_fraction", self.zero_command_fraction, 0.0, 1.0),
             number_problem("command_focus", self.command_focus, 0.0, 10.0),
+            number_problem("--command-edges (command_edges)", self.command_edges, 0.0, 1.0),
         )
         if self.command_sampling not in COMMAND_SAMPLINGS:
             raise ConfigError(f"command_sampling must be one of {', '.join(COMMAND_SAMPLINGS)} "

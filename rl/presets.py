@@ -103,6 +103,7 @@ class TrainOptions:
     library_reach: str | None = None
     command_sampling: str | None = None
     command_focus: float | None = None
+    command_edges: float | None = None
     num_envs: int | None = None
     episode_s: float | None = None
     num_steps_per_env: int | None = None
@@ -141,8 +142,8 @@ class TrainOptions:
 
 #: The options that set a field of the same name in EnvConfig, PPOConfig and TrainConfig (``bf16`` and ``hidden``
 #: are PPOConfig's ``mixed_precision`` and both ``*_hidden``).
-_ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "command_sampling", "command_focus", "num_envs",
-                "episode_s",
+_ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "command_sampling", "command_focus",
+                "command_edges", "num_envs", "episode_s",
                 "threads", "cadence", "action_offset", "clock", "clock_rate_range", "clock_gain", "clock_starts",
                 "target_curriculum", "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",

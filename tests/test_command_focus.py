@@ -131,14 +131,19 @@ def test_config_and_cli_refuse_bad_sampling(tmp_path, cli, mos_ref_04):
         EnvConfig(commands=((0, 0.2), (0, 0), (0, 0)), target=(0.1, 0, 0), command_sampling="edges")
     with pytest.raises(ConfigError, match="command_focus"):
         EnvConfig(commands=((0, 0.2), (0, 0), (0, 0)), target=(0.1, 0, 0), command_focus=-1.0)
-    for kw in ({"command_sampling": "focus"}, {"library_reach": "grid"}):  # one reference: nothing to draw or reach
+    for bad in (-0.1, 1.5, float("nan"), "half"):
+        with pytest.raises(ConfigError, match="--command-edges"):
+            EnvConfig(commands=((0, 0.2), (0, 0), (0, 0)), target=(0.1, 0, 0), command_edges=bad)
+    # one reference: nothing to draw or reach
+    for kw in ({"command_sampling": "focus"}, {"library_reach": "grid"}, {"command_edges": 0.25}):
         with pytest.raises(ConfigError, match="go with a command box"):
             EnvConfig(target=(0.1, 0, 0), **kw)
     from gaitref.authoring import reference
 
     ref = reference.save(mos_ref_04, tmp_path / "ref.npz")
     for argv, match in ((["--command-sampling", "focus"], "--command-sampling goes with --commands"),
-                        (["--command-focus", "2"], "--command-focus goes with --commands")):
+                        (["--command-focus", "2"], "--command-focus goes with --commands"),
+                        (["--command-edges", "0.2"], "--command-edges goes with --commands")):
         code, _, err = cli(["train", ref, *argv, "--out", tmp_path / "x", "--iterations", "1", "--envs", "4"])
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
 

@@ -100,6 +100,41 @@ def test_sampling_stays_in_the_box_with_a_share_of_zero_commands(lib):
     assert np.std(c[~np.all(c == 0, axis=1)], axis=0) == pytest.approx((hi - lo) / np.sqrt(12), rel=0.1)
 
 
+@pytest.mark.parametrize("sampling", ["uniform", "focus"])
+def test_edges_put_their_share_of_each_axis_on_its_nearest_bound(lib, sampling):
+    """Per axis the box spans, about ``edges`` of the draws lie on a bound, the one on the drawn value's side (the
+    rest as without edges); an axis the box fixes, and the zero commands' share, stay as they are."""
+    box3 = ((-0.2, 0.2), (0.05, 0.05), (-0.5, 0.5))
+    rng = np.random.default_rng(1)
+    plain = CommandBox(lib, box3, zero_fraction=0.0, sampling=sampling).sample(rng, 20000)
+    assert not np.isin(plain[:, [0, 2]], [-0.2, 0.2, -0.5, 0.5]).any()
+    c = CommandBox(lib, box3, zero_fraction=0.0, sampling=sampling, edges=0.4).sample(np.random.default_rng(1), 20000)
+    lo, hi = np.array([b[0] for b in box3]), np.array([b[1] for b in box3])
+    assert np.all(c >= lo) and np.all(c <= hi) and np.all(c[:, 1] == 0.05)
+    for k in (0, 2):
+        on_lo, on_hi = c[:, k] == lo[k], c[:, k] == hi[k]
+        assert (on_lo | on_hi).mean() == pytest.approx(0.4, abs=0.02)
+        assert on_lo.mean() == pytest.approx(on_hi.mean(), abs=0.03)  # the nearest bound: each side's half
+        inside = ~(on_lo | on_hi)
+        assert np.std(c[inside, k]) == pytest.approx((hi[k] - lo[k]) / np.sqrt(12), rel=0.1)
+    corners = np.isin(c[:, 0], [-0.2, 0.2]) & np.isin(c[:, 2], [-0.5, 0.5])
+    assert corners.mean() == pytest.approx(0.16, abs=0.02)  # the axes independently
+    zero = CommandBox(lib, BOX, zero_fraction=0.25, sampling=sampling, edges=1.0).sample(rng, 4000)
+    moving = ~np.all(zero == 0, axis=1)
+    assert 0.2 < 1 - moving.mean() < 0.3 and np.all(np.abs(zero[moving]) == [b[1] for b in BOX])
+
+
+def test_the_training_option_reaches_the_environments_draws(mos, lib):
+    """--command-edges (TrainOptions.command_edges) sets EnvConfig.command_edges, and the environment draws by it."""
+    from rl.presets import TrainOptions, build_config
+
+    cfg = build_config("default", TrainOptions(commands=BOX, target=(0.1, 0.0, 0.0), command_edges=1.0))
+    assert cfg.env.command_edges == 1.0 and build_config("default").env.command_edges == 0.0
+    env = box_env(mos, lib, command_edges=1.0)
+    moving = env.commands[~np.all(env.commands == 0, axis=1)]
+    assert len(moving) and np.all(np.abs(moving) == [b[1] for b in BOX])
+
+
 def test_cycles_are_the_library_blend_with_heading_frame_velocities(lib):
     box = CommandBox(lib, BOX, zero_fraction=0.0)
     cmds = np.array([[0.2, 0.0, 0.0], [0.1, 0.05, -0.3]])

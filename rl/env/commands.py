@@ -2,7 +2,8 @@
 
 :class:`CommandBox` draws a command per environment, uniformly in the box, with a share of zero
 commands (stand and step in place) (or, under ``sampling="focus"``, leaning toward the commands the policy does
-not yet track, :mod:`rl.env.command_focus`), and turns commands into the per-environment reference cycle
+not yet track, :mod:`rl.env.command_focus`; with ``edges``, a share of each axis's draws on its nearest bound), and
+turns commands into the per-environment reference cycle
 that the environment imitates: the gait library's multilinear blend at equal phase
 (:meth:`gaitref.authoring.library.GaitLibrary.blend`; a command beyond the reachable box imitates the nearest
 reachable reference, :meth:`~gaitref.authoring.library.GaitLibrary.reference_commands`: on the box's edge, or
@@ -108,21 +109,28 @@ class CommandBox:
     """Command sampling in a box and the library's cycle for each command (see the module docstring)."""
 
     def __init__(self, lib: GaitLibrary, box: Box, *, zero_fraction: float, library_reach: str = "box",
-                 sampling: str = "uniform", focus: float = 1.0) -> None:
+                 sampling: str = "uniform", focus: float = 1.0, edges: float = 0.0) -> None:
         check_box(box, lib)
         self.lib, self.box, self.zero_fraction, self.library_reach = lib, box, zero_fraction, library_reach
+        self.edges = edges
         self._lo = np.array([b[0] for b in box])
         self._hi = np.array([b[1] for b in box])
         #: Under ``sampling = "focus"``: the cells' tracking and the sampling by it (:mod:`rl.env.command_focus`).
         self.focus = TrackingFocus(self._lo, self._hi, focus=focus) if sampling == "focus" else None
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``(n, 3)`` commands: uniform in the box (under ``focus``, by its cells' tracking); a ``zero_fraction``
-        share are (0, 0, 0) when the box holds it."""
+        """``(n, 3)`` commands: uniform in the box (under ``focus``, by its cells' tracking); then, per axis the box
+        spans, an ``edges`` share of them on that axis's bound nearest the drawn value (the box's faces, edges and
+        corners, which uniform draws all but miss and a map of the box scores); a ``zero_fraction`` share are
+        (0, 0, 0) when the box holds it."""
         if self.focus is not None:
             c = self.focus.sample(rng, n)
         else:
             c = self._lo + (self._hi - self._lo) * rng.random((n, 3))
+        if self.edges > 0:
+            snap = (rng.random((n, 3)) < self.edges) & (self._hi > self._lo)
+            nearest = np.where(c < (self._lo + self._hi) / 2, self._lo, self._hi)
+            c = np.where(snap, nearest, c)
         if np.all(self._lo <= 0) and np.all(self._hi >= 0):
             c[rng.random(n) < self.zero_fraction] = 0.0
         return c

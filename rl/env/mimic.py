@@ -181,7 +181,7 @@ class MimicEnv(VecEnv):
             lib = self.library
             self.box = CommandBox(lib, cfg.commands, zero_fraction=cfg.zero_command_fraction,
                                   library_reach=cfg.library_reach, sampling=cfg.command_sampling,
-                                  focus=cfg.command_focus)
+                                  focus=cfg.command_focus, edges=cfg.command_edges)
             self.fpc = lib.frames
             self.cycle_contact = lib.contact
             self.imitated = np.array([robot.joint_names.index(j) for j in lib.meta["imitated_joints"]])
