@@ -210,7 +210,7 @@ def test_episode_seconds_sets_the_training_episode_and_nothing_else():
 
 def test_a_reward_ramp_moves_the_training_envs_scale_with_the_samples_trained(tmp_path, mos, monkeypatch):
     """Every step of iteration k is taken at the ramp's scale after k iterations' samples (the update that follows
-    iteration k moves it), and the run's saved config keeps the ramp."""
+    iteration k moves it), progress.csv logs it, and the run's saved config keeps the ramp."""
     from rl.env.mimic import MimicEnv
     from rl.rewards.terms import default_rewards
     from rl.runs.folder import load_run_config
@@ -232,4 +232,7 @@ def test_a_reward_ramp_moves_the_training_envs_scale_with_the_samples_trained(tm
                       save_interval=2, eval_interval=4, eval_envs=2, eval_seconds=0.2)
     run = train(mos, ref, cfg, tmp_path / "run")
     assert seen == pytest.approx([-50.0] * 8 + [-30.0] * 4 + [-10.0] * 4)
+    with (run / "progress.csv").open() as f:
+        logged = [float(r["scale_other_fell"]) for r in csv.DictReader(f)]
+    assert logged == pytest.approx([-50.0, -50.0, -30.0, -10.0])  # each iteration's, as its steps saw it
     assert TrainConfig.from_dict(load_run_config(run)["train"]).env.rewards == rewards

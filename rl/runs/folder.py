@@ -82,9 +82,21 @@ STEERED_COLUMNS = ("clock_start_rate",)
 FOCUS_COLUMNS = ("command_mastery",)
 
 
+def ramp_column(key: str) -> str:
+    """The column of the ramped term ``key`` ("group.term"): ``scale_<group>_<term>``, its scale during the
+    iteration's steps."""
+    return "scale_" + key.replace(".", "_")
+
+
+def ramp_columns(cfg: TrainConfig) -> tuple[str, ...]:
+    """Under a reward ramp (``RewardConfig.ramp``): :func:`ramp_column` of each ramped term."""
+    return tuple(ramp_column(key) for key in cfg.env.rewards.ramp)
+
+
 def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
-    """The columns of ``progress.csv`` for a config: fixed ones, evaluation, then each reward term's mean
-    episode sum (``term_<group>_<term>``)."""
+    """The columns of ``progress.csv`` for a config: fixed ones, evaluation, those of the options in force (the
+    ramped scales among them, :func:`ramp_columns`), then each reward term's mean episode sum
+    (``term_<group>_<term>``)."""
     from rl.rewards.terms import GROUPS
 
     terms = tuple(f"term_{g}_{t}" for g in GROUPS for t in getattr(cfg.env.rewards, g))
@@ -93,7 +105,7 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     clock = CLOCK_COLUMNS if cfg.env.clock in ("learned", "steered") else ()
     clock += STEERED_COLUMNS if cfg.env.clock == "steered" else ()
     focus = FOCUS_COLUMNS if cfg.env.commands is not None and cfg.env.command_sampling == "focus" else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + focus + terms
+    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + focus + ramp_columns(cfg) + terms
 
 
 # -- checkpoints -------------------------------------------------------------------------------

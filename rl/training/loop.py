@@ -49,6 +49,7 @@ from rl.runs.folder import (
     load_checkpoint,
     load_run_config,
     progress_columns,
+    ramp_column,
     read_checkpoint,
     restore_latest,
     run_physics,
@@ -325,6 +326,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 collect = time.perf_counter() - t0
                 t1 = time.perf_counter()
                 alg.compute_returns(obs)
+            in_force = {ramp_column(key): getattr(env.rewards, group)[term]  # the scales of this iteration's steps
+                        for key, (group, term) in ((k, k.split(".")) for k in cfg.env.rewards.ramp)}
             losses = alg.update()
             samples_done = prior_samples + (it - start_it + 1) * samples_per_it
             cap_noise_std(actor, noise_ceiling(samples_done, cfg.ppo.init_noise_std, cfg.ppo.final_noise_std,
@@ -352,7 +355,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 "surrogate_loss": float(losses.get("surrogate", float("nan"))),
                 "entropy": float(losses.get("entropy", float("nan"))), "learning_rate": float(alg.learning_rate),
                 "action_std": noise_std(actor),
-                "collect_s": collect, "learn_s": learn,
+                "collect_s": collect, "learn_s": learn, **in_force,
                 **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
                    for k in env.term_names},
             }
