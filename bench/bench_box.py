@@ -40,8 +40,8 @@ def main() -> None:
                     "training collects), not its mean (as deployed): what training rewards")
     ap.add_argument("--json", type=Path, default=None, help="write the figures to this JSON file")
     add_box_option(ap)
-    ap.add_argument("--select", nargs="?", const="schedule", default=None, choices=("schedule", "box"),
-                    help="map the checkpoint that gaitref train --select schedule (the default here) or --select box "
+    ap.add_argument("--select", nargs="?", const="schedule", default=None, choices=("schedule", "box", "gains"),
+                    help="map the checkpoint that gaitref train --select schedule (the default here), box or gains "
                     "chooses (rl/evaluation/selection.py) instead of the newest, and print every candidate's score")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")

@@ -77,7 +77,8 @@ def main() -> None:
     ap.add_argument("--commands", default=DEFAULT_COMMANDS, help="'vx,vy,wz;...' [m/s, m/s, rad/s]")
     ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
     ap.add_argument("--exported", action="store_true",
-                    help="the checkpoint gaitref train --select schedule or box exported (the run's selection.json)")
+                    help="the checkpoint gaitref train --select schedule, box or gains exported (the run's "
+                    "selection.json)")
     ap.add_argument("--robots", type=int, default=4, help="robots per command")
     ap.add_argument("--seconds", type=float, default=8.0)
     ap.add_argument("--settle", type=float, default=2.0, help="seconds left out at the start")

@@ -117,7 +117,9 @@ def train(
                                       "tracks the run's default 60 s command schedule best, a set of commands held "
                                       "out from bench_box's map) or 'box' (of those, the one with the fewest falls "
                                       "on that schedule and from 800 starts at random commands across the box, "
-                                      "then the best tracking over both; about 30 s per checkpoint). "
+                                      "then the best tracking over both; about 30 s per checkpoint) or 'gains' (as "
+                                      "'box', but after the falls the starts' vx and yaw gains nearest 0.9-1.1, "
+                                      "then the tracking). "
                                       "selection.json: rl/evaluation/selection.py. Default: last.")
     ] = None,
     weights: Annotated[

@@ -25,7 +25,7 @@ from rl.rewards.terms import RewardConfig, paper_rewards
 #: How a run chooses the policy it exports (:mod:`rl.evaluation.selection`): its newest checkpoint, or (a command
 #: box) the later checkpoint that tracks the held-out default schedule best, or the one that falls least from starts
 #: drawn across the box and then tracks best.
-SELECTIONS = ("last", "schedule", "box")
+SELECTIONS = ("last", "schedule", "box", "gains")
 #: How a command box's commands are drawn (:mod:`rl.env.commands`, :mod:`rl.env.command_focus`).
 COMMAND_SAMPLINGS = ("uniform", "focus")
 
@@ -337,7 +337,8 @@ class TrainConfig:
     ``select``: the policy the run exports (:data:`SELECTIONS`): ``"last"`` (its newest checkpoint) or, for a
     command box, ``"schedule"`` (its later checkpoint that tracks the held-out default schedule best) or ``"box"``
     (the later checkpoint with the fewest falls on that schedule and from 800 starts drawn across the box, then the
-    best tracking over both: :mod:`rl.evaluation.selection`).
+    best tracking over both) or ``"gains"`` (as ``"box"``, but after the falls the starts' vx and yaw gains nearest
+    the band 0.9-1.1, then the tracking: :mod:`rl.evaluation.selection`).
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)

@@ -59,13 +59,13 @@ def test_the_best_scoring_later_checkpoint_is_chosen_ties_to_the_newer(monkeypat
 
 def test_select_schedule_and_box_need_a_command_box():
     box = EnvConfig(commands=((0.0, 0.2), (0.0, 0.0), (0.0, 0.0)), target=(0.1, 0.0, 0.0))
-    for mode in ("schedule", "box"):
+    for mode in ("schedule", "box", "gains"):
         assert TrainConfig(env=box, select=mode).select == mode
         with pytest.raises(ConfigError, match=f"--select {mode} chooses .* needs --commands"):
             TrainConfig(select=mode)
-    with pytest.raises(ConfigError, match="select must be one of last, schedule, box"):
+    with pytest.raises(ConfigError, match="select must be one of last, schedule, box, gains"):
         TrainConfig(env=box, select="best")
-    with pytest.raises(GaitrefError, match="by 'schedule' or 'box'"):
+    with pytest.raises(GaitrefError, match="by 'schedule', 'box' or 'gains'"):
         S.select_checkpoint(None, None, Path("."), mode="last")
 
 
@@ -158,3 +158,58 @@ def test_by_the_box_the_checkpoint_that_falls_least_across_it_is_chosen(monkeypa
     assert sel.iteration == 500 and probes == [S.StartsProbe(commands=10)]
     d = sel.to_dict()
     assert d["mode"] == "box" and d["probe"]["commands"] == 10 and d["candidates"][0]["starts"]["falls"] == 6
+
+
+def test_the_starts_gains_are_achieved_over_commanded_at_commands_of_at_least_0_2():
+    # vx commands 0.4 (achieved 0.36), -0.3 (-0.3), 0.1 (too small to judge: left out); wz 0.8 (0.6), 0 (left out);
+    # a command whose robots all fell has no achieved velocity and is left out of the gains too
+    cmd = [[0.4, 0.0, 0.8], [-0.3, 0.1, 0.0], [0.1, 0.0, 0.0], [0.5, 0.0, -0.5]]
+    ach = [[0.36, 0.0, 0.6], [-0.3, 0.1, 0.0], [0.0, 0.0, 0.0], [float("nan")] * 3]
+    err = np.abs(np.array(ach) - np.array(cmd)).tolist()
+    rep = MapReport(commands=cmd, achieved=ach, abs_error=err, falls=[0, 0, 0, 4], robots_per_point=4, seconds=6.0)
+    r = S.starts_result([rep, rep])
+    assert r.vx_gain == pytest.approx((0.9 + 1.0) / 2) and r.wz_gain == pytest.approx(0.75)
+    assert (r.falls, r.starts) == (8, 32)
+    assert "gains vx 0.950 wz 0.750" in S.CandidateScore(1, 0.0, (0.0, 0.0, 0.0), 0, starts=r).line()
+    flat = MapReport(commands=[[0.1, 0.0, 0.0]], achieved=[[0.1, 0.0, 0.0]], abs_error=[[0.0] * 3], falls=[0],
+                     robots_per_point=4, seconds=6.0)
+    assert math.isnan(S.starts_result([flat]).vx_gain) and math.isnan(S.starts_result([flat]).wz_gain)
+
+
+def test_the_gain_shortfall_is_the_distance_outside_the_band():
+    assert S.GAIN_BAND == (0.9, 1.1)
+    assert S.gain_shortfall(0.95, 1.1) == 0.0
+    assert S.gain_shortfall(0.85, 1.0) == pytest.approx(0.05)
+    assert S.gain_shortfall(0.8, 1.2) == pytest.approx(0.2)
+    assert S.gain_shortfall(float("nan"), 0.7) == pytest.approx(0.2)  # an unknown gain adds nothing
+    assert S.gain_shortfall(0.5, 0.5, band=(0.4, 0.6)) == 0.0
+
+
+def test_by_gains_a_fall_free_checkpoint_short_of_the_band_loses_to_one_within_it(monkeypatch, tmp_path):
+    import rl.evaluation.policy as P
+    import rl.runs.folder as F
+
+    # iteration: starts (falls, tracking error, vx gain, wz gain); the schedule tracks alike, no fall
+    table = {0: (0, 0.0, 1.0, 1.0), 300: (0, 0.3, 0.86, 0.95), 400: (0, 0.5, 0.93, 0.91), 500: (1, 0.2, 1.0, 1.0),
+             600: (0, 0.6, 0.95, 0.92)}
+    found = [(it, tmp_path / f"model_{it}.pt") for it in sorted(table)]
+    monkeypatch.setattr(F, "checkpoints", lambda run: found)
+    monkeypatch.setattr(P, "evaluate_box", lambda robot, lib, run, envs, checkpoint: (report(0.02, 0.05, 0), None))
+
+    def starts(robot, lib, run, probe):
+        def result(path):
+            falls, error, gx, gw = table[int(path.stem.split("_")[1])]
+            return S.StartsResult(falls=falls, starts=800, tracking_error=error, vx_gain=gx, wz_gain=gw)
+
+        return result
+
+    monkeypatch.setattr(S, "_starts_evaluator", starts)
+    # by the box: no fall, then the best tracking: 300 (0.3), though its vx gain is 0.86
+    assert S.select_checkpoint(None, None, tmp_path, mode="box").iteration == 300
+    # by the gains: 400 and 600 are within the band with no fall; 400 tracks better; 500 fell
+    sel = S.select_checkpoint(None, None, tmp_path, mode="gains")
+    assert sel.iteration == 400 and sel.mode == "gains"
+    d = sel.to_dict()
+    assert "gains outside 0.9-1.1" in d["rank"] and d["candidates"][0]["starts"]["vx_gain"] == 0.86
+    keys = sorted(sel.candidates, key=S.gains_rank_key)
+    assert [c.iteration for c in keys] == [400, 600, 300, 500]

@@ -246,25 +246,33 @@ def within_bounds_mask(rep: MapReport, criterion: TrackingCriterion = TrackingCr
         np.nan_to_num(err[:, 2], nan=np.inf) <= criterion.wz_error) & (falls == 0)
 
 
+def velocity_gains(commands: np.ndarray, achieved: np.ndarray, use: np.ndarray, *, min_command: float = 0.2
+                   ) -> tuple[tuple[float, int], tuple[float, int]]:
+    """``((vx gain, commands), (wz gain, commands))``: per axis the mean of achieved / commanded over the
+    commands (``(P, 3)``: vx [m/s], vy [m/s], wz [rad/s]) marked in ``use`` (``(P,)`` bool) whose command on that
+    axis is at least ``min_command`` in magnitude and whose achieved velocity is known (not ``nan``); ``nan`` and 0
+    where none is."""
+
+    def gain(col: int) -> tuple[float, int]:
+        ok = use & (np.abs(commands[:, col]) >= min_command - 1e-9) & np.isfinite(achieved[:, col])
+        return (float(np.mean(achieved[ok, col] / commands[ok, col])) if ok.any() else float("nan")), int(ok.sum())
+
+    return gain(0), gain(2)
+
+
 def map_gains(rep: MapReport, reachable_box: dict[str, tuple[float, float]] | None, *, min_command: float = 0.2,
               criterion: TrackingCriterion = TrackingCriterion()) -> MapGains:
     """:class:`MapGains` of ``rep`` given the library's reachable box (``GaitLibrary.reachable_box()``: axis name
     ``vx``/``vy``/``wz`` -> (lo, hi); ``None``: no command is inside it). A command whose robots all fell has no
     achieved velocity and is left out of the gains (it counts as a fall)."""
-    cmd, ach = np.array(rep.commands, dtype=float), np.array(rep.achieved, dtype=float)
-    falls = np.array(rep.falls)
+    cmd, falls = np.array(rep.commands, dtype=float), np.array(rep.falls)
     if reachable_box is None:
         inside = np.zeros(len(cmd), dtype=bool)
     else:
         eps = 1e-9
         inside = np.all([(cmd[:, i] >= reachable_box[a][0] - eps) & (cmd[:, i] <= reachable_box[a][1] + eps)
                          for i, a in enumerate(("vx", "vy", "wz"))], axis=0)
-
-    def gain(col: int) -> tuple[float, int]:
-        use = inside & (np.abs(cmd[:, col]) >= min_command - 1e-9) & np.isfinite(ach[:, col])
-        return (float(np.mean(ach[use, col] / cmd[use, col])) if use.any() else float("nan")), int(use.sum())
-
-    (gx, nx), (gw, nw) = gain(0), gain(2)
+    (gx, nx), (gw, nw) = velocity_gains(cmd, np.array(rep.achieved, dtype=float), inside, min_command=min_command)
     return MapGains(vx_gain=gx, wz_gain=gw, vx_points=nx, wz_points=nw,
                     within_bounds=int(within_bounds_mask(rep, criterion).sum()), points=len(cmd),
                     falls_in_reachable_box=int(falls[inside].sum()), min_command=min_command)

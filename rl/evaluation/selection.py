@@ -1,6 +1,7 @@
 """Which checkpoint a command-box run hands over: the one that tracks a held-out schedule best
-(``TrainConfig.select = "schedule"``, ``gaitref train --select schedule``), or the one that falls least from starts
-drawn across the box and then tracks best (``"box"``).
+(``TrainConfig.select = "schedule"``, ``gaitref train --select schedule``), the one that falls least from starts
+drawn across the box and then tracks best (``"box"``), or the one that falls least, then misses the gain band least,
+then tracks best (``"gains"``).
 
 A command-box run's tracking peaks before its end and then drifts (issue 26, ``docs/results/2026-12-24-widebox/``:
 a map of 59 of 75 commands within the bounds at 8.6 M samples, 44 at the run's end 13.7 M). Its newest
@@ -22,6 +23,13 @@ which commands drawn uniformly seldom reach (checkpoint 937: none of 800 such st
 command in eight is a corner of the box (a command of the map too); the rest lie off the map's grid, and the
 probe's seeds (1000 on) are not those of ``bench/box_fall_rate.py`` (0 .. N-1), so the map and the fall rate stay
 held out.
+
+``"box"``'s tracking error is a mean |error|: it does not tell a policy that undershoots every command (a gain of
+0.85) from one that scatters around them, and issue 26's target is a gain band (vx and yaw gains within
+:data:`GAIN_BAND`, 0.9-1.1). ``docs/results/2026-12-25-edges/``: ``--select box`` exported fall-free checkpoints
+whose gains were 0.85-0.90. ``"gains"`` reads the probe's own gains (:attr:`StartsResult.vx_gain`, its commands
+with |v*| >= 0.2, as the map's) and ranks by :func:`gains_rank_key`: fewest falls, then the least
+:func:`gain_shortfall` (how far the probe's gains lie outside the band), then the tracking error, then the newer.
 """
 
 from __future__ import annotations
@@ -40,6 +48,8 @@ from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion
 _CRITERION = TrackingCriterion()
 #: The share of training (by iteration) whose checkpoints :func:`select_checkpoint` considers: its later half.
 LATER_FRACTION = 0.5
+#: Issue 26's command-box gain band: achieved / commanded vx and yaw rate within it.
+GAIN_BAND = (0.9, 1.1)
 
 
 def tracking_error(mean_abs_error: Any, criterion: TrackingCriterion = _CRITERION) -> float:
@@ -101,22 +111,38 @@ def probe_commands(box: tuple[tuple[float, float], ...], reachable_box: dict[str
 
 @dataclass(frozen=True)
 class StartsResult:
-    """A checkpoint on :class:`StartsProbe`: robots fallen of ``starts``, and the mean over the probe's commands
-    (of those with a robot left up) of :func:`tracking_error` of their achieved velocity."""
+    """A checkpoint on :class:`StartsProbe`: robots fallen of ``starts``, the mean over the probe's commands
+    (of those with a robot left up) of :func:`tracking_error` of their achieved velocity, and the probe's vx and
+    yaw gains (:func:`rl.evaluation.box.velocity_gains` over its commands and draws with |v*| >= 0.2; ``nan``: no
+    such command, or a result written before the gains were read)."""
 
     falls: int
     starts: int
     tracking_error: float
+    vx_gain: float = math.nan
+    wz_gain: float = math.nan
 
 
 def starts_result(reports: list[MapReport], criterion: TrackingCriterion = _CRITERION) -> StartsResult:
     """The :class:`StartsResult` of a probe's maps (one per draw)."""
+    from rl.evaluation.box import velocity_gains
+
     falls = sum(int(np.sum(r.falls)) for r in reports)
     starts = sum(len(r.falls) * r.robots_per_point for r in reports)
     err = np.concatenate([np.array(r.abs_error, dtype=float) for r in reports])
     ok = np.isfinite(err[:, 0]) & np.isfinite(err[:, 2])
     track = float(np.mean([tracking_error(e, criterion) for e in err[ok]])) if ok.any() else math.inf
-    return StartsResult(falls=falls, starts=starts, tracking_error=track)
+    cmd = np.concatenate([np.array(r.commands, dtype=float) for r in reports])
+    ach = np.concatenate([np.array(r.achieved, dtype=float) for r in reports])
+    (gx, _), (gw, _) = velocity_gains(cmd, ach, np.ones(len(cmd), dtype=bool))
+    return StartsResult(falls=falls, starts=starts, tracking_error=track, vx_gain=gx, wz_gain=gw)
+
+
+def gain_shortfall(vx_gain: float, wz_gain: float, band: tuple[float, float] = GAIN_BAND) -> float:
+    """How far the gains lie outside ``band`` (lo, hi), summed over vx and yaw: 0 when both are within it. An
+    unknown gain (``nan``: no command to judge it on) adds nothing."""
+    lo, hi = band
+    return float(sum(max(0.0, lo - g) + max(0.0, g - hi) for g in (vx_gain, wz_gain) if math.isfinite(g)))
 
 
 @dataclass(frozen=True)
@@ -137,6 +163,8 @@ class CandidateScore:
         if self.starts is not None:
             line += (f"; starts across the box: {self.starts.falls} of {self.starts.starts} fell, tracking error "
                      f"{self.starts.tracking_error:.2f}")
+            if math.isfinite(self.starts.vx_gain) or math.isfinite(self.starts.wz_gain):
+                line += f", gains vx {self.starts.vx_gain:.3f} wz {self.starts.wz_gain:.3f}"
         return line
 
 
@@ -147,6 +175,26 @@ def rank_key(c: CandidateScore) -> tuple[float, ...]:
     if c.starts is None:
         return (c.score, -c.iteration)
     return (c.falls + c.starts.falls, tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration)
+
+
+def gains_rank_key(c: CandidateScore) -> tuple[float, ...]:
+    """``--select gains``' sort key, lowest best: (robots fallen on the schedule and the starts, the starts'
+    :func:`gain_shortfall`, the schedule's + the starts' :func:`tracking_error`, -iteration); without a starts
+    probe, :func:`rank_key`'s."""
+    if c.starts is None:
+        return rank_key(c)
+    return (c.falls + c.starts.falls, gain_shortfall(c.starts.vx_gain, c.starts.wz_gain),
+            tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration)
+
+
+#: Each probing selection mode's sort key and how ``selection.json`` words it.
+RANKS = {
+    "box": (rank_key, "fewest robots fallen on the schedule and the starts, then the least schedule + starts "
+                      "tracking error (each |vx err| / vx_error + |wz err| / wz_error), then the newer"),
+    "gains": (gains_rank_key, "fewest robots fallen on the schedule and the starts, then the least shortfall of the "
+                              f"starts' vx and yaw gains outside {GAIN_BAND[0]:g}-{GAIN_BAND[1]:g}, then the least "
+                              "schedule + starts tracking error, then the newer"),
+}
 
 
 @dataclass(frozen=True)
@@ -168,8 +216,7 @@ class Selection:
                             for c in self.candidates]}
         if self.probe is not None:
             d["probe"] = asdict(self.probe)
-            d["rank"] = ("fewest robots fallen on the schedule and the starts, then the least schedule + starts "
-                         "tracking error (each |vx err| / vx_error + |wz err| / wz_error), then the newer")
+            d["rank"] = RANKS[self.mode][1]
         return d
 
 
@@ -189,14 +236,15 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
     """The checkpoint of command-box run ``run`` (its gait library ``lib``) that :func:`rank_key` ranks first among
     its later checkpoints (:func:`candidate_checkpoints`): ``mode`` ``"schedule"``, the lowest :func:`schedule_score`
     on the run's default schedule; ``"box"``, also :class:`StartsProbe` ``probe`` (default: its defaults) across the
-    run's box. Ties go to the newer. ``on_candidate(CandidateScore)`` hears each result."""
+    run's box; ``"gains"``, the same probe ranked by :func:`gains_rank_key`. Ties go to the newer.
+    ``on_candidate(CandidateScore)`` hears each result."""
     from rl.config import SELECTIONS
     from rl.evaluation.policy import evaluate_box
     from rl.runs.folder import checkpoints
 
     if mode not in SELECTIONS or mode == "last":
-        raise GaitrefError(f"a selection is by 'schedule' or 'box' (got {mode!r})")
-    probe = (probe or StartsProbe()) if mode == "box" else None
+        raise GaitrefError(f"a selection is by 'schedule', 'box' or 'gains' (got {mode!r})")
+    probe = (probe or StartsProbe()) if mode in RANKS else None
     found = candidate_checkpoints(checkpoints(Path(run)), later_fraction)
     on_starts = _starts_evaluator(robot, lib, run, probe) if probe is not None else None
     scores = []
@@ -207,7 +255,8 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
                                      falls=rep.falls, starts=on_starts(path) if on_starts is not None else None))
         if on_candidate is not None:
             on_candidate(scores[-1])
-    k = min(range(len(scores)), key=lambda i: rank_key(scores[i]))
+    key = RANKS[mode][0] if mode in RANKS else rank_key
+    k = min(range(len(scores)), key=lambda i: key(scores[i]))
     return Selection(iteration=scores[k].iteration, path=found[k][1], candidates=tuple(scores), mode=mode,
                      probe=probe)
 

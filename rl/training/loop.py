@@ -463,7 +463,7 @@ def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], 
 
     t0 = time.perf_counter()
     what = ("the held-out schedule" if mode == "schedule" else
-            "the held-out schedule and starts drawn across the box")
+            "the held-out schedule and starts drawn across the box" + (" (their gains)" if mode == "gains" else ""))
     say(f"choosing the policy to export: the later checkpoints on {what} (--select {mode})")
     sel = select_checkpoint(env.robot, env.library, run, mode=mode, on_candidate=lambda c: say(f"  {c.line()}"))
     load_checkpoint(sel.path, runner.alg, sel.iteration)
