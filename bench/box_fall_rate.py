@@ -18,8 +18,48 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from policy_args import add_box_option, box_option, box_run_library, exported_checkpoint
+
+
+def map_draws(env: Any, policy: Any, commands: Any, reach: Any, seeds: int, on_draw: Any = None) -> list[dict]:
+    """``policy`` on the map ``commands`` from the start states of seeds 0 .. ``seeds`` - 1: per draw a row of the
+    commands within both bounds, the gains, the robots fallen inside the library's reachable box ``reach`` and
+    where (``on_draw(row)`` hears each)."""
+    import numpy as np
+
+    from rl.evaluation.box import evaluate_map, map_gains
+
+    rows = []
+    for seed in range(seeds):
+        rep = evaluate_map(env, policy, commands, seed=seed)
+        g = map_gains(rep, reach)
+        fallen = [(np.round(commands[i], 2).tolist(), int(f)) for i, f in enumerate(rep.falls) if f]
+        rows.append({"seed": seed, "within_bounds": g.within_bounds, "points": g.points, "vx_gain": g.vx_gain,
+                     "wz_gain": g.wz_gain, "falls_in_reachable_box": g.falls_in_reachable_box, "fallen_at": fallen})
+        if on_draw is not None:
+            on_draw(rows[-1])
+    return rows
+
+
+def draw_line(row: dict) -> str:
+    """One line of a :func:`map_draws` row."""
+    where = ", ".join(f"({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) x{f}" for c, f in row["fallen_at"]) or "-"
+    return (f"seed {row['seed']}: {row['within_bounds']:2d} of {row['points']} within both bounds, gains vx "
+            f"{row['vx_gain']:.3f} wz {row['wz_gain']:.3f}, robots fallen inside the reachable box "
+            f"{row['falls_in_reachable_box']}; fallen at: {where}")
+
+
+def draws_total(rows: list[dict]) -> dict:
+    """The draws' mean commands within both bounds and gains, their falls summed, the draws without a fall."""
+    import numpy as np
+
+    return {"within_bounds": float(np.mean([r["within_bounds"] for r in rows])),
+            "vx_gain": float(np.mean([r["vx_gain"] for r in rows])),
+            "wz_gain": float(np.mean([r["wz_gain"] for r in rows])),
+            "falls_in_reachable_box": int(sum(r["falls_in_reachable_box"] for r in rows)),
+            "draws_without_fall": int(sum(r["falls_in_reachable_box"] == 0 for r in rows))}
 
 
 def main() -> None:
@@ -28,7 +68,8 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=8, help="draws of the start states: seeds 0 .. N-1 (0: bench_box's)")
     ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
     ap.add_argument("--exported", action="store_true",
-                    help="the checkpoint gaitref train --select schedule or box exported (the run's selection.json)")
+                    help="the checkpoint gaitref train --select schedule, box or gains exported (the run's "
+                    "selection.json)")
     ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
     ap.add_argument("--json", type=Path, default=None)
     add_box_option(ap)
@@ -41,10 +82,9 @@ def main() -> None:
     checkpoint = exported_checkpoint(args.run) if args.exported else args.checkpoint
     given = box_option(ap, args.commands, lib)
 
-    import numpy as np
 
     from gaitref.atomic import write_json_atomic
-    from rl.evaluation.box import command_grid, evaluate_map, map_gains
+    from rl.evaluation.box import command_grid
     from rl.evaluation.policy import evaluation_env
     from rl.runs.folder import run_command_box
 
@@ -56,25 +96,15 @@ def main() -> None:
     on = f" of the box {args.commands}" if given is not None else ""
     print(f"{args.run} ({which}): the 5 x 3 x 5 map{on}, {args.robots} robots per command, {args.seeds} draws of the "
           f"start states; falls counted inside the library's reachable box {reach}")
-    rows = []
-    for seed in range(args.seeds):
-        rep = evaluate_map(env, policy, commands, seed=seed)
-        g = map_gains(rep, reach)
-        fallen = [(np.round(commands[i], 2).tolist(), int(f)) for i, f in enumerate(rep.falls) if f]
-        rows.append({"seed": seed, "within_bounds": g.within_bounds, "vx_gain": g.vx_gain, "wz_gain": g.wz_gain,
-                     "falls_in_reachable_box": g.falls_in_reachable_box, "fallen_at": fallen})
-        where = ", ".join(f"({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) x{f}" for c, f in fallen) or "-"
-        print(f"  seed {seed}: {g.within_bounds:2d} of {g.points} within both bounds, gains vx {g.vx_gain:.3f} "
-              f"wz {g.wz_gain:.3f}, robots fallen inside the reachable box {g.falls_in_reachable_box}; fallen at: "
-              f"{where}", flush=True)
+    rows = map_draws(env, policy, commands, reach, args.seeds, on_draw=lambda r: print(f"  {draw_line(r)}",
+                                                                                         flush=True))
     robots = len(commands) * args.robots * args.seeds
-    falls = sum(r["falls_in_reachable_box"] for r in rows)
-    clean = sum(r["falls_in_reachable_box"] == 0 for r in rows)
-    within = [r["within_bounds"] for r in rows]
+    t = draws_total(rows)
+    falls, clean, within = t["falls_in_reachable_box"], t["draws_without_fall"], [r["within_bounds"] for r in rows]
     print(f"over {args.seeds} draws: {falls} robots fallen inside the reachable box of {robots} started "
           f"({falls / robots:.2%} of the starts); {clean} of {args.seeds} draws without a fall there; within both "
-          f"bounds {min(within)}-{max(within)} (mean {np.mean(within):.1f}); gains vx "
-          f"{np.mean([r['vx_gain'] for r in rows]):.3f}, wz {np.mean([r['wz_gain'] for r in rows]):.3f} (means)")
+          f"bounds {min(within)}-{max(within)} (mean {t['within_bounds']:.1f}); gains vx {t['vx_gain']:.3f}, "
+          f"wz {t['wz_gain']:.3f} (means)")
     if args.json is not None:
         write_json_atomic(args.json, {"run": str(args.run), "checkpoint": which, "box": args.commands,
                                       "robots_per_command": args.robots,

@@ -299,8 +299,20 @@ def _selects_by_the_box(run):
     assert [c.iteration for c in sel.candidates] == [1] and sel.iteration == 1 and sel.mode == "box"
     starts = sel.candidates[0].starts
     assert starts is not None and starts.starts == 12 and 0 <= starts.falls <= 12
-    assert starts == again.candidates[0].starts
+    assert repr(starts) == repr(again.candidates[0].starts)  # repr: a gain without a command to judge it is nan
     assert sel.to_dict()["probe"]["robots_per_command"] == 2
+    by_gains = select_checkpoint(robot, lib, run, mode="gains", probe=probe)
+    assert repr(by_gains.candidates[0].starts) == repr(starts) and by_gains.to_dict()["rank"].startswith("fewest robots fallen")
+    out = run.parent / "heldout.json"  # bench/selection_heldout.py: the probe and the held-out map side by side
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "selection_heldout.py"), str(run), "--seeds", "1",
+                        "--probe-commands", "2", "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    held = json.loads(out.read_text())
+    (row,) = held["candidates"]
+    assert held["picks"] == {"box": 1, "gains": 1} and row["iteration"] == 1
+    assert row["meets"] == (row["within_bounds"] >= 60 and 0.9 <= row["vx_gain"] <= 1.1
+                            and 0.9 <= row["wz_gain"] <= 1.1 and row["falls_in_reachable_box"] == 0)
+    assert "--select gains picks 1" in p.stdout
 
 
 def _reads_the_library_reach(run):
