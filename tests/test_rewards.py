@@ -225,7 +225,7 @@ def test_a_ramp_moves_its_term_linearly_between_its_sample_counts_and_only_it():
     assert R.RewardConfig(other={"fell": -50.0}, ramp={"other.fell": (-10.0, 100, 300)}).ramp == cfg.ramp
     for samples, want in ((0, -50.0), (100, -50.0), (200, -30.0), (250, -20.0), (300, -10.0), (10**9, -10.0)):
         at = cfg.at_samples(samples)
-        assert at.other["fell"] == pytest.approx(want)
+        assert at.other["fell"] == pytest.approx(want) and at.scale("other.fell") == at.other["fell"]
         assert at.other["contact"] == cfg.other["contact"] and at.regularization == cfg.regularization
         assert at.imitation == cfg.imitation and at.performance == cfg.performance and at.ramp == {}
     assert cfg.other["fell"] == -50.0  # the config itself is not moved

@@ -324,12 +324,17 @@ class RewardConfig:
         groups = {g: getattr(self, g) for g in RAMP_GROUPS}
         object.__setattr__(self, "ramp", {k: _parse_ramp(k, v, groups) for k, v in self.ramp.items()})
 
+    def scale(self, key: str) -> float:
+        """The scale of the term ``key`` names as a ramp does (``"group.term"``, e.g. ``"other.fell"``)."""
+        group, _, name = key.partition(".")
+        return getattr(self, group)[name]
+
     def at_samples(self, samples: int) -> RewardConfig:
         """The scales after ``samples`` samples of training: every ramped term at :func:`ramped_scale`, no ramps."""
         moved = {g: dict(getattr(self, g)) for g in RAMP_GROUPS}
         for key, ramp in self.ramp.items():
             group, _, name = key.partition(".")
-            moved[group][name] = ramped_scale(moved[group][name], ramp, samples)
+            moved[group][name] = ramped_scale(self.scale(key), ramp, samples)
         return replace(self, ramp={}, **moved)
 
     def to_dict(self) -> dict[str, Any]:

@@ -326,8 +326,8 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 collect = time.perf_counter() - t0
                 t1 = time.perf_counter()
                 alg.compute_returns(obs)
-            in_force = {ramp_column(key): getattr(env.rewards, group)[term]  # the scales of this iteration's steps
-                        for key, (group, term) in ((k, k.split(".")) for k in cfg.env.rewards.ramp)}
+            in_force = {ramp_column(key): env.rewards.scale(key)  # the scales of this iteration's steps
+                        for key in cfg.env.rewards.ramp}
             losses = alg.update()
             samples_done = prior_samples + (it - start_it + 1) * samples_per_it
             cap_noise_std(actor, noise_ceiling(samples_done, cfg.ppo.init_noise_std, cfg.ppo.final_noise_std,
