@@ -10,9 +10,10 @@ and it runs up to ``--points`` of the run's checkpoints (spread over training) t
 robots, deterministically, and prints per checkpoint: iteration, samples, training wall time [min],
 time-weighted mean |vx|, |vy|, |wz| errors, falls, step frequency and swing clearance, and whether it tracks
 by the issue's criterion (rl.evaluation.box.TrackingCriterion: |vx err| <= 0.08 m/s, |wz err| <= 0.2
-rad/s, no falls, the reference's rhythm). The last checkpoint (with ``--select [schedule|box]``: the one ``gaitref
-train --select schedule`` or ``box`` exports) is also evaluated over a 5 x 3 x 5 grid of the box (where in the
-box it fails). With ``--plot-dir`` it writes the tracking curve, that checkpoint's schedule figure and its map.
+rad/s, no falls, the reference's rhythm). The last checkpoint (with ``--select [schedule|box|gains]``: the one
+``gaitref train --select`` would export, chosen again; with ``--exported``: the one the run's ``selection.json``
+names) is also evaluated over a 5 x 3 x 5 grid of the box (where in the box it fails). With ``--plot-dir`` it
+writes the tracking curve, that checkpoint's schedule figure and its map.
 ``--commands`` puts the schedule and the map on another box than the run's (a run trained on a wider box, judged
 on the issue's).
 
@@ -26,7 +27,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from policy_args import add_box_option, box_option
+from policy_args import add_box_option, box_option, exported_checkpoint
 
 
 def main() -> None:
@@ -43,6 +44,9 @@ def main() -> None:
     ap.add_argument("--select", nargs="?", const="schedule", default=None, choices=("schedule", "box", "gains"),
                     help="map the checkpoint that gaitref train --select schedule (the default here), box or gains "
                     "chooses (rl/evaluation/selection.py) instead of the newest, and print every candidate's score")
+    ap.add_argument("--exported", action="store_true",
+                    help="map the checkpoint the run exported (its selection.json, written by gaitref train --select) "
+                    "without choosing again")
     ap.add_argument("--redraw", type=Path, default=None, metavar="JSON",
                     help="evaluate nothing: print the gains and redraw the figures from a --json file of this script")
     args = ap.parse_args()
@@ -52,6 +56,8 @@ def main() -> None:
         ap.error("give a run folder, or --redraw JSON")
     if args.points < 1:
         ap.error(f"--points must be at least 1 (got {args.points})")
+    if args.exported and args.select is not None:
+        ap.error("give --exported or --select, not both")
 
     import numpy as np
     import torch
@@ -83,6 +89,11 @@ def main() -> None:
         map_at = next(i for i, (it, _) in enumerate(found) if it == selection.iteration)
         pick = sorted(set(pick) | {map_at})
         print(f"  chosen: checkpoint {selection.iteration}")
+    elif args.exported:
+        exported = exported_checkpoint(run)
+        map_at = next(i for i, (_, p) in enumerate(found) if p.name == exported.name)
+        pick = sorted(set(pick) | {map_at})
+        print(f"command-box run {run}: mapping the exported checkpoint {found[map_at][0]} (selection.json)")
     crit = TrackingCriterion()
     noise = ", with the training noise" if args.with_noise else ""
     on = f" of the box {args.commands}" if box is not None else ""

@@ -302,7 +302,8 @@ def _selects_by_the_box(run):
     assert repr(starts) == repr(again.candidates[0].starts)  # repr: a gain without a command to judge it is nan
     assert sel.to_dict()["probe"]["robots_per_command"] == 2
     by_gains = select_checkpoint(robot, lib, run, mode="gains", probe=probe)
-    assert repr(by_gains.candidates[0].starts) == repr(starts) and by_gains.to_dict()["rank"].startswith("fewest robots fallen")
+    assert repr(by_gains.candidates[0].starts) == repr(starts)
+    assert by_gains.to_dict()["rank"].startswith("fewest robots fallen")
     out = run.parent / "heldout.json"  # bench/selection_heldout.py: the probe and the held-out map side by side
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "selection_heldout.py"), str(run), "--seeds", "1",
                         "--probe-commands", "2", "--json", str(out)], capture_output=True, text=True)
@@ -497,6 +498,9 @@ def _evaluates_a_chosen_checkpoint(run, tmp_path):
     bad.write_bytes(b"not a checkpoint")
     with pytest.raises(GaitrefError, match="model_7.pt"):
         evaluate_box(robot, lib, run, sched, envs=2, checkpoint=bad)
+    both = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_box.py"), str(run), "--exported", "--select",
+                           "box"], capture_output=True, text=True)
+    assert both.returncode == 2 and "give --exported or --select, not both" in both.stderr
 
 
 def test_box_turn_reads_the_fine_yaw_kernel_through_the_sway():
