@@ -1,0 +1,59 @@
+"""Prints the table of bench/selection_heldout.py's JSON files: per run and candidate checkpoint, the probe's falls and
+gains (what --select box and gains see) beside the held-out map's (8 draws), which checkpoint each rule picks, and
+whether any candidate meets issue 26's three box targets.
+
+    python heldout_table.py NAME=selection_heldout.json ...
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+
+def main() -> None:
+    print("| run | checkpoint | probe: fallen of 800 (+ schedule) | probe gains vx / yaw | map: within both bounds "
+          "(mean of 8) | map gains vx / yaw | map: fallen of 2400 | meets all three | picked by |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for arg in sys.argv[1:]:
+        name, path = arg.split("=", 1)
+        d = json.loads(Path(path).read_text())
+        by = {}
+        for mode, it in d["picks"].items():
+            by.setdefault(it, []).append(f"`{mode}`")
+        for c in d["candidates"]:
+            print(f"| {name} | {c['iteration']} | {c['probe_falls']} | {c['probe_vx_gain']:.3f} / "
+                  f"{c['probe_wz_gain']:.3f} | {c['within_bounds']:.1f} | {c['vx_gain']:.3f} / {c['wz_gain']:.3f} | "
+                  f"{c['falls_in_reachable_box']} | {'**yes**' if c['meets'] else 'no'} | "
+                  f"{', '.join(by.get(c['iteration'], [])) or ''} |")
+    print()
+    for arg in sys.argv[1:]:
+        name, path = arg.split("=", 1)
+        d = json.loads(Path(path).read_text())
+        cs = d["candidates"]
+        met = [c["iteration"] for c in cs if c["meets"]]
+        free = [c for c in cs if c["falls_in_reachable_box"] == 0]
+        best_free = max(free, key=lambda c: min(c["vx_gain"], c["wz_gain"]), default=None)
+        line = (f"{name}: {len(cs)} candidates, {len(met)} meet all three ({', '.join(map(str, met)) or 'none'}); "
+                f"{len(free)} without a fall on the map")
+        if best_free is not None:
+            line += (f", of them the highest lower gain {best_free['iteration']} (gains {best_free['vx_gain']:.3f} / "
+                     f"{best_free['wz_gain']:.3f})")
+        print(line)
+    diffs = [(c["probe_vx_gain"] - c["vx_gain"], c["probe_wz_gain"] - c["wz_gain"])
+             for arg in sys.argv[1:] for c in json.loads(Path(arg.split("=", 1)[1]).read_text())["candidates"]]
+    every = [c for arg in sys.argv[1:] for c in json.loads(Path(arg.split("=", 1)[1]).read_text())["candidates"]]
+    clean = [c for c in every if c["probe_falls"] == 0]
+    fell = [c for c in every if c["probe_falls"]]
+    print(f"of the {len(clean)} candidates without a probe fall, {sum(c['falls_in_reachable_box'] == 0 for c in clean)}"
+          f" have none on the map (falls there: {', '.join(str(c['falls_in_reachable_box']) for c in clean)}); of the "
+          f"{len(fell)} with one, {sum(c['falls_in_reachable_box'] == 0 for c in fell)}")
+    for axis, k in (("vx", 0), ("yaw", 1)):
+        d = [x[k] for x in diffs]
+        print(f"the probe's {axis} gain minus the map's, over the {len(d)} candidates: mean {sum(d) / len(d):+.3f}, "
+              f"largest |difference| {max(abs(x) for x in d):.3f}")
+
+
+if __name__ == "__main__":
+    main()
