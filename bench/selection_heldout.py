@@ -36,12 +36,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
     ap.add_argument("--seeds", type=int, default=8, help="held-out draws of the map's start states: seeds 0 .. N-1")
+    ap.add_argument("--robots", type=int, default=4, help="robots per map command (bench_box.py's map: 4)")
     ap.add_argument("--probe-commands", type=int, default=100,
                     help="the starts probe's commands (gaitref train --select's: 100; fewer for a quick look)")
     ap.add_argument("--json", type=Path, default=None, help="write every candidate's figures to this JSON file")
     args = ap.parse_args()
-    if args.seeds < 1 or args.probe_commands < 1:
-        ap.error("--seeds and --probe-commands must be at least 1")
+    if min(args.seeds, args.robots, args.probe_commands) < 1:
+        ap.error("--seeds, --robots and --probe-commands must be at least 1")
     lib, robot = box_run_library(args.run)
 
     from gaitref.atomic import write_json_atomic
@@ -55,8 +56,10 @@ def main() -> None:
                             on_candidate=lambda c: print(f"  {c.line()}", flush=True))
     commands = command_grid(run_command_box(args.run), (5, 3, 5))
     reach = lib.reachable_box()
-    env, _, cfg = evaluation_env(robot, lib, args.run, len(commands) * 4, 6.0)
-    print(f"the held-out map: 75 commands x 4 robots, {args.seeds} draws (seeds 0 .. {args.seeds - 1})", flush=True)
+    env, _, cfg = evaluation_env(robot, lib, args.run, len(commands) * args.robots, 6.0)
+    started = len(commands) * args.robots * args.seeds
+    print(f"the held-out map: {len(commands)} commands x {args.robots} robots, {args.seeds} draws (seeds 0 .. "
+          f"{args.seeds - 1})", flush=True)
     rows = []
     for c in sel.candidates:
         policy = load_policy(args.run, env, cfg, args.run / "checkpoints" / f"model_{c.iteration}.pt")
@@ -67,7 +70,7 @@ def main() -> None:
         r = rows[-1]
         print(f"  checkpoint {c.iteration:5d}: probe {r['probe_falls']} fallen, gains {r['probe_vx_gain']:.3f} / "
               f"{r['probe_wz_gain']:.3f} | map {r['within_bounds']:.1f} within, gains {r['vx_gain']:.3f} / "
-              f"{r['wz_gain']:.3f}, {r['falls_in_reachable_box']} fallen of {300 * args.seeds}"
+              f"{r['wz_gain']:.3f}, {r['falls_in_reachable_box']} fallen of {started}"
               f"{'  meets all three' if r['meets'] else ''}", flush=True)
     by_it = {r["iteration"]: r for r in rows}
     picks = {}
@@ -81,7 +84,8 @@ def main() -> None:
     met = [r["iteration"] for r in rows if r["meets"]]
     print(f"candidates meeting all three on the map: {', '.join(map(str, met)) or 'none'} of {len(rows)}")
     if args.json is not None:
-        write_json_atomic(args.json, {"run": str(args.run), "seeds": args.seeds, "targets": {
+        write_json_atomic(args.json, {"run": str(args.run), "seeds": args.seeds, "robots_per_command": args.robots,
+                                      "robots_started": started, "targets": {
             "within_bounds": WITHIN_TARGET, "gain_band": list(GAIN_BAND), "falls": 0}, "picks": picks,
             "candidates": rows, "selection": sel.to_dict()})
 

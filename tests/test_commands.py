@@ -306,11 +306,11 @@ def _selects_by_the_box(run):
     assert by_gains.to_dict()["rank"].startswith("fewest robots fallen")
     out = run.parent / "heldout.json"  # bench/selection_heldout.py: the probe and the held-out map side by side
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "selection_heldout.py"), str(run), "--seeds", "1",
-                        "--probe-commands", "2", "--json", str(out)], capture_output=True, text=True)
+                        "--robots", "1", "--probe-commands", "2", "--json", str(out)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     held = json.loads(out.read_text())
     (row,) = held["candidates"]
-    assert held["picks"] == {"box": 1, "gains": 1} and row["iteration"] == 1
+    assert held["picks"] == {"box": 1, "gains": 1} and row["iteration"] == 1 and held["robots_started"] == 25
     assert row["meets"] == (row["within_bounds"] >= 60 and 0.9 <= row["vx_gain"] <= 1.1
                             and 0.9 <= row["wz_gain"] <= 1.1 and row["falls_in_reachable_box"] == 0)
     assert "--select gains picks 1" in p.stdout
