@@ -12,14 +12,19 @@ import sys
 from pathlib import Path
 
 
+def read_runs(args: list[str]) -> list[tuple[str, dict]]:
+    """``(name, selection_heldout.json's content)`` of each ``NAME=PATH`` argument."""
+    return [(name, json.loads(Path(path).read_text())) for name, path in (a.split("=", 1) for a in args)]
+
+
 def main() -> None:
-    print("| run | checkpoint | probe: fallen of 800 (+ schedule) | probe gains vx / yaw | map: within both bounds "
-          "(mean of 8) | map gains vx / yaw | map: fallen of 2400 | meets all three | picked by |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for arg in sys.argv[1:]:
-        name, path = arg.split("=", 1)
-        d = json.loads(Path(path).read_text())
-        by = {}
+    runs = read_runs(sys.argv[1:])
+    header = ("run", "checkpoint", "probe: fallen of 800 (+ schedule)", "probe gains vx / yaw",
+              "map: within both bounds (mean of 8)", "map gains vx / yaw", "map: fallen of 2400", "meets all three",
+              "picked by")
+    print("| " + " | ".join(header) + " |\n" + "|---" * len(header) + "|")
+    for name, d in runs:
+        by: dict[int, list[str]] = {}
         for mode, it in d["picks"].items():
             by.setdefault(it, []).append(f"`{mode}`")
         for c in d["candidates"]:
@@ -28,9 +33,7 @@ def main() -> None:
                   f"{c['falls_in_reachable_box']} | {'**yes**' if c['meets'] else 'no'} | "
                   f"{', '.join(by.get(c['iteration'], [])) or ''} |")
     print()
-    for arg in sys.argv[1:]:
-        name, path = arg.split("=", 1)
-        d = json.loads(Path(path).read_text())
+    for name, d in runs:
         cs = d["candidates"]
         met = [c["iteration"] for c in cs if c["meets"]]
         free = [c for c in cs if c["falls_in_reachable_box"] == 0]
@@ -41,16 +44,14 @@ def main() -> None:
             line += (f", of them the highest lower gain {best_free['iteration']} (gains {best_free['vx_gain']:.3f} / "
                      f"{best_free['wz_gain']:.3f})")
         print(line)
-    diffs = [(c["probe_vx_gain"] - c["vx_gain"], c["probe_wz_gain"] - c["wz_gain"])
-             for arg in sys.argv[1:] for c in json.loads(Path(arg.split("=", 1)[1]).read_text())["candidates"]]
-    every = [c for arg in sys.argv[1:] for c in json.loads(Path(arg.split("=", 1)[1]).read_text())["candidates"]]
+    every = [c for _, d in runs for c in d["candidates"]]
     clean = [c for c in every if c["probe_falls"] == 0]
     fell = [c for c in every if c["probe_falls"]]
     print(f"of the {len(clean)} candidates without a probe fall, {sum(c['falls_in_reachable_box'] == 0 for c in clean)}"
           f" have none on the map (falls there: {', '.join(str(c['falls_in_reachable_box']) for c in clean)}); of the "
           f"{len(fell)} with one, {sum(c['falls_in_reachable_box'] == 0 for c in fell)}")
-    for axis, k in (("vx", 0), ("yaw", 1)):
-        d = [x[k] for x in diffs]
+    for axis, probe, mapped in (("vx", "probe_vx_gain", "vx_gain"), ("yaw", "probe_wz_gain", "wz_gain")):
+        d = [c[probe] - c[mapped] for c in every]
         print(f"the probe's {axis} gain minus the map's, over the {len(d)} candidates: mean {sum(d) / len(d):+.3f}, "
               f"largest |difference| {max(abs(x) for x in d):.3f}")
 
