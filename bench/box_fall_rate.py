@@ -82,7 +82,6 @@ def main() -> None:
     checkpoint = exported_checkpoint(args.run) if args.exported else args.checkpoint
     given = box_option(ap, args.commands, lib)
 
-
     from gaitref.atomic import write_json_atomic
     from rl.evaluation.box import command_grid
     from rl.evaluation.policy import evaluation_env

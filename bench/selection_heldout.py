@@ -21,12 +21,15 @@ from pathlib import Path
 from box_fall_rate import draws_total, map_draws
 from policy_args import box_run_library
 
-#: Issue 26's command-box targets on the map: commands within both bounds, the gain band.
-WITHIN_TARGET, GAIN_BAND = 60, (0.9, 1.1)
+#: Issue 26's command-box target on the map: commands within both bounds (its gain band:
+#: :data:`rl.evaluation.selection.GAIN_BAND`).
+WITHIN_TARGET = 60
 
 
 def meets(total: dict) -> bool:
     """Whether a :func:`box_fall_rate.draws_total` meets issue 26's three command-box targets."""
+    from rl.evaluation.selection import GAIN_BAND
+
     lo, hi = GAIN_BAND
     return (total["within_bounds"] >= WITHIN_TARGET and lo <= total["vx_gain"] <= hi and lo <= total["wz_gain"] <= hi
             and total["falls_in_reachable_box"] == 0)
@@ -48,8 +51,8 @@ def main() -> None:
     from gaitref.atomic import write_json_atomic
     from rl.evaluation.box import command_grid
     from rl.evaluation.policy import evaluation_env, load_policy
-    from rl.evaluation.selection import RANKS, StartsProbe, select_checkpoint
-    from rl.runs.folder import run_command_box
+    from rl.evaluation.selection import GAIN_BAND, RANKS, StartsProbe, select_checkpoint
+    from rl.runs.folder import checkpoints, run_command_box
 
     print(f"{args.run}: the probe of --select box / gains on every later checkpoint", flush=True)
     sel = select_checkpoint(robot, lib, args.run, mode="gains", probe=StartsProbe(commands=args.probe_commands),
@@ -60,9 +63,9 @@ def main() -> None:
     started = len(commands) * args.robots * args.seeds
     print(f"the held-out map: {len(commands)} commands x {args.robots} robots, {args.seeds} draws (seeds 0 .. "
           f"{args.seeds - 1})", flush=True)
-    rows = []
+    path_of, rows = dict(checkpoints(args.run)), []
     for c in sel.candidates:
-        policy = load_policy(args.run, env, cfg, args.run / "checkpoints" / f"model_{c.iteration}.pt")
+        policy = load_policy(args.run, env, cfg, path_of[c.iteration])
         total = draws_total(map_draws(env, policy, commands, reach, args.seeds))
         rows.append({"iteration": c.iteration, "probe_falls": c.falls + c.starts.falls,
                      "probe_vx_gain": c.starts.vx_gain, "probe_wz_gain": c.starts.wz_gain,

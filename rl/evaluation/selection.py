@@ -43,7 +43,7 @@ import numpy as np
 
 from gaitref.errors import GaitrefError
 from gaitref.robot import Robot
-from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion
+from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion, velocity_gains
 
 _CRITERION = TrackingCriterion()
 #: The share of training (by iteration) whose checkpoints :func:`select_checkpoint` considers: its later half.
@@ -125,8 +125,6 @@ class StartsResult:
 
 def starts_result(reports: list[MapReport], criterion: TrackingCriterion = _CRITERION) -> StartsResult:
     """The :class:`StartsResult` of a probe's maps (one per draw)."""
-    from rl.evaluation.box import velocity_gains
-
     falls = sum(int(np.sum(r.falls)) for r in reports)
     starts = sum(len(r.falls) * r.robots_per_point for r in reports)
     err = np.concatenate([np.array(r.abs_error, dtype=float) for r in reports])
