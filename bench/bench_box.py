@@ -25,6 +25,7 @@ on the issue's).
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from policy_args import add_box_option, box_option, exported_checkpoint
@@ -80,20 +81,28 @@ def main() -> None:
                                                   min(args.points, len(found)))})
     map_at, selection = len(found) - 1, None
     if args.select is not None:
+        from rl.config import TrainConfig
         from rl.evaluation.selection import select_checkpoint
+        from rl.runs.folder import load_run_config
 
+        average = TrainConfig.from_dict(load_run_config(run)["train"]).select_average  # the run's --select-average
+        averages = f", with averages of {average}" if average > 1 else ""
         print(f"command-box run {run}: choosing the checkpoint to map as gaitref train --select {args.select} does "
-              "(rl.evaluation.selection, on the run's own box)")
-        selection = select_checkpoint(robot, lib, run, mode=args.select,
+              f"(rl.evaluation.selection, on the run's own box{averages})")
+        selection = select_checkpoint(robot, lib, run, mode=args.select, average=average,
                                       on_candidate=lambda c: print(f"  {c.line()}", flush=True))
-        map_at = next(i for i, (it, _) in enumerate(found) if it == selection.iteration)
+        if not any(p == selection.path for _, p in found):  # an average: mapped last
+            found.append((selection.iteration, selection.path))
+        map_at = next(i for i, (_, p) in enumerate(found) if p == selection.path)
         pick = sorted(set(pick) | {map_at})
-        print(f"  chosen: checkpoint {selection.iteration}")
+        print(f"  chosen: {selection.path.name}")
     elif args.exported:
         exported = exported_checkpoint(run)
+        if not any(p.name == exported.name for _, p in found):  # an average (--select-average): mapped last
+            found.append((int(json.loads((run / "selection.json").read_text())["iteration"]), exported))
         map_at = next(i for i, (_, p) in enumerate(found) if p.name == exported.name)
         pick = sorted(set(pick) | {map_at})
-        print(f"command-box run {run}: mapping the exported checkpoint {found[map_at][0]} (selection.json)")
+        print(f"command-box run {run}: mapping the exported {found[map_at][1].name} (selection.json)")
     crit = TrackingCriterion()
     noise = ", with the training noise" if args.with_noise else ""
     on = f" of the box {args.commands}" if box is not None else ""
@@ -157,7 +166,6 @@ def main() -> None:
 
 def _redraw(path: Path, plot_dir: Path | None) -> None:
     """The gains of a --json file's map (from its reachable box) and, with ``plot_dir``, its three figures."""
-    import json
 
     from gaitref.deploy.player import SegmentReport
     from rl.evaluation.box import MapReport, ScheduleReport, TrackingCriterion, map_gains, plot_map, plot_schedule

@@ -89,16 +89,21 @@ def box_run_library(run: Path) -> tuple[Any, Any]:
 
 
 def exported_checkpoint(run: Path) -> Path:
-    """The checkpoint a ``--select schedule`` or ``box`` run exported (its ``selection.json``); exits with a line
-    otherwise."""
+    """The checkpoint a ``--select`` run exported (its ``selection.json``: a ``model_<N>.pt`` or, with
+    ``--select-average``, an ``average_<A>-<B>.pt``); exits with a line otherwise."""
     import json
+    import re
 
     try:
-        iteration = int(json.loads((run / "selection.json").read_text())["iteration"])
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule or "
-                         "box run") from None
-    path = run / "checkpoints" / f"model_{iteration}.pt"
+        sel = json.loads((run / "selection.json").read_text())
+        iteration = int(sel["iteration"])
+        name = str(sel.get("checkpoint", f"model_{iteration}.pt"))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise SystemExit(f"{run}: no readable selection.json ({e.__class__.__name__}): not a --select schedule, box "
+                         "or gains run") from None
+    if not re.fullmatch(r"(model_\d+|average_\d+-\d+)\.pt", name):
+        raise SystemExit(f"{run}: selection.json names {name!r}, not a checkpoint file of the run")
+    path = run / "checkpoints" / name
     if not path.is_file():
-        raise SystemExit(f"{run}: selection.json names checkpoint {iteration}, which is not in checkpoints/")
+        raise SystemExit(f"{run}: selection.json names {name}, which is not in checkpoints/")
     return path

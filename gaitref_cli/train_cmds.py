@@ -122,6 +122,13 @@ def train(
                                       "then the tracking). "
                                       "selection.json: rl/evaluation/selection.py. Default: last.")
     ] = None,
+    select_average: Annotated[
+        int | None, typer.Option(help="With --select: also offer the selection, as candidates ranked with the "
+                                      "checkpoints, the average of every K consecutive later checkpoints (their "
+                                      "weights; rl/runs/average.py), written as checkpoints/average_A-B.pt; the "
+                                      "exported policy may be one. K in [2, 50]; about 30 s more per average "
+                                      "with box or gains. Default: 1 (checkpoints only).", metavar="K")
+    ] = None,
     weights: Annotated[
         str, typer.Option(help="Weighting: ada (AdaMimic), dm0.2, dm0.5, dm0.8, ni (no imitation), or dm:<w>.")
     ] = "ada",
@@ -296,7 +303,7 @@ def train(
             target=_parse_target(target), weighting=weights, commands=box, library_reach=reach,
             command_sampling=command_sampling, command_focus=command_focus, command_edges=command_edges,
             num_envs=envs, episode_s=episode_seconds,
-            num_steps_per_env=steps, select=select,
+            num_steps_per_env=steps, select=select, select_average=select_average,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
             eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,
             final_noise_std=noise_final,

@@ -33,6 +33,8 @@ COMMAND_SAMPLINGS = ("uniform", "focus")
 MAX_ENVS = 65_536
 MAX_STEPS_PER_ENV = 10_000
 MAX_ITERATIONS = 1_000_000
+#: The most consecutive checkpoints one averaged candidate of a selection may hold (``select_average``).
+MAX_AVERAGE = 50
 MAX_HIDDEN = 4096
 MAX_COMMAND = 10.0  # |vx|, |vy| [m/s], |wz| [rad/s]
 ACTION_OFFSETS = ("nominal", "reference", "adaptive")
@@ -338,7 +340,9 @@ class TrainConfig:
     command box, ``"schedule"`` (its later checkpoint that tracks the held-out default schedule best) or ``"box"``
     (the later checkpoint with the fewest falls on that schedule and from 800 starts drawn across the box, then the
     best tracking over both) or ``"gains"`` (as ``"box"``, but after the falls the starts' vx and yaw gains nearest
-    the band 0.9-1.1, then the tracking: :mod:`rl.evaluation.selection`).
+    the band 0.9-1.1, then the tracking: :mod:`rl.evaluation.selection`). ``select_average`` K >= 2: with a
+    selection, the averages of every K consecutive later checkpoints are candidates too (:mod:`rl.runs.average`);
+    1 (default): checkpoints only.
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -351,6 +355,7 @@ class TrainConfig:
     eval_envs: int = VERDICT_ROBOTS
     eval_seconds: float = PERIODIC_SECONDS
     select: str = "last"
+    select_average: int = 1
 
     def __post_init__(self) -> None:
         if not isinstance(self.env, EnvConfig) or not isinstance(self.ppo, PPOConfig):
@@ -360,6 +365,10 @@ class TrainConfig:
         if self.select != "last" and self.env.commands is None:
             raise ConfigError(f"--select {self.select} chooses among a command-box run's checkpoints: it needs "
                               "--commands")
+        _raise_first(_int_problem("--select-average (select_average)", self.select_average, 1, MAX_AVERAGE))
+        if self.select_average > 1 and self.select == "last":
+            raise ConfigError("--select-average averages checkpoints among a selection's candidates: it needs "
+                              "--select schedule, box or gains")
         if not isinstance(self.preset, str):
             raise ConfigError(f"preset must be a name (got {self.preset!r})")
         _raise_first(

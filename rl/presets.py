@@ -114,6 +114,7 @@ class TrainOptions:
     eval_interval: int | None = None
     eval_seconds: float | None = None
     select: str | None = None
+    select_average: int | None = None
     threads: int | None = None
     bf16: bool | None = None
     symmetry: bool | None = None
@@ -148,7 +149,7 @@ _ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "command_sam
                 "target_curriculum", "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
 _PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
                 "num_learning_epochs", "num_mini_batches")
-_RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds", "select")
+_RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds", "select", "select_average")
 
 
 def build_config(preset: str, options: TrainOptions = TrainOptions()) -> TrainConfig:

@@ -241,7 +241,8 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     meta = json.loads((run / "policy.json").read_text())
     assert meta["library"]["commands"][0] == [-0.2, 0.2] and "reference_cycle_joint_pos" not in meta
     assert meta["library"]["reach"] == "box" and cfg["env"]["library_reach"] == "box"
-    assert meta["checkpoint"] == {"iteration": 1, "selected_by": "schedule"} and cfg["select"] == "schedule"
+    assert meta["checkpoint"] == {"iteration": 1, "selected_by": "schedule", "file": "model_1.pt",
+                                  "averaged": []} and cfg["select"] == "schedule"
     sched = tmp_path / "s.toml"
     sched.write_text("[[segment]]\nseconds = 0.5\ncommand = [0.1, 0, 0]\n[[segment]]\nseconds = 0.5\n"
                      "command = [0, 0, 0.3]\n")
@@ -262,6 +263,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     _finds_the_envelope(run, tmp_path)
     _rates_the_falls(run, tmp_path)
     _selects_by_the_box(run)
+    _selects_among_averages(run, tmp_path / "averaged")
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -310,10 +312,46 @@ def _selects_by_the_box(run):
     assert p.returncode == 0, p.stderr
     held = json.loads(out.read_text())
     (row,) = held["candidates"]
-    assert held["picks"] == {"box": 1, "gains": 1} and row["iteration"] == 1 and held["robots_started"] == 25
+    assert held["picks"] == {"box": "model_1.pt", "gains": "model_1.pt"} and row["iteration"] == 1
+    assert row["checkpoint"] == "model_1.pt" and row["averaged"] == [] and held["robots_started"] == 25
     assert row["meets"] == (row["within_bounds"] >= 60 and 0.9 <= row["vx_gain"] <= 1.1
                             and 0.9 <= row["wz_gain"] <= 1.1 and row["falls_in_reachable_box"] == 0)
-    assert "--select gains picks 1" in p.stdout
+    assert "--select gains picks model_1.pt" in p.stdout
+
+
+def _selects_among_averages(run, copy):
+    """--select-average on a real run (a copy, with a second later checkpoint: the first's actor moved): the
+    average of the two is written, scored like a checkpoint, loads as one, and bench/box_fall_rate.py --exported
+    finds it when selection.json names it."""
+    import shutil
+
+    from gaitref.atomic import write_json_atomic
+    from gaitref.authoring.library import load_with_robot
+    from rl.evaluation.selection import StartsProbe, select_checkpoint
+
+    shutil.copytree(run, copy)
+    first = torch.load(copy / "checkpoints" / "model_1.pt", weights_only=True)
+    second = {**first, "iter": 2, "actor_state_dict": {k: v + 0.01 if k.startswith("mlp.") else v
+                                                       for k, v in first["actor_state_dict"].items()}}
+    torch.save(second, copy / "checkpoints" / "model_2.pt")
+    lib, robot = load_with_robot(copy / "library.npz")
+    probe = StartsProbe(commands=2, robots_per_command=2, draws=1, seconds=0.5)
+    sel = select_checkpoint(robot, lib, copy, mode="box", probe=probe, average=2)
+    assert [(c.checkpoint, c.averaged) for c in sel.candidates] == [
+        ("model_1.pt", ()), ("model_2.pt", ()), ("average_1-2.pt", (1, 2))]
+    avg = torch.load(copy / "checkpoints" / "average_1-2.pt", weights_only=True)
+    assert avg["iter"] == 2 and avg["averaged_iterations"] == [1, 2]
+    w = "mlp.0.weight"
+    assert torch.allclose(avg["actor_state_dict"][w], first["actor_state_dict"][w] + 0.005, atol=1e-6)
+    assert all(c.starts is not None and c.starts.starts == 4 for c in sel.candidates)
+    write_json_atomic(copy / "selection.json", {**sel.to_dict(), "checkpoint": "average_1-2.pt", "iteration": 2})
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(copy), "--exported",
+                        "--seeds", "1", "--robots", "1"], capture_output=True, text=True)
+    assert p.returncode == 0 and "(average_1-2.pt)" in p.stdout, p.stderr
+    write_json_atomic(copy / "selection.json", {**sel.to_dict(), "checkpoint": "../config.json"})
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "box_fall_rate.py"), str(copy), "--exported"],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "not a checkpoint file of the run" in p.stderr
 
 
 def _reads_the_library_reach(run):

@@ -123,7 +123,7 @@ def test_with_starts_the_fewest_falls_rank_first_then_the_tracking_then_the_newe
     assert [c.iteration for c in sorted(cs, key=S.rank_key)] == [500, 300, 400, 200, 100]
     assert "starts across the box: 1 of 800 fell, tracking error 0.50" in cs[2].line()
     plain = S.CandidateScore(iteration=1, score=0.3, mean_abs_error=(0.0, 0.0, 0.0), falls=0)
-    assert S.rank_key(plain) == (0.3, -1) and "starts" not in plain.line()
+    assert S.rank_key(plain) == (0.3, -1, 0) and "starts" not in plain.line()
 
 
 def test_by_the_box_the_checkpoint_that_falls_least_across_it_is_chosen(monkeypatch, tmp_path):

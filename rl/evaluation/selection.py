@@ -30,6 +30,10 @@ held out.
 whose gains were 0.85-0.90. ``"gains"`` reads the probe's own gains (:attr:`StartsResult.vx_gain`, its commands
 with |v*| >= 0.2, as the map's) and ranks by :func:`gains_rank_key`: fewest falls, then the least
 :func:`gain_shortfall` (how far the probe's gains lie outside the band), then the tracking error, then the newer.
+
+With ``average`` = K >= 2 (``gaitref train --select-average K``) the candidates are also the averages of every K
+consecutive later checkpoints (:mod:`rl.runs.average`), ranked with the checkpoints by the same key: the
+selection, not the user, decides whether an average is handed over.
 """
 
 from __future__ import annotations
@@ -145,18 +149,29 @@ def gain_shortfall(vx_gain: float, wz_gain: float, band: tuple[float, float] = G
 
 @dataclass(frozen=True)
 class CandidateScore:
-    """One checkpoint's result: iteration, :func:`schedule_score`, the schedule's mean |error| (vx, vy, wz) and
-    falls and, with ``--select box``, its :class:`StartsResult` (``starts``)."""
+    """One candidate's result: iteration, :func:`schedule_score`, the schedule's mean |error| (vx, vy, wz) and
+    falls and, with ``--select box``, its :class:`StartsResult` (``starts``). A candidate is a checkpoint or, with
+    ``average`` > 1, the average of consecutive ones (``averaged``: their iterations, oldest first;
+    ``iteration`` the newest: :mod:`rl.runs.average`); ``checkpoint`` is its file's name in ``checkpoints/``."""
 
     iteration: int
     score: float
     mean_abs_error: tuple[float, float, float]
     falls: int
     starts: StartsResult | None = None
+    checkpoint: str = ""
+    averaged: tuple[int, ...] = ()
+
+    @property
+    def name(self) -> str:
+        """``checkpoint N`` or ``average of A-B (k checkpoints)``."""
+        if self.averaged:
+            return f"average of {self.averaged[0]}-{self.averaged[-1]} ({len(self.averaged)} checkpoints)"
+        return f"checkpoint {self.iteration}"
 
     def line(self) -> str:
         """One line for the user (``gaitref train --select`` and ``bench/bench_box.py --select``)."""
-        line = (f"checkpoint {self.iteration}: score {self.score:.2f}, mean |err| vx {self.mean_abs_error[0]:.3f} "
+        line = (f"{self.name}: score {self.score:.2f}, mean |err| vx {self.mean_abs_error[0]:.3f} "
                 f"m/s, wz {self.mean_abs_error[2]:.3f} rad/s, falls {self.falls}")
         if self.starts is not None:
             line += (f"; starts across the box: {self.starts.falls} of {self.starts.starts} fell, tracking error "
@@ -169,10 +184,12 @@ class CandidateScore:
 def rank_key(c: CandidateScore) -> tuple[float, ...]:
     """Sort key of a candidate, lowest best. Without a starts probe: (:func:`schedule_score`, -iteration).
     With one: (robots fallen on the schedule and the starts, the schedule's :func:`tracking_error` + the starts',
-    -iteration): the fewest falls, then the best tracking, then the newer."""
+    -iteration): the fewest falls, then the best tracking, then the newer. Last, a single checkpoint before an
+    average ending at it."""
     if c.starts is None:
-        return (c.score, -c.iteration)
-    return (c.falls + c.starts.falls, tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration)
+        return (c.score, -c.iteration, len(c.averaged))
+    return (c.falls + c.starts.falls, tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration,
+            len(c.averaged))
 
 
 def gains_rank_key(c: CandidateScore) -> tuple[float, ...]:
@@ -182,7 +199,7 @@ def gains_rank_key(c: CandidateScore) -> tuple[float, ...]:
     if c.starts is None:
         return rank_key(c)
     return (c.falls + c.starts.falls, gain_shortfall(c.starts.vx_gain, c.starts.wz_gain),
-            tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration)
+            tracking_error(c.mean_abs_error) + c.starts.tracking_error, -c.iteration, len(c.averaged))
 
 
 #: Each probing selection mode's sort key and how ``selection.json`` words it.
@@ -197,16 +214,19 @@ RANKS = {
 
 @dataclass(frozen=True)
 class Selection:
-    """The checkpoint chosen (``iteration``, ``path``) and every candidate's score, oldest first."""
+    """The candidate chosen (``iteration``, ``path``; ``averaged``: the iterations it averages, empty for one
+    checkpoint) and every candidate's score (the checkpoints oldest first, then the averages)."""
 
     iteration: int
     path: Path
     candidates: tuple[CandidateScore, ...] = field(default_factory=tuple)
     mode: str = "schedule"
     probe: StartsProbe | None = None
+    averaged: tuple[int, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        d = {"iteration": self.iteration, "checkpoint": self.path.name, "mode": self.mode,
+        d = {"iteration": self.iteration, "checkpoint": self.path.name, "averaged": list(self.averaged),
+             "mode": self.mode,
              "criterion": asdict(_CRITERION),
              "score": "mean |vx err| / vx_error + mean |wz err| / wz_error over the run's default schedule; "
                       "inf with a fall",
@@ -228,35 +248,53 @@ def candidate_checkpoints(found: list[tuple[int, Path]], later_fraction: float =
     return sorted((it, p) for it, p in found if it >= (1.0 - later_fraction) * newest)
 
 
+def average_windows(found: list[tuple[int, Path]], average: int) -> list[list[tuple[int, Path]]]:
+    """Every run of ``average`` consecutive checkpoints of ``found`` (oldest first), oldest window first; none for
+    ``average`` < 2 or fewer checkpoints."""
+    if average < 2:
+        return []
+    return [found[i - average + 1:i + 1] for i in range(average - 1, len(found))]
+
+
 def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
                       later_fraction: float = LATER_FRACTION, mode: str = "schedule",
-                      probe: StartsProbe | None = None, on_candidate: Any = None) -> Selection:
-    """The checkpoint of command-box run ``run`` (its gait library ``lib``) that :func:`rank_key` ranks first among
-    its later checkpoints (:func:`candidate_checkpoints`): ``mode`` ``"schedule"``, the lowest :func:`schedule_score`
-    on the run's default schedule; ``"box"``, also :class:`StartsProbe` ``probe`` (default: its defaults) across the
-    run's box; ``"gains"``, the same probe ranked by :func:`gains_rank_key`. Ties go to the newer.
+                      probe: StartsProbe | None = None, average: int = 1, on_candidate: Any = None) -> Selection:
+    """The candidate of command-box run ``run`` (its gait library ``lib``) that :func:`rank_key` ranks first among
+    its later checkpoints (:func:`candidate_checkpoints`) and, with ``average`` >= 2, the averages of every
+    ``average`` consecutive ones among them (:func:`average_windows`, each written as
+    ``checkpoints/average_<first>-<last>.pt``: :func:`rl.runs.average.average_checkpoints`): ``mode``
+    ``"schedule"``, the lowest :func:`schedule_score` on the run's default schedule; ``"box"``, also
+    :class:`StartsProbe` ``probe`` (default: its defaults) across the run's box; ``"gains"``, the same probe ranked
+    by :func:`gains_rank_key`. Ties go to the newer, then to a single checkpoint.
     ``on_candidate(CandidateScore)`` hears each result."""
     from rl.config import SELECTIONS
     from rl.evaluation.policy import evaluate_box
+    from rl.runs.average import average_checkpoints, average_name
     from rl.runs.folder import checkpoints
 
     if mode not in SELECTIONS or mode == "last":
         raise GaitrefError(f"a selection is by 'schedule', 'box' or 'gains' (got {mode!r})")
     probe = (probe or StartsProbe()) if mode in RANKS else None
     found = candidate_checkpoints(checkpoints(Path(run)), later_fraction)
+    todo: list[tuple[int, Path, tuple[int, ...]]] = [(it, path, ()) for it, path in found]
+    for window in average_windows(found, average):
+        first, last = window[0][0], window[-1][0]
+        out = average_checkpoints([p for _, p in window], Path(run) / "checkpoints" / average_name(first, last))
+        todo.append((last, out, tuple(it for it, _ in window)))
     on_starts = _starts_evaluator(robot, lib, run, probe) if probe is not None else None
     scores = []
-    for it, path in found:
+    for it, path, averaged in todo:
         rep, _ = evaluate_box(robot, lib, run, envs=envs, checkpoint=path)
         e = rep.mean_abs_error
         scores.append(CandidateScore(iteration=it, score=schedule_score(rep), mean_abs_error=(e[0], e[1], e[2]),
-                                     falls=rep.falls, starts=on_starts(path) if on_starts is not None else None))
+                                     falls=rep.falls, starts=on_starts(path) if on_starts is not None else None,
+                                     checkpoint=path.name, averaged=averaged))
         if on_candidate is not None:
             on_candidate(scores[-1])
     key = RANKS[mode][0] if mode in RANKS else rank_key
     k = min(range(len(scores)), key=lambda i: key(scores[i]))
-    return Selection(iteration=scores[k].iteration, path=found[k][1], candidates=tuple(scores), mode=mode,
-                     probe=probe)
+    return Selection(iteration=scores[k].iteration, path=todo[k][1], candidates=tuple(scores), mode=mode,
+                     probe=probe, averaged=scores[k].averaged)
 
 
 def _starts_evaluator(robot: Robot, lib: Any, run: Path, probe: StartsProbe) -> Any:

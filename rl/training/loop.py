@@ -448,7 +448,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
     if fade is not None:
         meta = {**meta, "anchor_share": float(env.anchor_share)}
     if cfg.select != "last":  # first: the steered clock's start below is the exported checkpoint's critic's
-        meta = _load_selected(env, runner, run, meta, say, cfg.select)
+        meta = _load_selected(env, runner, run, meta, say, cfg.select, cfg.select_average)
     if env.steered_clock:  # the players start the clock where the evaluations did
         meta = {**meta, "clock": {**meta["clock"], "start_rate": choose_clock_start()}}
     export_policy(runner, run, meta)
@@ -456,8 +456,9 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
 
 
 def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], say: Callable[[str], None],
-                   mode: str) -> dict[str, Any]:
-    """Load into ``runner`` the checkpoint :func:`rl.evaluation.selection.select_checkpoint` chooses, write
+                   mode: str, average: int = 1) -> dict[str, Any]:
+    """Load into ``runner`` the candidate :func:`rl.evaluation.selection.select_checkpoint` chooses (with
+    ``average`` >= 2, the averages of consecutive checkpoints are candidates too), write
     ``selection.json`` (every candidate's score, the seconds it took) and return ``meta`` saying which it is."""
     from rl.evaluation.selection import select_checkpoint
 
@@ -465,10 +466,13 @@ def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], 
     what = ("the held-out schedule" if mode == "schedule" else
             "the held-out schedule and starts drawn across the box" + (" (their gains)" if mode == "gains" else ""))
     say(f"choosing the policy to export: the later checkpoints on {what} (--select {mode})")
-    sel = select_checkpoint(env.robot, env.library, run, mode=mode, on_candidate=lambda c: say(f"  {c.line()}"))
+    sel = select_checkpoint(env.robot, env.library, run, mode=mode, average=average,
+                            on_candidate=lambda c: say(f"  {c.line()}"))
     load_checkpoint(sel.path, runner.alg, sel.iteration)
     write_json_atomic(run / "selection.json", {**sel.to_dict(), "seconds": time.perf_counter() - t0})
-    say(f"exporting checkpoint {sel.iteration} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
-    return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": mode}}
+    chosen = next(c.name for c in sel.candidates if c.checkpoint == sel.path.name)
+    say(f"exporting {chosen} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
+    return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": mode, "file": sel.path.name,
+                                   "averaged": list(sel.averaged)}}
 
 

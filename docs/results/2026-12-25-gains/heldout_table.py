@@ -1,6 +1,7 @@
 """Prints the table of bench/selection_heldout.py's JSON files: per run and candidate checkpoint, the probe's falls and
 gains (what --select box and gains see) beside the held-out map's (8 draws), which checkpoint each rule picks, and
-whether any candidate meets issue 26's three box targets.
+whether any candidate meets issue 26's three box targets. A candidate is a checkpoint or (``--average K``, newer files)
+the average of K consecutive ones.
 
     python heldout_table.py NAME=selection_heldout.json ...
 """
@@ -17,6 +18,17 @@ def read_runs(args: list[str]) -> list[tuple[str, dict]]:
     return [(name, json.loads(Path(path).read_text())) for name, path in (a.split("=", 1) for a in args)]
 
 
+def ident(c: dict) -> int | str:
+    """What a file's ``picks`` name a candidate by: its file (newer files) or its iteration (older ones)."""
+    return c.get("checkpoint", c["iteration"])
+
+
+def label(c: dict) -> str:
+    """A candidate's name in the tables: its iteration, or ``average A-B`` for an average."""
+    a = c.get("averaged") or []
+    return f"average {a[0]}-{a[-1]}" if a else str(c["iteration"])
+
+
 def main() -> None:
     runs = read_runs(sys.argv[1:])
     header = ("run", "checkpoint", "probe: fallen of 800 (+ schedule)", "probe gains vx / yaw",
@@ -24,24 +36,24 @@ def main() -> None:
               "picked by")
     print("| " + " | ".join(header) + " |\n" + "|---" * len(header) + "|")
     for name, d in runs:
-        by: dict[int, list[str]] = {}
+        by: dict[int | str, list[str]] = {}
         for mode, it in d["picks"].items():
             by.setdefault(it, []).append(f"`{mode}`")
         for c in d["candidates"]:
-            print(f"| {name} | {c['iteration']} | {c['probe_falls']} | {c['probe_vx_gain']:.3f} / "
+            print(f"| {name} | {label(c)} | {c['probe_falls']} | {c['probe_vx_gain']:.3f} / "
                   f"{c['probe_wz_gain']:.3f} | {c['within_bounds']:.1f} | {c['vx_gain']:.3f} / {c['wz_gain']:.3f} | "
                   f"{c['falls_in_reachable_box']} | {'**yes**' if c['meets'] else 'no'} | "
-                  f"{', '.join(by.get(c['iteration'], [])) or ''} |")
+                  f"{', '.join(by.get(ident(c), [])) or ''} |")
     print()
     for name, d in runs:
         cs = d["candidates"]
-        met = [c["iteration"] for c in cs if c["meets"]]
+        met = [label(c) for c in cs if c["meets"]]
         free = [c for c in cs if c["falls_in_reachable_box"] == 0]
         best_free = max(free, key=lambda c: min(c["vx_gain"], c["wz_gain"]), default=None)
         line = (f"{name}: {len(cs)} candidates, {len(met)} meet all three ({', '.join(map(str, met)) or 'none'}); "
                 f"{len(free)} without a fall on the map")
         if best_free is not None:
-            line += (f", of them the highest lower gain {best_free['iteration']} (gains {best_free['vx_gain']:.3f} / "
+            line += (f", of them the highest lower gain {label(best_free)} (gains {best_free['vx_gain']:.3f} / "
                      f"{best_free['wz_gain']:.3f})")
         print(line)
     every = [c for _, d in runs for c in d["candidates"]]
