@@ -283,6 +283,8 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
         (["train", ref, "--reach", "grid", "--out", tmp_path / "e", *tiny], "--reach goes with --commands"),
         (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.1,0,0", "--reach", "far", "--out",
           tmp_path / "f", *tiny], "library_reach must be one of box, grid"),
+        (["train", lib_file, "--commands", "vx=0:0.2", "--target", "0.1,0,0", "--select-average", "3", "--out",
+          tmp_path / "g", *tiny], "--select-average averages checkpoints among a selection's candidates"),
     ):
         code, _, err = cli(argv)
         assert code == 2 and match in err and len(err.strip().splitlines()) == 1, err
