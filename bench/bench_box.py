@@ -28,7 +28,7 @@ import argparse
 import json
 from pathlib import Path
 
-from policy_args import add_box_option, box_option, exported_checkpoint
+from policy_args import add_box_option, box_option, exported_selection
 
 
 def main() -> None:
@@ -79,7 +79,7 @@ def main() -> None:
     # spread from the oldest to the newest; one point is the newest (the last one is the one mapped)
     pick = sorted({round(i) for i in np.linspace(0 if args.points > 1 else len(found) - 1, len(found) - 1,
                                                   min(args.points, len(found)))})
-    map_at, selection = len(found) - 1, None
+    map_at, selection, chosen = len(found) - 1, None, None
     if args.select is not None:
         from rl.config import TrainConfig
         from rl.evaluation.selection import select_checkpoint
@@ -91,18 +91,16 @@ def main() -> None:
               f"(rl.evaluation.selection, on the run's own box{averages})")
         selection = select_checkpoint(robot, lib, run, mode=args.select, average=average,
                                       on_candidate=lambda c: print(f"  {c.line()}", flush=True))
-        if not any(p == selection.path for _, p in found):  # an average: mapped last
-            found.append((selection.iteration, selection.path))
-        map_at = next(i for i, (_, p) in enumerate(found) if p == selection.path)
-        pick = sorted(set(pick) | {map_at})
+        chosen = (selection.iteration, selection.path)
         print(f"  chosen: {selection.path.name}")
     elif args.exported:
-        exported = exported_checkpoint(run)
-        if not any(p.name == exported.name for _, p in found):  # an average (--select-average): mapped last
-            found.append((int(json.loads((run / "selection.json").read_text())["iteration"]), exported))
-        map_at = next(i for i, (_, p) in enumerate(found) if p.name == exported.name)
+        chosen = exported_selection(run)
+        print(f"command-box run {run}: mapping the exported {chosen[1].name} (selection.json)")
+    if chosen is not None:
+        if not any(p.name == chosen[1].name for _, p in found):  # an average (--select-average): mapped last
+            found.append(chosen)
+        map_at = next(i for i, (_, p) in enumerate(found) if p.name == chosen[1].name)
         pick = sorted(set(pick) | {map_at})
-        print(f"command-box run {run}: mapping the exported {found[map_at][1].name} (selection.json)")
     crit = TrackingCriterion()
     noise = ", with the training noise" if args.with_noise else ""
     on = f" of the box {args.commands}" if box is not None else ""

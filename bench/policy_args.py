@@ -91,6 +91,12 @@ def box_run_library(run: Path) -> tuple[Any, Any]:
 def exported_checkpoint(run: Path) -> Path:
     """The checkpoint a ``--select`` run exported (its ``selection.json``: a ``model_<N>.pt`` or, with
     ``--select-average``, an ``average_<A>-<B>.pt``); exits with a line otherwise."""
+    return exported_selection(run)[1]
+
+
+def exported_selection(run: Path) -> tuple[int, Path]:
+    """The iteration and the checkpoint file a ``--select`` run exported (:func:`exported_checkpoint`; an
+    average's iteration is its newest checkpoint's)."""
     import json
     import re
 
@@ -106,4 +112,4 @@ def exported_checkpoint(run: Path) -> Path:
     path = run / "checkpoints" / name
     if not path.is_file():
         raise SystemExit(f"{run}: selection.json names {name}, which is not in checkpoints/")
-    return path
+    return iteration, path

@@ -24,7 +24,7 @@ from rl.rewards.terms import RewardConfig, paper_rewards
 
 #: How a run chooses the policy it exports (:mod:`rl.evaluation.selection`): its newest checkpoint, or (a command
 #: box) the later checkpoint that tracks the held-out default schedule best, or the one that falls least from starts
-#: drawn across the box and then tracks best.
+#: drawn across the box and then tracks best, or then misses the gain band least.
 SELECTIONS = ("last", "schedule", "box", "gains")
 #: How a command box's commands are drawn (:mod:`rl.env.commands`, :mod:`rl.env.command_focus`).
 COMMAND_SAMPLINGS = ("uniform", "focus")
@@ -365,13 +365,10 @@ class TrainConfig:
         if self.select != "last" and self.env.commands is None:
             raise ConfigError(f"--select {self.select} chooses among a command-box run's checkpoints: it needs "
                               "--commands")
-        _raise_first(_int_problem("--select-average (select_average)", self.select_average, 1, MAX_AVERAGE))
-        if self.select_average > 1 and self.select == "last":
-            raise ConfigError("--select-average averages checkpoints among a selection's candidates: it needs "
-                              "--select schedule, box or gains")
         if not isinstance(self.preset, str):
             raise ConfigError(f"preset must be a name (got {self.preset!r})")
         _raise_first(
+            _int_problem("--select-average (select_average)", self.select_average, 1, MAX_AVERAGE),
             _int_problem("--eval-interval (eval_interval)", self.eval_interval, 1, MAX_ITERATIONS),
             _int_problem("eval_envs", self.eval_envs, 1, 1024),
             number_problem("eval_seconds", self.eval_seconds, 0.0, 600.0, lo_open=True, why="s"),
@@ -379,6 +376,9 @@ class TrainConfig:
             _int_problem("--save-interval (save_interval)", self.save_interval, 1, MAX_ITERATIONS),
             _int_problem("--seed (seed)", self.seed, 0, 2**32 - 1),
         )
+        if self.select_average > 1 and self.select == "last":
+            raise ConfigError("--select-average averages checkpoints among a selection's candidates: it needs "
+                              "--select schedule, box or gains")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

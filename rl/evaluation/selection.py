@@ -214,15 +214,24 @@ RANKS = {
 
 @dataclass(frozen=True)
 class Selection:
-    """The candidate chosen (``iteration``, ``path``; ``averaged``: the iterations it averages, empty for one
-    checkpoint) and every candidate's score (the checkpoints oldest first, then the averages)."""
+    """The candidate chosen (``iteration``, ``path``) and every candidate's score (the checkpoints oldest first, then
+    the averages)."""
 
     iteration: int
     path: Path
     candidates: tuple[CandidateScore, ...] = field(default_factory=tuple)
     mode: str = "schedule"
     probe: StartsProbe | None = None
-    averaged: tuple[int, ...] = ()
+
+    @property
+    def chosen(self) -> CandidateScore | None:
+        """The chosen candidate's score (the candidate whose file is ``path``; ``None`` if none is)."""
+        return next((c for c in self.candidates if c.checkpoint == self.path.name), None)
+
+    @property
+    def averaged(self) -> tuple[int, ...]:
+        """The iterations the chosen candidate averages; empty for a single checkpoint."""
+        return self.chosen.averaged if self.chosen is not None else ()
 
     def to_dict(self) -> dict[str, Any]:
         d = {"iteration": self.iteration, "checkpoint": self.path.name, "averaged": list(self.averaged),
@@ -294,7 +303,7 @@ def select_checkpoint(robot: Robot, lib: Any, run: Path, *, envs: int = 16,
     key = RANKS[mode][0] if mode in RANKS else rank_key
     k = min(range(len(scores)), key=lambda i: key(scores[i]))
     return Selection(iteration=scores[k].iteration, path=todo[k][1], candidates=tuple(scores), mode=mode,
-                     probe=probe, averaged=scores[k].averaged)
+                     probe=probe)
 
 
 def _starts_evaluator(robot: Robot, lib: Any, run: Path, probe: StartsProbe) -> Any:

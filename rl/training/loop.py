@@ -470,8 +470,7 @@ def _load_selected(env: MimicEnv, runner: Any, run: Path, meta: dict[str, Any], 
                             on_candidate=lambda c: say(f"  {c.line()}"))
     load_checkpoint(sel.path, runner.alg, sel.iteration)
     write_json_atomic(run / "selection.json", {**sel.to_dict(), "seconds": time.perf_counter() - t0})
-    chosen = next(c.name for c in sel.candidates if c.checkpoint == sel.path.name)
-    say(f"exporting {chosen} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
+    say(f"exporting {sel.chosen.name} ({time.perf_counter() - t0:.0f} s to choose; selection.json)")
     return {**meta, "checkpoint": {"iteration": sel.iteration, "selected_by": mode, "file": sel.path.name,
                                    "averaged": list(sel.averaged)}}
 
