@@ -171,6 +171,11 @@ def train(
         bool | None, typer.Option(help="Left/right mirror augmentation of the PPO batches (rl/env/symmetry.py). "
                                        "Default: the preset's (off).")
     ] = None,
+    mirror_loss: Annotated[
+        float | None, typer.Option(metavar="COEF", help="Coefficient of the mirror loss: the actor's mean action on "
+                                   "a left/right mirrored observation is pulled toward the mirror of its mean action "
+                                   "(rsl-rl's Symmetry; the batch is not doubled). Default: the preset's (0: off).")
+    ] = None,
     entropy_coef: Annotated[
         float | None, typer.Option(help="PPO entropy coefficient. Default: the preset's (paper 0.01, default 0.001).")
     ] = None,
@@ -305,7 +310,8 @@ def train(
             num_envs=envs, episode_s=episode_seconds,
             num_steps_per_env=steps, select=select, select_average=select_average,
             hidden=dims, iterations=iterations, seed=seed, save_interval=save_interval, eval_interval=eval_interval,
-            eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, entropy_coef=entropy_coef, desired_kl=desired_kl,
+            eval_seconds=eval_seconds, bf16=bf16, symmetry=symmetry, mirror_loss=mirror_loss, entropy_coef=entropy_coef,
+            desired_kl=desired_kl,
             final_noise_std=noise_final,
             noise_decay_samples=_parse_noise_decay(noise_decay) if noise_decay is not None else None,
             num_learning_epochs=epochs, num_mini_batches=mini_batches,

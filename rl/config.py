@@ -292,6 +292,10 @@ class PPOConfig:
     activation: str = "elu"
     mixed_precision: bool = False  # bf16 autocast in the PPO update
     symmetry: bool = False  # left/right mirror augmentation of every mini-batch (rsl-rl's Symmetry, rl/env/symmetry.py)
+    #: coefficient of rsl-rl's mirror loss: the MSE between the actor's mean action on a mirrored observation and
+    #: the mirror of its mean action (Mittal et al. 2024); 0: off. Unlike ``symmetry`` it does not double the
+    #: batch: the actor alone is evaluated on the mirrored observations.
+    mirror_loss: float = 0.0
     #: the exploration noise's ceiling falls from init_noise_std to this std over noise_decay_samples
     #: (start, end) [samples] (rl.training.noise); 0: the std is learned freely (rsl-rl's default)
     final_noise_std: float = 0.0
@@ -312,6 +316,7 @@ class PPOConfig:
             number_problem("--desired-kl (desired_kl)", self.desired_kl, 0.0, 10.0, lo_open=True),
             number_problem("init_noise_std", self.init_noise_std, 0.0, 100.0, lo_open=True),
             number_problem("final_noise_std", self.final_noise_std, 0.0, 100.0),
+            number_problem("--mirror-loss (mirror_loss)", self.mirror_loss, 0.0, 100.0),
             _dims_problem("--hidden (actor_hidden)", self.actor_hidden),
             _dims_problem("--hidden (critic_hidden)", self.critic_hidden),
         )
@@ -423,8 +428,10 @@ class TrainConfig:
                 "value_loss_coef": p.value_loss_coef, "entropy_coef": p.entropy_coef,
                 "learning_rate": p.learning_rate, "max_grad_norm": p.max_grad_norm, "schedule": p.schedule,
                 "desired_kl": p.desired_kl, "use_mixed_precision": p.mixed_precision,
-                **({"symmetry_cfg": {"use_data_augmentation": True, "use_mirror_loss": False,
-                                     "data_augmentation_func": "rl.env.symmetry:mirror_batch"}} if p.symmetry else {}),
+                **({"symmetry_cfg": {"use_data_augmentation": p.symmetry, "use_mirror_loss": p.mirror_loss > 0,
+                                     "mirror_loss_coeff": p.mirror_loss,
+                                     "data_augmentation_func": "rl.env.symmetry:mirror_batch"}}
+                   if p.symmetry or p.mirror_loss > 0 else {}),
             },
             "actor": {
                 "class_name": "MLPModel", "hidden_dims": list(p.actor_hidden), "activation": p.activation,

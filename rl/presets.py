@@ -118,6 +118,7 @@ class TrainOptions:
     threads: int | None = None
     bf16: bool | None = None
     symmetry: bool | None = None
+    mirror_loss: float | None = None
     entropy_coef: float | None = None
     desired_kl: float | None = None
     final_noise_std: float | None = None
@@ -147,8 +148,8 @@ _ENV_OPTIONS = ("target", "weighting", "commands", "library_reach", "command_sam
                 "command_edges", "num_envs", "episode_s",
                 "threads", "cadence", "action_offset", "clock", "clock_rate_range", "clock_gain", "clock_starts",
                 "target_curriculum", "target_curriculum_lead", "target_curriculum_max_falls", "randomization")
-_PPO_OPTIONS = ("num_steps_per_env", "symmetry", "entropy_coef", "desired_kl", "final_noise_std", "noise_decay_samples",
-                "num_learning_epochs", "num_mini_batches")
+_PPO_OPTIONS = ("num_steps_per_env", "symmetry", "mirror_loss", "entropy_coef", "desired_kl", "final_noise_std",
+                "noise_decay_samples", "num_learning_epochs", "num_mini_batches")
 _RUN_OPTIONS = ("iterations", "seed", "save_interval", "eval_interval", "eval_seconds", "select", "select_average")
 
 

@@ -112,3 +112,44 @@ def test_training_with_symmetry_mirrors_every_ppo_mini_batch(mos, env, tmp_path,
     sizes.clear()
     train(mos, env.ref, replace(cfg, ppo=replace(cfg.ppo, symmetry=False)), tmp_path / "plain")
     assert sizes == []
+
+
+def test_the_mirror_loss_pulls_the_actor_toward_its_mirror_without_doubling_the_batch(mos, env, tmp_path,
+                                                                                        monkeypatch):
+    """``mirror_loss`` > 0: rsl-rl mirrors only the observations of each mini-batch (no doubled PPO batch), the
+    actor's mirror MSE is logged in progress.csv, and with a large coefficient it falls well below the same
+    run's without the loss (which logs no such column)."""
+    import csv
+
+    import rl.env.symmetry
+    from rl.training.loop import train
+
+    calls = []
+
+    def counting(env, obs, actions):  # noqa: ANN001, ANN202
+        calls.append((obs is not None, actions is not None))
+        return mirror_batch(env, obs, actions)
+
+    monkeypatch.setattr(rl.env.symmetry, "mirror_batch", counting)
+    cfg = default_config()
+    cfg = replace(cfg, env=replace(cfg.env, num_envs=8, threads=1),
+                  ppo=replace(cfg.ppo, num_steps_per_env=8, mirror_loss=50.0), iterations=6, eval_envs=2,
+                  eval_seconds=0.2)
+    assert cfg.rsl_rl_dict()["algorithm"]["symmetry_cfg"]["use_data_augmentation"] is False
+    train(mos, env.ref, cfg, tmp_path / "run")
+    assert calls and (True, True) not in calls  # observations alone, then actions alone: no augmented batch
+    rows = list(csv.DictReader(open(tmp_path / "run" / "progress.csv")))
+    mse = [float(r["mirror_loss"]) for r in rows]
+    assert mse[-1] < 0.5 * mse[0]
+    calls.clear()
+    train(mos, env.ref, replace(cfg, ppo=replace(cfg.ppo, mirror_loss=0.0)), tmp_path / "plain")
+    assert calls == []
+    assert "mirror_loss" not in next(csv.DictReader(open(tmp_path / "plain" / "progress.csv")))
+
+
+def test_a_negative_mirror_loss_is_refused():
+    from gaitref.errors import ConfigError
+    from rl.config import PPOConfig
+
+    with pytest.raises(ConfigError, match="mirror-loss"):
+        PPOConfig(mirror_loss=-1.0)

@@ -80,6 +80,9 @@ STEERED_COLUMNS = ("clock_start_rate",)
 #: Under command_sampling "focus": the mean over the box's cells of their running share of tracked commands
 #: (rl.env.command_focus; it restarts from 0 when a run is resumed).
 FOCUS_COLUMNS = ("command_mastery",)
+#: With --symmetry or --mirror-loss: the actor's mirror MSE over the update (rsl-rl's symmetry loss: its mean action
+#: on mirrored observations against the mirror of its mean action).
+MIRROR_COLUMNS = ("mirror_loss",)
 
 
 def ramp_column(key: str) -> str:
@@ -105,7 +108,8 @@ def progress_columns(cfg: TrainConfig) -> tuple[str, ...]:
     clock = CLOCK_COLUMNS if cfg.env.clock in ("learned", "steered") else ()
     clock += STEERED_COLUMNS if cfg.env.clock == "steered" else ()
     focus = FOCUS_COLUMNS if cfg.env.commands is not None and cfg.env.command_sampling == "focus" else ()
-    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + focus + ramp_columns(cfg) + terms
+    mirror = MIRROR_COLUMNS if cfg.ppo.symmetry or cfg.ppo.mirror_loss > 0 else ()
+    return COLUMNS + EVAL_COLUMNS + curriculum + anchor + clock + focus + mirror + ramp_columns(cfg) + terms
 
 
 # -- checkpoints -------------------------------------------------------------------------------

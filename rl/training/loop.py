@@ -44,6 +44,7 @@ from rl.evaluation.rollout import WalkCriterion, WalkReport, evaluate_walking
 from rl.runs.export import export_policy, policy_metadata
 from rl.runs.folder import (
     CURRICULUM_COLUMNS,
+    MIRROR_COLUMNS,
     TEXT_COLUMNS,
     checkpoints,
     load_checkpoint,
@@ -355,6 +356,7 @@ def _learn(env: MimicEnv, eval_env: MimicEnv, runner: Any, cfg: TrainConfig, run
                 "surrogate_loss": float(losses.get("surrogate", float("nan"))),
                 "entropy": float(losses.get("entropy", float("nan"))), "learning_rate": float(alg.learning_rate),
                 "action_std": noise_std(actor),
+                **({MIRROR_COLUMNS[0]: float(losses["symmetry"])} if "symmetry" in losses else {}),
                 "collect_s": collect, "learn_s": learn, **in_force,
                 **{f"term_{k.replace('/', '_')}": float(eps[f"term/{k}"].mean()) if eps else ""
                    for k in env.term_names},
