@@ -186,7 +186,8 @@ def _gains_line(g, reachable_box: dict) -> str:
     """One line of a map's :class:`rl.evaluation.box.MapGains` (the run's print and ``--redraw``'s)."""
     return (f"{g.within_bounds} of {g.points} commands within both bounds and without falls; gains over the "
             f"commands inside the library's reachable box {reachable_box} with |command| >= {g.min_command}: vx "
-            f"{g.vx_gain:.2f} ({g.vx_points} commands), wz {g.wz_gain:.2f} ({g.wz_points}); robots fallen at "
+            f"{g.vx_gain:.2f} ({g.vx_points} commands), wz {g.wz_gain:.2f} ({g.wz_points}; left turns "
+            f"{g.wz_gain_left:.2f}, right {g.wz_gain_right:.2f}); robots fallen at "
             f"commands inside that box: {g.falls_in_reachable_box}")
 
 

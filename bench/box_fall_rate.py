@@ -37,7 +37,8 @@ def map_draws(env: Any, policy: Any, commands: Any, reach: Any, seeds: int, on_d
         g = map_gains(rep, reach)
         fallen = [(np.round(commands[i], 2).tolist(), int(f)) for i, f in enumerate(rep.falls) if f]
         rows.append({"seed": seed, "within_bounds": g.within_bounds, "points": g.points, "vx_gain": g.vx_gain,
-                     "wz_gain": g.wz_gain, "falls_in_reachable_box": g.falls_in_reachable_box, "fallen_at": fallen})
+                     "wz_gain": g.wz_gain, "wz_gain_left": g.wz_gain_left, "wz_gain_right": g.wz_gain_right,
+                     "falls_in_reachable_box": g.falls_in_reachable_box, "fallen_at": fallen})
         if on_draw is not None:
             on_draw(rows[-1])
     return rows
@@ -47,7 +48,8 @@ def draw_line(row: dict) -> str:
     """One line of a :func:`map_draws` row."""
     where = ", ".join(f"({c[0]:+.2f}, {c[1]:+.2f}, {c[2]:+.2f}) x{f}" for c, f in row["fallen_at"]) or "-"
     return (f"seed {row['seed']}: {row['within_bounds']:2d} of {row['points']} within both bounds, gains vx "
-            f"{row['vx_gain']:.3f} wz {row['wz_gain']:.3f}, robots fallen inside the reachable box "
+            f"{row['vx_gain']:.3f} wz {row['wz_gain']:.3f} (left {row['wz_gain_left']:.3f}, right "
+            f"{row['wz_gain_right']:.3f}), robots fallen inside the reachable box "
             f"{row['falls_in_reachable_box']}; fallen at: {where}")
 
 
@@ -58,6 +60,7 @@ def draws_total(rows: list[dict]) -> dict:
     return {"within_bounds": float(np.mean([r["within_bounds"] for r in rows])),
             "vx_gain": float(np.mean([r["vx_gain"] for r in rows])),
             "wz_gain": float(np.mean([r["wz_gain"] for r in rows])),
+            **{k: float(np.mean([r.get(k, np.nan) for r in rows])) for k in ("wz_gain_left", "wz_gain_right")},
             "falls_in_reachable_box": int(sum(r["falls_in_reachable_box"] for r in rows)),
             "draws_without_fall": int(sum(r["falls_in_reachable_box"] == 0 for r in rows))}
 
@@ -103,7 +106,7 @@ def main() -> None:
     print(f"over {args.seeds} draws: {falls} robots fallen inside the reachable box of {robots} started "
           f"({falls / robots:.2%} of the starts); {clean} of {args.seeds} draws without a fall there; within both "
           f"bounds {min(within)}-{max(within)} (mean {t['within_bounds']:.1f}); gains vx {t['vx_gain']:.3f}, "
-          f"wz {t['wz_gain']:.3f} (means)")
+          f"wz {t['wz_gain']:.3f} (left turns {t['wz_gain_left']:.3f}, right turns {t['wz_gain_right']:.3f}; means)")
     if args.json is not None:
         write_json_atomic(args.json, {"run": str(args.run), "checkpoint": which, "box": args.commands,
                                       "robots_per_command": args.robots,

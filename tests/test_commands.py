@@ -264,6 +264,7 @@ def test_cli_trains_and_evaluates_a_command_box_run(tmp_path, lib_file, mos_ref_
     _rates_the_falls(run, tmp_path)
     _selects_by_the_box(run)
     _selects_among_averages(run, tmp_path / "averaged")
+    _measures_the_mirror_gap(run, tmp_path)
     code, out, err = cli(["play", run, "--schedule", sched, "--no-viewer", "--json", tmp_path / "p.json"])
     assert code == 0, err
     played = json.loads((tmp_path / "p.json").read_text())
@@ -319,6 +320,23 @@ def _selects_by_the_box(run):
     assert row["meets"] == (row["within_bounds"] >= 60 and 0.9 <= row["vx_gain"] <= 1.1
                             and 0.9 <= row["wz_gain"] <= 1.1 and row["falls_in_reachable_box"] == 0)
     assert "--select gains picks model_1.pt" in p.stdout
+
+
+def _measures_the_mirror_gap(run, tmp_path):
+    """bench/mirror_gap.py on a real run: a gap per joint, non-negative, whose means it prints and records, and the
+    map's yaw gain split by the turn's side (this box has no vy: the left and right turns are its only turns)."""
+    out = tmp_path / "mirror_gap.json"
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "mirror_gap.py"), str(run), "--seconds", "0.5",
+                        "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    gaps = np.array(list(d["gap_per_joint"].values()))
+    assert len(gaps) == 20 and np.all(gaps >= 0) and d["gap_all"] == pytest.approx(gaps.mean())
+    assert f"{d['gap_all']:.4f} over all joints" in p.stdout
+    assert np.isfinite(d["wz_gain_left"]) and np.isfinite(d["wz_gain_right"])
+    p = subprocess.run([sys.executable, str(ROOT / "bench" / "mirror_gap.py"), str(run), "--seconds", "0.1"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "--seconds must be within" in p.stderr
 
 
 def _selects_among_averages(run, copy):
@@ -596,6 +614,8 @@ def test_map_gains_are_achieved_over_commanded_inside_the_reachable_box():
     # vx: 0.3 -> 0.27 and -0.3 -> -0.15 (0.1 is below 0.2; 0.5 is outside the box; the last fell whole)
     assert g.vx_points == 2 and g.vx_gain == pytest.approx((0.9 + 0.5) / 2)
     assert g.wz_points == 2 and g.wz_gain == pytest.approx((1.0 + 0.5) / 2)
+    # per side: the left turn 0.4 -> 0.4, the right turn -0.8 -> -0.4
+    assert g.wz_gain_left == pytest.approx(1.0) and g.wz_gain_right == pytest.approx(0.5)
     # within both bounds without a fall: the first (vx err 0.03) only; the second misses vx by 0.15
     assert g.within_bounds == 1 and g.points == 5
     assert g.falls_in_reachable_box == 4  # the fall at vx 0.5 is outside the box

@@ -12,7 +12,7 @@ import torch
 from gaitref.authoring import reference
 from gaitref.authoring.gait import GaitParams
 from rl.env.mimic import MimicEnv
-from rl.env.symmetry import Mirror, joint_mirror, mirror_batch
+from rl.env.symmetry import Mirror, joint_mirror, mirror_batch, mirror_gap
 from rl.presets import default_config
 
 
@@ -153,3 +153,22 @@ def test_a_negative_mirror_loss_is_refused():
 
     with pytest.raises(ConfigError, match="mirror-loss"):
         PPOConfig(mirror_loss=-1.0)
+
+
+def test_the_mirror_gap_is_zero_for_a_mirror_symmetric_policy_and_not_otherwise(env):
+    """A linear policy f and its symmetrised 1/2 (f(o) + M f(M o)): the gap of the second is 0, the first's is not,
+    and it is per action."""
+    m = Mirror(env)
+    obs = env.get_observations()
+    w = torch.from_numpy(np.random.default_rng(1).normal(0, 0.1, (obs["policy"].shape[1], env.num_actions))
+                         .astype(np.float32))
+
+    def f(o):  # noqa: ANN001, ANN202
+        return o["policy"] @ w
+
+    def symmetric(o):  # noqa: ANN001, ANN202
+        return 0.5 * (f(o) + m.actions(f(m.observations(o))))
+
+    gap = mirror_gap(f, m, obs)
+    assert gap.shape == (env.num_actions,) and gap.mean() > 1e-4
+    np.testing.assert_allclose(mirror_gap(symmetric, m, obs), 0.0, atol=1e-10)

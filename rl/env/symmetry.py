@@ -120,3 +120,13 @@ def mirror_batch(env: Any, obs: TensorDict | None = None, actions: torch.Tensor 
     obs_out = torch.cat([obs, mirror.observations(obs)], dim=0) if obs is not None else None
     act_out = torch.cat([actions, mirror.actions(actions)], dim=0) if actions is not None else None
     return obs_out, act_out
+
+
+def mirror_gap(policy: Any, mirror: Mirror, obs: TensorDict) -> np.ndarray:
+    """``(A,)``: per action, the mean over the batch ``obs`` of (policy(mirrored obs) - mirror of policy(obs))^2,
+    the policy's departure from the left/right mirror (rsl-rl's mirror loss is its mean over the actions); 0 for
+    a mirror-symmetric policy. ``policy``: observations -> mean actions, e.g. an evaluation actor."""
+    with torch.no_grad():
+        a = policy(obs)
+        a_m = policy(mirror.observations(obs))
+    return torch.mean((a_m - mirror.actions(a)) ** 2, dim=0).double().numpy()

@@ -223,7 +223,9 @@ class MapGains:
     """Issue 26's command-box figures of a :class:`MapReport`: the vx and yaw gains (mean achieved / commanded
     over the map's commands inside the library's reachable box whose |vx*| [m/s] or |wz*| [rad/s] is at least
     ``min_command``; ``nan`` where none is), the commands within both :class:`TrackingCriterion` bounds without
-    a fall (over the whole map), and the falls at commands inside the reachable box."""
+    a fall (over the whole map), and the falls at commands inside the reachable box. ``wz_gain_left`` and
+    ``wz_gain_right``: the yaw gain over the left turns (wz* > 0) and the right turns (wz* < 0) alone; a policy
+    that is not mirror-symmetric turns better to one side (:mod:`rl.env.symmetry`)."""
 
     vx_gain: float
     wz_gain: float
@@ -233,6 +235,8 @@ class MapGains:
     points: int
     falls_in_reachable_box: int
     min_command: float
+    wz_gain_left: float = float("nan")
+    wz_gain_right: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -272,10 +276,14 @@ def map_gains(rep: MapReport, reachable_box: dict[str, tuple[float, float]] | No
         eps = 1e-9
         inside = np.all([(cmd[:, i] >= reachable_box[a][0] - eps) & (cmd[:, i] <= reachable_box[a][1] + eps)
                          for i, a in enumerate(("vx", "vy", "wz"))], axis=0)
-    (gx, nx), (gw, nw) = velocity_gains(cmd, np.array(rep.achieved, dtype=float), inside, min_command=min_command)
+    ach = np.array(rep.achieved, dtype=float)
+    (gx, nx), (gw, nw) = velocity_gains(cmd, ach, inside, min_command=min_command)
+    (_, _), (left, _) = velocity_gains(cmd, ach, inside & (cmd[:, 2] > 0), min_command=min_command)
+    (_, _), (right, _) = velocity_gains(cmd, ach, inside & (cmd[:, 2] < 0), min_command=min_command)
     return MapGains(vx_gain=gx, wz_gain=gw, vx_points=nx, wz_points=nw,
                     within_bounds=int(within_bounds_mask(rep, criterion).sum()), points=len(cmd),
-                    falls_in_reachable_box=int(falls[inside].sum()), min_command=min_command)
+                    falls_in_reachable_box=int(falls[inside].sum()), min_command=min_command,
+                    wz_gain_left=left, wz_gain_right=right)
 
 
 def plot_schedule(rep: ScheduleReport, out: Path) -> Path:
