@@ -333,7 +333,10 @@ def _measures_the_mirror_gap(run, tmp_path):
     gaps = np.array(list(d["gap_per_joint"].values()))
     assert len(gaps) == 20 and np.all(gaps >= 0) and d["gap_all"] == pytest.approx(gaps.mean())
     assert f"{d['gap_all']:.4f} over all joints" in p.stdout
-    assert np.isfinite(d["wz_gain_left"]) and np.isfinite(d["wz_gain_right"])
+    for side in ("left", "right"):  # null where the tiny library reaches no turn of that side
+        v = d[f"wz_gain_{side}"]
+        assert v is None or v > 0
+        assert f"{side} turns {'nan' if v is None else format(v, '.3f')}" in p.stdout
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "mirror_gap.py"), str(run), "--seconds", "0.1"],
                        capture_output=True, text=True)
     assert p.returncode == 2 and "--seconds must be within" in p.stderr
