@@ -20,7 +20,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from policy_args import add_box_option, box_option, box_run_library, exported_checkpoint
+from policy_args import add_box_option, add_checkpoint_options, box_option, box_run_library, checkpoint_option
 
 
 def map_draws(env: Any, policy: Any, commands: Any, reach: Any, seeds: int, on_draw: Any = None) -> list[dict]:
@@ -60,7 +60,7 @@ def draws_total(rows: list[dict]) -> dict:
     return {"within_bounds": float(np.mean([r["within_bounds"] for r in rows])),
             "vx_gain": float(np.mean([r["vx_gain"] for r in rows])),
             "wz_gain": float(np.mean([r["wz_gain"] for r in rows])),
-            **{k: float(np.mean([r.get(k, np.nan) for r in rows])) for k in ("wz_gain_left", "wz_gain_right")},
+            **{k: float(np.mean([r[k] for r in rows])) for k in ("wz_gain_left", "wz_gain_right")},
             "falls_in_reachable_box": int(sum(r["falls_in_reachable_box"] for r in rows)),
             "draws_without_fall": int(sum(r["falls_in_reachable_box"] == 0 for r in rows))}
 
@@ -70,19 +70,14 @@ def main() -> None:
     ap.add_argument("run", type=Path, help="a command-box run folder (gaitref train LIB --commands ...)")
     ap.add_argument("--seeds", type=int, default=8, help="draws of the start states: seeds 0 .. N-1 (0: bench_box's)")
     ap.add_argument("--robots", type=int, default=4, help="robots per command (bench_box.py's map: 4)")
-    ap.add_argument("--exported", action="store_true",
-                    help="the checkpoint gaitref train --select schedule, box or gains exported (the run's "
-                    "selection.json)")
-    ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
+    add_checkpoint_options(ap)
     ap.add_argument("--json", type=Path, default=None)
     add_box_option(ap)
     args = ap.parse_args()
     if args.seeds < 1 or args.robots < 1:
         ap.error("--seeds and --robots must be at least 1")
-    if args.exported and args.checkpoint is not None:
-        ap.error("give --exported or --checkpoint, not both")
     lib, robot = box_run_library(args.run)
-    checkpoint = exported_checkpoint(args.run) if args.exported else args.checkpoint
+    checkpoint = checkpoint_option(ap, args)
     given = box_option(ap, args.commands, lib)
 
     from gaitref.atomic import write_json_atomic

@@ -88,6 +88,23 @@ def box_run_library(run: Path) -> tuple[Any, Any]:
     return load_with_robot(run / "library.npz")
 
 
+def add_checkpoint_options(ap: argparse.ArgumentParser) -> None:
+    """``--exported`` (the checkpoint the run's selection exported) or ``--checkpoint FILE`` (default: the newest)
+    (``box_fall_rate.py``, ``mirror_gap.py``); :func:`checkpoint_option` reads them."""
+    ap.add_argument("--exported", action="store_true",
+                    help="the checkpoint gaitref train --select schedule, box or gains exported (the run's "
+                    "selection.json)")
+    ap.add_argument("--checkpoint", type=Path, default=None, help="a model_*.pt of the run (default: the newest)")
+
+
+def checkpoint_option(ap: argparse.ArgumentParser, args: argparse.Namespace) -> Path | None:
+    """The checkpoint :func:`add_checkpoint_options`' arguments name (``None``: the newest); both given is ``ap``'s
+    one-line error."""
+    if args.exported and args.checkpoint is not None:
+        ap.error("give --exported or --checkpoint, not both")
+    return exported_checkpoint(args.run) if args.exported else args.checkpoint
+
+
 def exported_checkpoint(run: Path) -> Path:
     """The checkpoint a ``--select`` run exported (its ``selection.json``: a ``model_<N>.pt`` or, with
     ``--select-average``, an ``average_<A>-<B>.pt``); exits with a line otherwise."""

@@ -196,14 +196,17 @@ class HeldCommands:
 
 
 def evaluate_map(env: MimicEnv, policy: Callable[[Any], torch.Tensor], commands: np.ndarray, *, seconds: float = 6.0,
-                 settle_s: float = 2.0, seed: int = 0) -> MapReport:
+                 settle_s: float = 2.0, seed: int = 0, on_step: Callable[[int], None] | None = None) -> MapReport:
     """Hold command ``p`` in robots ``p * r ... p * r + r - 1`` (``r = env.num_envs / P``) for ``seconds`` and
-    score each command after ``settle_s`` (:class:`HeldCommands`)."""
+    score each command after ``settle_s`` (:class:`HeldCommands`). ``on_step(k)`` hears each control step ``k``
+    (a diagnostic that reads the environment on the same roll-out)."""
     p = len(commands)
     settle = int(round(settle_s / env.dt))
     run = HeldCommands(env, policy, commands, seconds=seconds, seed=seed)
     vel_sum, n_sum = np.zeros((env.num_envs, 3)), np.zeros(env.num_envs)
     for k in run:
+        if on_step is not None:
+            on_step(k)
         if k >= settle:
             s = env.last_quantities
             v = np.concatenate([s.v_base[:, :2], s.w_base[:, 2:3]], axis=1)
